@@ -1,0 +1,72 @@
+"""Command line: ``bh-drake SUBCOMMAND --out DIR [--config F] [--set key=value]...``.
+
+Bad input (unknown subcommand or key, wrong type, value out of range) exits
+with code 2 and one line naming the key, the value and what is allowed,
+before anything is built or simulated.
+"""
+import argparse
+import sys
+from pathlib import Path
+
+from .config import ConfigError, load_config
+
+SUBCOMMANDS = ("joints", "run", "bench")
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        # One line, no usage block: the message names what was wrong.
+        if "invalid choice" in message:
+            bad = message.split("invalid choice:")[1].split("(")[0].strip().strip("'")
+            message = f"unknown subcommand {bad!r} (allowed: {', '.join(SUBCOMMANDS)})"
+        print(f"bh-drake: error: {message}", file=sys.stderr)
+        sys.exit(2)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="bh-drake", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True, metavar="SUBCOMMAND",
+                           parser_class=_Parser)
+    helps = {"joints": "free-space joint tracking, HOSM vs SMC vs CTC (Figs 3-5)",
+             "run": "every experiment implemented so far, into DIR/<experiment>/",
+             "bench": "real-time factors of the experiments (JSON)"}
+    for name in SUBCOMMANDS:
+        s = sub.add_parser(name, help=helps[name])
+        s.add_argument("--out", type=Path, required=True, help="output folder")
+        s.add_argument("--config", default=None,
+                       help="YAML file or preset name (configs/NAME.yaml: default, paper)")
+        s.add_argument("--set", dest="overrides", action="append", default=[],
+                       metavar="KEY=VALUE", help="override one config key (repeatable)")
+    return p
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        cfg = load_config(args.config, args.overrides)
+    except ConfigError as e:
+        print(f"bh-drake: error: {e}", file=sys.stderr)
+        return 2
+    from .experiments.common import ExperimentFailed
+    try:
+        if args.command == "joints":
+            from .experiments.joints import run_joints
+            from .report import print_joint_table
+            runs = run_joints(cfg, args.out)
+            print_joint_table({k: r["metrics"] for k, r in runs.items()})
+        elif args.command == "run":
+            from .experiments.run_all import run_all
+            run_all(cfg, args.out)
+        elif args.command == "bench":
+            from .bench import run_bench
+            run_bench(cfg, args.out)
+    except ExperimentFailed as e:
+        print(f"bh-drake: {args.command} stopped early: {e} (logs and metrics written "
+              f"to {args.out})", file=sys.stderr)
+        return 1
+    print(f"outputs in {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,256 @@
+"""Typed configuration: dataclasses loaded with pydrake's ``yaml_load_typed``.
+
+Every number a user may want to change lives here (with its unit), never in a
+system. A config is resolved in three layers: the dataclass defaults, then a
+YAML file or preset (``--config paper`` reads ``configs/paper.yaml``), then
+``--set dotted.key=value`` overrides. ``validate`` checks ranges before any
+simulation starts and raises ``ConfigError`` naming the key, the value and
+what is allowed.
+"""
+import dataclasses as dc
+import math
+from pathlib import Path
+from typing import Any
+
+from pydrake.common.yaml import yaml_load_typed, yaml_load_data
+
+CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs"
+
+
+class ConfigError(ValueError):
+    """A config key has a value outside what is allowed."""
+
+    def __init__(self, key: str, value: Any, allowed: str):
+        self.key, self.value, self.allowed = key, value, allowed
+        super().__init__(f"invalid config: {key}={value!r} (allowed: {allowed})")
+
+
+@dc.dataclass
+class PlantConfig:
+    time_step: float = 1e-3                 # s, discrete MultibodyPlant period
+    contact_model: str = "hydroelastic_with_fallback"
+    discrete_contact_approximation: str = "sap"
+
+
+@dc.dataclass
+class HandConfig:
+    # "paper": the paper's link masses; "bh8_280": Barrett's published masses.
+    model: str = "paper"
+
+
+@dc.dataclass
+class ObjectConfig:
+    shape: str = "box"                      # box | sphere | cylinder
+    # box: [x, y, z] edge lengths; sphere: [radius]; cylinder: [radius, length] (m)
+    size: list[float] = dc.field(default_factory=lambda: [0.04, 0.04, 0.04])
+    mass: float = 0.1                       # kg
+    hydroelastic_modulus: float = 1e6       # Pa
+    friction: float = 0.8                   # dynamic Coulomb coefficient (pair value)
+    hunt_crossley_dissipation: float = 5.0  # s/m
+    relaxation_time: float = 0.01           # s, SAP's dissipation time scale
+    pedestal_height: float = 0.06           # m, top of the pedestal above the palm top
+
+
+@dc.dataclass
+class UncertaintyConfig:
+    # The controllers' own hand plant has every link mass and inertia scaled by
+    # this factor: 1.3 means the controller believes the hand 30% heavier.
+    mass_scale: float = 1.3
+
+
+@dc.dataclass
+class DisturbanceConfig:
+    amplitude: float = 0.005                # N m, sine torque added to every joint
+    frequency: float = 2.0                  # Hz
+
+
+@dc.dataclass
+class JointHosmConfig:
+    """Joint-space sliding-mode gains (eq. 23-31), all in acceleration units.
+
+    s = de + lam e (eq. 23), u_c = M(q)(a_d - lam de - k s) + C v + G (eq. 31),
+    robust term of amplitude alpha (rad/s^2) scaled by M(q).
+    """
+    variant: str = "super_twisting"         # super_twisting | quasi_continuous
+    lam: float = 20.0                       # 1/s, lambda of eq. 23
+    k: float = 40.0                         # 1/s, K of eq. 31
+    alpha: float = 3000.0                   # rad/s^2, robust-term amplitude
+
+
+@dc.dataclass
+class JointsExperimentConfig:
+    # Paper's targets [sp, q2, q3] (rad); F3 takes [q2, q3].
+    target: list[float] = dc.field(default_factory=lambda: [0.7854, 0.6109, 0.4363])
+    ramp_time: float = 0.5                  # s, quintic rise from 0; 0 = the paper's step
+    controllers: list[str] = dc.field(default_factory=lambda: ["hosm", "smc", "ctc"])
+
+
+@dc.dataclass
+class Config:
+    preset: str = "default"
+    duration: float = 3.0                   # s, joints experiment
+    plant: PlantConfig = dc.field(default_factory=PlantConfig)
+    hand: HandConfig = dc.field(default_factory=HandConfig)
+    object: ObjectConfig = dc.field(default_factory=ObjectConfig)
+    uncertainty: UncertaintyConfig = dc.field(default_factory=UncertaintyConfig)
+    disturbance: DisturbanceConfig = dc.field(default_factory=DisturbanceConfig)
+    joint_hosm: JointHosmConfig = dc.field(default_factory=JointHosmConfig)
+    joints: JointsExperimentConfig = dc.field(default_factory=JointsExperimentConfig)
+
+
+CONTACT_MODELS = ("hydroelastic", "point", "hydroelastic_with_fallback")
+APPROXIMATIONS = ("sap", "tamsi", "similar", "lagged")
+SHAPES = {"box": 3, "sphere": 1, "cylinder": 2}
+HAND_MODELS = ("paper", "bh8_280")
+HOSM_VARIANTS = ("super_twisting", "quasi_continuous")
+JOINT_CONTROLLERS = ("hosm", "hosm_qc", "smc", "ctc")
+
+
+def preset_path(name_or_path: str) -> Path:
+    """A preset name (``paper``) or a YAML path -> an existing file."""
+    p = Path(name_or_path)
+    if p.suffix not in (".yaml", ".yml"):
+        p = CONFIG_DIR / f"{name_or_path}.yaml"
+    if not p.is_file():
+        names = sorted(x.stem for x in CONFIG_DIR.glob("*.yaml"))
+        raise ConfigError("--config", name_or_path,
+                          f"a YAML file or one of the presets {names}")
+    return p
+
+
+def load_config(config: str | None = None, overrides: list[str] = ()) -> Config:
+    """Defaults, then the YAML file or preset, then ``key=value`` overrides."""
+    cfg = Config()
+    if config:
+        path = preset_path(config)
+        try:
+            cfg = yaml_load_typed(schema=Config, filename=str(path), defaults=cfg)
+        except RuntimeError as e:
+            raise ConfigError(f"--config {path.name}", _first_line(e),
+                              "keys and types of bh_drake.config.Config") from None
+    for item in overrides:
+        apply_override(cfg, item)
+    validate(cfg)
+    return cfg
+
+
+def _first_line(e: Exception) -> str:
+    return str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+
+
+def apply_override(cfg: Config, item: str) -> None:
+    """Set one ``dotted.key=value``; the value is parsed as YAML and type-checked."""
+    if "=" not in item:
+        raise ConfigError(item, "", "dotted.key=value")
+    key, text = item.split("=", 1)
+    key = key.strip()
+    node, parts = cfg, key.split(".")
+    for i, part in enumerate(parts):
+        names = [f.name for f in dc.fields(node)]
+        if part not in names:
+            where = ".".join(parts[:i]) or "the top level"
+            raise ConfigError(key, text, f"known keys at {where}: {', '.join(names)}")
+        if i < len(parts) - 1:
+            node = getattr(node, part)
+            if not dc.is_dataclass(node):
+                raise ConfigError(key, text, f"{'.'.join(parts[:i + 1])} has no sub-keys")
+    field = parts[-1]
+    old = getattr(node, field)
+    if dc.is_dataclass(old):
+        raise ConfigError(key, text, f"a sub-key of {key}: "
+                          + ", ".join(f.name for f in dc.fields(old)))
+    try:
+        value = yaml_load_data(f"v: {text}")["v"] if text.strip() else None
+    except RuntimeError:
+        value = text
+    setattr(node, field, _coerce(key, text, value, old))
+
+
+def _coerce(key: str, text: str, value: Any, old: Any) -> Any:
+    if isinstance(old, bool):
+        if isinstance(value, bool):
+            return value
+        raise ConfigError(key, text, "true or false")
+    if isinstance(old, float):
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return float(value)
+        raise ConfigError(key, text, "a number")
+    if isinstance(old, int):
+        if isinstance(value, int) and not isinstance(value, bool):
+            return value
+        raise ConfigError(key, text, "an integer")
+    if isinstance(old, str):
+        if isinstance(value, (str, int, float)) and not isinstance(value, bool):
+            return str(value)
+        raise ConfigError(key, text, "a string")
+    if isinstance(old, list):
+        if not isinstance(value, list):
+            value = [value]
+        if old and isinstance(old[0], float):
+            if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+                raise ConfigError(key, text, "a list of numbers, e.g. [0.04, 0.04, 0.04]")
+            return [float(v) for v in value]
+        return [str(v) for v in value]
+    raise ConfigError(key, text, f"a value of type {type(old).__name__}")
+
+
+def _positive(key: str, v: float, allow_zero: bool = False) -> None:
+    ok = math.isfinite(v) and (v >= 0 if allow_zero else v > 0)
+    if not ok:
+        raise ConfigError(key, v, "a finite number >= 0" if allow_zero else "a finite number > 0")
+
+
+def _choice(key: str, v: str, allowed) -> None:
+    if v not in allowed:
+        raise ConfigError(key, v, "one of " + ", ".join(allowed))
+
+
+def validate(cfg: Config) -> None:
+    """Range checks, before anything is built or simulated."""
+    _positive("duration", cfg.duration)
+    _positive("plant.time_step", cfg.plant.time_step)
+    if cfg.plant.time_step > 0.01:
+        raise ConfigError("plant.time_step", cfg.plant.time_step, "a step in (0, 0.01] s")
+    _choice("plant.contact_model", cfg.plant.contact_model, CONTACT_MODELS)
+    _choice("plant.discrete_contact_approximation",
+            cfg.plant.discrete_contact_approximation, APPROXIMATIONS)
+    _choice("hand.model", cfg.hand.model, HAND_MODELS)
+    o = cfg.object
+    _choice("object.shape", o.shape, tuple(SHAPES))
+    if len(o.size) != SHAPES[o.shape]:
+        raise ConfigError("object.size", o.size,
+                          f"{SHAPES[o.shape]} numbers for a {o.shape} "
+                          "(box [x,y,z], sphere [radius], cylinder [radius,length])")
+    for i, s in enumerate(o.size):
+        _positive(f"object.size[{i}]", s)
+    _positive("object.mass", o.mass)
+    _positive("object.hydroelastic_modulus", o.hydroelastic_modulus)
+    _positive("object.friction", o.friction)
+    _positive("object.hunt_crossley_dissipation", o.hunt_crossley_dissipation, True)
+    _positive("object.relaxation_time", o.relaxation_time, True)
+    _positive("object.pedestal_height", o.pedestal_height)
+    _positive("uncertainty.mass_scale", cfg.uncertainty.mass_scale)
+    _positive("disturbance.amplitude", cfg.disturbance.amplitude, True)
+    _positive("disturbance.frequency", cfg.disturbance.frequency, True)
+    h = cfg.joint_hosm
+    _choice("joint_hosm.variant", h.variant, HOSM_VARIANTS)
+    _positive("joint_hosm.lam", h.lam)
+    _positive("joint_hosm.k", h.k, True)
+    _positive("joint_hosm.alpha", h.alpha, True)
+    j = cfg.joints
+    if len(j.target) != 3:
+        raise ConfigError("joints.target", j.target, "3 angles [sp, q2, q3] in rad")
+    for i, t in enumerate(j.target):
+        if not math.isfinite(t):
+            raise ConfigError(f"joints.target[{i}]", t, "a finite angle in rad")
+    _positive("joints.ramp_time", j.ramp_time, True)
+    if j.ramp_time >= cfg.duration:
+        raise ConfigError("joints.ramp_time", j.ramp_time, f"less than duration={cfg.duration}")
+    if not j.controllers:
+        raise ConfigError("joints.controllers", j.controllers, "a non-empty list")
+    for c in j.controllers:
+        _choice("joints.controllers", c, JOINT_CONTROLLERS)
+
+
+def to_dict(cfg: Config) -> dict:
+    return dc.asdict(cfg)

@@ -1,0 +1,1 @@
+"""The paper's experiments: each ``run_*`` builds, simulates, measures and writes."""

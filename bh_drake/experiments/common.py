@@ -1,0 +1,38 @@
+"""Writing an experiment's outputs: metrics.json, log.npz."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..config import Config, to_dict
+
+
+class ExperimentFailed(RuntimeError):
+    """A run stopped early (divergence, object lost); its outputs were written."""
+
+
+def write_metrics(out: Path, experiment: str, cfg: Config, controllers: dict,
+                  extra: dict | None = None) -> dict:
+    doc = {"experiment": experiment, "config": to_dict(cfg), "controllers": controllers}
+    if extra:
+        doc.update(extra)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "metrics.json").write_text(json.dumps(doc, indent=2, default=_jsonable) + "\n")
+    return doc
+
+
+def _jsonable(x):
+    if isinstance(x, (np.floating, np.integer)):
+        return x.item()
+    if isinstance(x, np.bool_):
+        return bool(x)
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    raise TypeError(type(x))
+
+
+def logger_arrays(logger, root_context, prefix: str) -> dict:
+    log = logger.FindLog(root_context)
+    return {f"{prefix}_t": log.sample_times().copy(), f"{prefix}": log.data().T.copy()}

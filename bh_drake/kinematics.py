@@ -1,0 +1,338 @@
+"""Closed-form Barrett Hand kinematics and grasp maps (pure numpy, no pydrake).
+
+Frames and conventions
+----------------------
+* W: the world frame, equal to the palm frame (the palm is welded with X_WP = I).
+  z is the palm normal (up); the palm top is at z = H_BASE. Positions in m,
+  angles in rad, forces in N, torques in N m.
+* q is always the full 8-vector in plant position order (JOINT_NAMES). Every
+  joint is revolute, so the generalized velocities are v = qdot and the
+  Jacobians here are both d p / d q and the map v -> translational velocity.
+* Finger i lies in a vertical plane through its base (x_i, y_i, H_BASE) that
+  contains the horizontal unit vector u_i(phi), phi the spread angle:
+      F1: u = (-sin phi, cos phi, 0)   (spread axis +z)
+      F2: u = (+sin phi, cos phi, 0)   (spread axis -z)
+      F3: u = (0, -1, 0)               (no spread joint; knuckle yawed by pi)
+  In that plane the paper's eq. 14-15 (paper's y = our z, paper's x/z = our
+  palm plane) give, for a point at distance `offset` along the distal link,
+      r      = l2 cos(q2 + qi1) + offset cos(q2 + q3 + qi1 + qi2)   (radial)
+      height = l2 sin(q2 + qi1) + offset sin(q2 + q3 + qi1 + qi2)
+  measured from the proximal joint, which sits l1 out along u on the palm
+  top. Hence
+      p_WF = base + (l1 + r) u(phi) + (H_BASE + height) z_hat.
+  offset = L_DIST is the fingertip (the end of the distal link),
+  offset = L_DIST - TIP_RADIUS the centre of the fingertip collision sphere.
+
+The geometry constants must match models/generate_barrett_sdf.py (which writes
+models/barrett.sdf); they are duplicated here, not imported, so this module
+stays importable without the models directory or the simulator.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+# --- Geometry: copied from models/generate_barrett_sdf.py (keep in sync). ---
+H_BASE = 0.05                     # palm top height (palm frame z), m
+L_KNUCKLE = 0.05                  # l1, m
+L_PROX = 0.07                     # l2, m
+L_DIST = 0.07                     # l3, m
+TIP_RADIUS = 0.01                 # fingertip collision sphere radius, m
+L_TIP_CENTER = L_DIST - TIP_RADIUS  # offset of the tip-sphere centre, m
+Q_OFF_PROX = np.deg2rad(2.46)     # q_i1, fixed proximal pitch offset, rad
+Q_OFF_DIST = np.deg2rad(40.0)     # q_i2, fixed distal offset, rad
+FINGER_X = 0.025                  # m
+FINGER_Y = 0.025                  # m
+# (x, y) of each finger's base (spread axis / knuckle origin) on the palm top.
+FINGER_BASES = {
+    "f1": np.array([-FINGER_X, FINGER_Y]),
+    "f2": np.array([FINGER_X, FINGER_Y]),
+    "f3": np.array([0.0, -FINGER_Y]),
+}
+# Joint limits (rad); the distal one is relative to the proximal link.
+LIM_SPREAD = (0.0, np.pi)
+LIM_PROX = (0.0, 2.44)
+LIM_DIST = (0.0, 0.84)
+
+FINGERS = ("f1", "f2", "f3")
+JOINT_NAMES = (
+    "f1_spread", "f1_proximal", "f1_distal",
+    "f2_spread", "f2_proximal", "f2_distal",
+    "f3_proximal", "f3_distal",
+)
+NUM_JOINTS = len(JOINT_NAMES)
+# finger -> indices into the 8-vector q: (spread, proximal, distal) or
+# (proximal, distal) for F3.
+FINGER_JOINTS = {
+    "f1": (0, 1, 2),
+    "f2": (3, 4, 5),
+    "f3": (6, 7),
+}
+JOINT_LOWER = np.array([LIM_SPREAD[0], LIM_PROX[0], LIM_DIST[0]] * 2
+                       + [LIM_PROX[0], LIM_DIST[0]])
+JOINT_UPPER = np.array([LIM_SPREAD[1], LIM_PROX[1], LIM_DIST[1]] * 2
+                       + [LIM_PROX[1], LIM_DIST[1]])
+
+# Sign of the spread rotation about +z for F1/F2 (F2's axis is -z).
+_SPREAD_SIGN = {"f1": 1.0, "f2": -1.0}
+_Z = np.array([0.0, 0.0, 1.0])
+
+
+def _check_finger(finger: str) -> None:
+    if finger not in FINGERS:
+        raise ValueError(f"unknown finger {finger!r}; expected one of {FINGERS}")
+
+
+def _check_q(q) -> np.ndarray:
+    q = np.asarray(q, dtype=float).reshape(-1)
+    if q.shape != (NUM_JOINTS,):
+        raise ValueError(f"q must have {NUM_JOINTS} entries "
+                         f"({', '.join(JOINT_NAMES)}), got shape {q.shape}")
+    return q
+
+
+def _finger_angles(q: np.ndarray, finger: str):
+    """(phi, q2, q3) of one finger; phi = 0 for F3 (it has no spread joint)."""
+    idx = FINGER_JOINTS[finger]
+    if finger == "f3":
+        return 0.0, q[idx[0]], q[idx[1]]
+    return q[idx[0]], q[idx[1]], q[idx[2]]
+
+
+def _u(finger: str, phi: float) -> np.ndarray:
+    """Horizontal unit direction of the finger plane (outward), palm frame."""
+    if finger == "f3":
+        return np.array([0.0, -1.0, 0.0])
+    s = _SPREAD_SIGN[finger]
+    return np.array([-s * np.sin(phi), np.cos(phi), 0.0])
+
+
+def _du_dphi(finger: str, phi: float) -> np.ndarray:
+    s = _SPREAD_SIGN[finger]
+    return np.array([-s * np.cos(phi), -np.sin(phi), 0.0])
+
+
+def _planar(q2: float, q3: float, offset: float):
+    """Eq. 14-15: (r, height) of the point from the proximal joint, and the
+    absolute link angles theta1 = q2 + qi1, theta2 = theta1 + q3 + qi2."""
+    t1 = q2 + Q_OFF_PROX
+    t2 = t1 + q3 + Q_OFF_DIST
+    r = L_PROX * np.cos(t1) + offset * np.cos(t2)
+    h = L_PROX * np.sin(t1) + offset * np.sin(t2)
+    return r, h, t1, t2
+
+
+def fingertip_position(q, finger: str, offset: float = L_DIST) -> np.ndarray:
+    """p_WF: position (m, palm = world frame) of the point F at distance
+    `offset` (m) along finger `finger`'s distal link axis (eq. 14-15 plus the
+    finger base and knuckle). q: full 8-vector of joint angles (rad).
+
+    offset = L_DIST gives the fingertip, L_TIP_CENTER the tip-sphere centre.
+    """
+    _check_finger(finger)
+    q = _check_q(q)
+    phi, q2, q3 = _finger_angles(q, finger)
+    r, h, _, _ = _planar(q2, q3, offset)
+    base = np.array([*FINGER_BASES[finger], H_BASE])
+    return base + (L_KNUCKLE + r) * _u(finger, phi) + h * _Z
+
+
+def fingertip_positions(q, offset: float = L_DIST) -> np.ndarray:
+    """(3, 3) array, row i = p_WF of finger FINGERS[i] (m, world frame)."""
+    return np.array([fingertip_position(q, f, offset) for f in FINGERS])
+
+
+def fingertip_jacobian(q, finger: str, offset: float = L_DIST) -> np.ndarray:
+    """J_WF: (3, 8) analytic translational Jacobian d p_WF / d q (m/rad) of the
+    point of fingertip_position(q, finger, offset), expressed in the world
+    (palm) frame. Columns of the other fingers' joints are zero. Since all
+    joints are revolute, v_WF = J_WF qdot."""
+    _check_finger(finger)
+    q = _check_q(q)
+    phi, q2, q3 = _finger_angles(q, finger)
+    r, _, t1, t2 = _planar(q2, q3, offset)
+    u = _u(finger, phi)
+    # d(r, height)/d q2 and /d q3 from eq. 14-15.
+    dr2 = -L_PROX * np.sin(t1) - offset * np.sin(t2)
+    dh2 = L_PROX * np.cos(t1) + offset * np.cos(t2)
+    dr3 = -offset * np.sin(t2)
+    dh3 = offset * np.cos(t2)
+    J = np.zeros((3, NUM_JOINTS))
+    idx = FINGER_JOINTS[finger]
+    if finger != "f3":
+        J[:, idx[0]] = (L_KNUCKLE + r) * _du_dphi(finger, phi)
+    J[:, idx[-2]] = dr2 * u + dh2 * _Z
+    J[:, idx[-1]] = dr3 * u + dh3 * _Z
+    return J
+
+
+def hand_jacobian(q, offset: float = L_DIST) -> np.ndarray:
+    """(9, 8) stacked [J_WF1; J_WF2; J_WF3] (m/rad, world frame) of the points
+    of fingertip_position for f1, f2, f3 (the hand Jacobian J_h; the fingertip
+    contact forces f_c (9,) map to joint torques as tau = J_h^T f_c)."""
+    return np.vstack([fingertip_jacobian(q, f, offset) for f in FINGERS])
+
+
+def _wrap(a: float) -> float:
+    """Wrap an angle into (-pi, pi]."""
+    a = (a + np.pi) % (2 * np.pi) - np.pi
+    return np.pi if np.isclose(a, -np.pi, rtol=0.0, atol=1e-15) else a
+
+
+_ELBOWS = {"flexed": 1.0, "extended": -1.0}
+
+
+def inverse_kinematics(p_target, finger: str, offset: float = L_DIST,
+                       elbow: str = "flexed", check_limits: bool = True,
+                       plane_tol: float = 1e-9, limit_tol: float = 1e-9
+                       ) -> np.ndarray:
+    """Closed-form IK: joint angles (rad) putting the point at `offset` (m)
+    along `finger`'s distal link at p_target (m, palm = world frame).
+
+    Returns (spread, proximal, distal) for f1/f2, (proximal, distal) for f3,
+    i.e. the entries q[FINGER_JOINTS[finger]].
+
+    The spread is the direction of the target's horizontal offset from the
+    finger base (atan2); then eq. 14-15 are inverted as a planar two-link arm
+    (lengths L_PROX and offset, fixed offsets q_i1, q_i2) about the proximal
+    joint, which is L_KNUCKLE out along u(phi) at z = H_BASE.
+
+    elbow: "flexed" (q3 + q_i2 > 0, the only branch the distal limit allows)
+        or "extended" (the mirror branch, only useful with check_limits=False).
+    check_limits: if True the solution must lie within LIM_SPREAD, LIM_PROX,
+        LIM_DIST (+- limit_tol; values within the tolerance are clipped).
+        For f1/f2 both spread branches (phi with the target in front of the
+        knuckle, and phi + pi with it behind) are tried, in that order.
+    plane_tol: for f3 (no spread joint) the target must satisfy
+        |x - 0| <= plane_tol (m), i.e. lie in its finger plane.
+
+    Raises ValueError (naming the target and finger) if the target is out of
+    reach, out of f3's plane, or needs angles outside the joint limits.
+    """
+    _check_finger(finger)
+    if elbow not in _ELBOWS:
+        raise ValueError(f"elbow must be one of {tuple(_ELBOWS)}, got {elbow!r}")
+    if not offset > 0:
+        raise ValueError(f"offset must be > 0 m, got {offset}")
+    p = np.asarray(p_target, dtype=float).reshape(-1)
+    if p.shape != (3,):
+        raise ValueError(f"p_target must be a 3-vector, got shape {p.shape}")
+    what = f"target {np.array2string(p, precision=6)} m for finger {finger!r}"
+    d = p[:2] - FINGER_BASES[finger]
+    b = p[2] - H_BASE
+
+    # Spread candidates: (phi, signed horizontal distance s along u(phi)).
+    if finger == "f3":
+        if abs(d[0]) > plane_tol:
+            raise ValueError(
+                f"{what} is not in f3's plane x = 0 (|x| = {abs(d[0]):.3g} m "
+                f"> {plane_tol:.3g} m); f3 has no spread joint")
+        candidates = [(None, -d[1])]
+    else:
+        rho = np.hypot(d[0], d[1])
+        if rho < 1e-12:      # on the spread axis: any phi; take 0.
+            candidates = [(0.0, rho)]
+        else:
+            phi0 = np.arctan2(-_SPREAD_SIGN[finger] * d[0], d[1])
+            candidates = [(_wrap(phi0), rho), (_wrap(phi0 + np.pi), -rho)]
+            if check_limits:
+                # The boundary phi = -pi / 0 are the in-limit pi / 0; map them.
+                candidates = [(np.pi if abs(ph + np.pi) <= limit_tol else
+                               0.0 if abs(ph) <= limit_tol else ph, s)
+                              for ph, s in candidates]
+
+    sgn = _ELBOWS[elbow]
+    reach_lo, reach_hi = abs(L_PROX - offset), L_PROX + offset
+    reasons = []
+    for phi, s in candidates:
+        a = s - L_KNUCKLE            # target relative to the proximal joint
+        D2 = a * a + b * b
+        c = (D2 - L_PROX**2 - offset**2) / (2 * L_PROX * offset)
+        if abs(c) > 1 + 1e-12:
+            reasons.append(
+                f"distance {np.sqrt(D2):.6g} m from the proximal joint is "
+                f"outside the reach [{reach_lo:.6g}, {reach_hi:.6g}] m"
+                + ("" if phi is None else f" (spread {phi:.6g} rad)"))
+            continue
+        beta = sgn * np.arccos(np.clip(c, -1.0, 1.0))   # q3 + q_i2
+        t1 = np.arctan2(b, a) - np.arctan2(offset * np.sin(beta),
+                                           L_PROX + offset * np.cos(beta))
+        q2 = _wrap(t1 - Q_OFF_PROX)
+        q3 = _wrap(beta - Q_OFF_DIST)
+        sol = [q2, q3] if phi is None else [phi, q2, q3]
+        if not check_limits:
+            return np.array(sol)
+        lims = ([] if phi is None else [("spread", LIM_SPREAD)]) + [
+            ("proximal", LIM_PROX), ("distal", LIM_DIST)]
+        bad = [f"{n} {v:.6g} not in [{lo:.6g}, {hi:.6g}]"
+               for v, (n, (lo, hi)) in zip(sol, lims)
+               if not lo - limit_tol <= v <= hi + limit_tol]
+        if bad:
+            reasons.append("joint limits violated: " + ", ".join(bad))
+            continue
+        return np.array([np.clip(v, lo, hi) for v, (_, (lo, hi)) in zip(sol, lims)])
+    raise ValueError(f"{what} is unreachable: " + "; ".join(reasons))
+
+
+def skew(r) -> np.ndarray:
+    """[r x]: the (3, 3) skew-symmetric matrix with skew(r) @ f = r x f."""
+    x, y, z = np.asarray(r, dtype=float).reshape(3)
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def grasp_matrix(p_contacts, p_object) -> np.ndarray:
+    """Grasp matrix G (6, 3n) of eq. 1-2, G = [G_1 ... G_n],
+    G_i = [I3; [r_ci x]], r_ci = p_contact_i - p_object (m, world frame).
+
+    p_contacts: (n, 3) contact points p_WCi; p_object: (3,) the object's COM
+    p_WO (the point the wrench is taken about).
+
+    Statics: the contact forces f_c = [f_1; ...; f_n] (N, world frame, applied
+    by the fingers on the object) give the object wrench about its COM
+    [F; tau] = G f_c (N; N m), with F = sum f_i and tau = sum r_ci x f_i.
+    Kinematics (duality): for the rigid object moving with COM velocity v_o and
+    angular velocity w_o (world frame), the contact-point velocities are
+    v_c = G^T [v_o; w_o], since v_ci = v_o + [r_ci x]^T w_o = v_o + w_o x r_ci.
+    """
+    P = np.atleast_2d(np.asarray(p_contacts, dtype=float))
+    if P.shape[1] != 3:
+        raise ValueError(f"p_contacts must be (n, 3), got {P.shape}")
+    p_o = np.asarray(p_object, dtype=float).reshape(3)
+    return np.hstack([contact_map_A(p_c - p_o) for p_c in P])
+
+
+def contact_map_A(r_f) -> np.ndarray:
+    """A_i = [I3; [r_f x]] (6, 3) of eq. 3-4: maps a force f (N, world frame)
+    applied at a point offset r_f (m) from the reference point to the
+    equivalent wrench [f; r_f x f] about that reference point. (G_i of eq. 1-2
+    is A_i with r_f = r_ci.)"""
+    return np.vstack([np.eye(3), skew(r_f)])
+
+
+def _normal_tangential(f, n):
+    f = np.asarray(f, dtype=float).reshape(3)
+    n = np.asarray(n, dtype=float).reshape(3)
+    norm = np.linalg.norm(n)
+    if norm == 0.0:
+        raise ValueError("contact normal n must be nonzero")
+    n = n / norm
+    f_n = float(f @ n)
+    return f_n, float(np.linalg.norm(f - f_n * n))
+
+
+def friction_margin(f, n, mu: float) -> float:
+    """mu f_n - |f_t| (N) for the Coulomb cone: f_n = f . n, f_t = f - f_n n.
+
+    f: force (N) the finger applies on the object; n: contact normal pointing
+    into the object (normalized here); mu: friction coefficient. Positive
+    means strictly inside the cone, 0 on its surface, negative outside.
+    """
+    f_n, f_t = _normal_tangential(f, n)
+    return mu * f_n - f_t
+
+
+def in_friction_cone(f, n, mu: float, tol: float = 0.0) -> bool:
+    """True if f lies in the friction cone |f_t| <= mu f_n with f_n >= 0
+    (a push, not a pull), both to within tol (N). Same conventions as
+    friction_margin."""
+    f_n, f_t = _normal_tangential(f, n)
+    return bool(f_n >= -tol and mu * f_n - f_t >= -tol)

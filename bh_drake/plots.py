@@ -1,0 +1,73 @@
+"""Figures of the paper, drawn from logs only (matplotlib, Agg backend)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from .kinematics import JOINT_NAMES  # noqa: E402
+
+STYLE = {"hosm": ("tab:blue", "-"), "hosm_qc": ("tab:purple", "-"),
+         "smc": ("tab:orange", "-"), "ctc": ("tab:red", "--")}
+LABEL = {"hosm": "HOSM", "hosm_qc": "HOSM (quasi-continuous)", "smc": "SMC",
+         "ctc": "CTC"}
+
+
+def _joint_panels(runs, q_target, joints, title, path: Path):
+    fig, axes = plt.subplots(len(joints), 1, figsize=(7, 2.2 * len(joints)), sharex=True)
+    for ax, name in zip(axes, joints):
+        j = JOINT_NAMES.index(name)
+        for ctrl, run in runs.items():
+            color, ls = STYLE.get(ctrl, ("k", "-"))
+            ax.plot(run["t"], run["q"][:, j], color=color, ls=ls, label=LABEL.get(ctrl, ctrl))
+        ax.axhline(q_target[j], color="k", lw=0.8, ls=":", label="target")
+        ax.set_ylabel(f"{name} (rad)")
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="lower right", fontsize=8)
+    axes[0].set_title(title)
+    axes[-1].set_xlabel("time (s)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def fig3(runs, q_target, out: Path):
+    """Fig 3: the first revolute joint q2 of all fingers and F1's spread."""
+    return _joint_panels(runs, q_target, ["f1_spread", "f1_proximal", "f2_proximal",
+                                          "f3_proximal"],
+                         "Fig 3: spread sp1 and proximal q2, HOSM vs CTC",
+                         out / "fig3_joint_q2_sp1.png")
+
+
+def fig4(runs, q_target, out: Path):
+    """Fig 4: the second revolute joint q3 of all fingers and F2's spread."""
+    return _joint_panels(runs, q_target, ["f2_spread", "f1_distal", "f2_distal",
+                                          "f3_distal"],
+                         "Fig 4: spread sp2 and distal q3, HOSM vs CTC",
+                         out / "fig4_joint_q3_sp2.png")
+
+
+def fig5(runs, out: Path):
+    """Fig 5: F3's joint torques, SMC (top) and HOSM (bottom); each panel has its own
+    torque scale so the HOSM torque's shape is visible (the TV in the titles compares them)."""
+    fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    for ax, ctrl in zip(axes, ("smc", "hosm")):
+        run = runs[ctrl]
+        for name, color in (("f3_proximal", "tab:blue"), ("f3_distal", "tab:green")):
+            j = JOINT_NAMES.index(name)
+            ax.plot(run["t"], run["tau"][:, j], color=color, lw=0.8, label=name)
+        ax.set_title(f"{LABEL[ctrl]}: F3 joint torque "
+                     f"(torque TV {run['metrics']['torque_tv']:.3g} N m/s, all joints)")
+        ax.set_ylabel("torque (N m)")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("time (s)")
+    fig.tight_layout()
+    path = out / "fig5_f3_torque_smc_vs_hosm.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -1,0 +1,67 @@
+"""Running a diagram with a monitor that stops on divergence, keeping the logs."""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import EventStatus
+
+
+@dataclass
+class SimResult:
+    ok: bool
+    t_end: float           # s, simulated time reached
+    wall_time: float       # s
+    message: str = ""
+    simulator: object = None   # keeps the context (and the loggers' data) alive
+
+    @property
+    def context(self):
+        return self.simulator.get_context()
+
+
+def simulate(diagram, duration: float, plant, checks: list[Callable] = (),
+             context=None) -> SimResult:
+    """Advances ``diagram`` to ``duration`` s.
+
+    Every step the plant state must be finite and each ``checks`` item, called
+    as ``check(plant, plant_context)``, may return a string naming a failure
+    (e.g. "object dropped"). The run then stops at that time with ``ok=False``
+    and the message; loggers keep what they recorded up to it.
+    """
+    simulator = Simulator(diagram, context) if context is not None else Simulator(diagram)
+    root = simulator.get_mutable_context()
+
+    def monitor(root_context):
+        pc = plant.GetMyContextFromRoot(root_context)
+        x = plant.GetPositionsAndVelocities(pc)
+        t = root_context.get_time()
+        if not np.all(np.isfinite(x)):
+            return EventStatus.Failed(plant, f"non-finite plant state at t={t:.4f} s")
+        for check in checks:
+            why = check(plant, pc)
+            if why:
+                return EventStatus.Failed(plant, f"{why} at t={t:.4f} s")
+        return EventStatus.Succeeded()
+
+    simulator.set_monitor(monitor)
+    simulator.Initialize()
+    start = time.perf_counter()
+    try:
+        simulator.AdvanceTo(duration)
+        ok, msg = True, ""
+    except RuntimeError as e:
+        ok, msg = False, _monitor_message(str(e))
+    return SimResult(ok, root.get_time(), time.perf_counter() - start, msg, simulator)
+
+
+def _monitor_message(text: str) -> str:
+    # Drake wraps the monitor's message in its own sentence; keep ours.
+    for marker in ("non-finite", "object"):
+        i = text.find(marker)
+        if i >= 0:
+            return text[i:].splitlines()[0].rstrip(". ")
+    return text.strip().splitlines()[0] if text.strip() else "simulation failed"

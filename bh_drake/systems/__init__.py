@@ -1,0 +1,1 @@
+"""Drake LeafSystems of bh_drake, one per module."""

@@ -1,0 +1,31 @@
+"""Joint reference: a quintic rise from rest to the targets, then a hold."""
+from __future__ import annotations
+
+import numpy as np
+from pydrake.polynomial import Polynomial
+from pydrake.trajectories import PiecewisePolynomial
+
+
+def quintic_rise(q0, q1, rise_time: float, hold_until: float) -> PiecewisePolynomial:
+    """q(t) from q0 to q1 in ``rise_time`` s with zero rate and acceleration at
+    both ends (minimum jerk), then constant q1 until ``hold_until`` s.
+
+    With rise_time = 0 it is the paper's step: constant q1 from t = 0.
+    Feed it to ``TrajectorySource(traj, output_derivative_order=1)`` for
+    [q_d; v_d] and to a second source of ``traj.derivative(2)`` for a_d.
+    """
+    q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
+    n = q0.size
+    if rise_time <= 0:
+        return PiecewisePolynomial.ZeroOrderHold([0.0, hold_until],
+                                                 np.column_stack([q1, q1]))
+    T, dq = rise_time, q1 - q0
+    # s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 with tau = t / T (local time of the segment).
+    rise = np.empty((n, 1), dtype=object)
+    hold = np.empty((n, 1), dtype=object)
+    for i in range(n):
+        c = dq[i]
+        rise[i, 0] = Polynomial([q0[i], 0.0, 0.0, 10 * c / T**3, -15 * c / T**4,
+                                 6 * c / T**5])
+        hold[i, 0] = Polynomial([q1[i]])
+    return PiecewisePolynomial([rise, hold], [0.0, T, max(hold_until, 2 * T)])
