@@ -10,7 +10,7 @@ from pathlib import Path
 
 from .config import ConfigError, load_config
 
-SUBCOMMANDS = ("joints", "run", "bench")
+SUBCOMMANDS = ("joints", "grasp", "run", "bench")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -28,6 +28,7 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, metavar="SUBCOMMAND",
                            parser_class=_Parser)
     helps = {"joints": "free-space joint tracking, HOSM vs SMC vs CTC (Figs 3-5)",
+             "grasp": "grasp force control, AFIM vs IMC (Fig 8)",
              "run": "every experiment implemented so far, into DIR/<experiment>/",
              "bench": "real-time factors of the experiments (JSON)"}
     for name in SUBCOMMANDS:
@@ -44,6 +45,9 @@ def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     try:
         cfg = load_config(args.config, args.overrides)
+        if args.command in ("grasp", "run"):
+            from .diagrams import grasp_plan
+            grasp_plan(cfg)       # an ungraspable object is bad input, found now
     except ConfigError as e:
         print(f"bh-drake: error: {e}", file=sys.stderr)
         return 2
@@ -54,6 +58,11 @@ def main(argv=None) -> int:
             from .report import print_joint_table
             runs = run_joints(cfg, args.out)
             print_joint_table({k: r["metrics"] for k, r in runs.items()})
+        elif args.command == "grasp":
+            from .experiments.grasp import run_grasp
+            from .report import print_grasp_table
+            runs = run_grasp(cfg, args.out)
+            print_grasp_table({k: r["metrics"] for k, r in runs.items()})
         elif args.command == "run":
             from .experiments.run_all import run_all
             run_all(cfg, args.out)

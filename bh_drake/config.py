@@ -41,14 +41,16 @@ class HandConfig:
 @dc.dataclass
 class ObjectConfig:
     shape: str = "box"                      # box | sphere | cylinder
-    # box: [x, y, z] edge lengths; sphere: [radius]; cylinder: [radius, length] (m)
-    size: list[float] = dc.field(default_factory=lambda: [0.04, 0.04, 0.04])
+    # box: [x, y, z] edge lengths; sphere: [radius]; cylinder: [radius, length] (m).
+    # Empty: the shape's default (grasp_planning.DEFAULT_SIZES).
+    size: list[float] = dc.field(default_factory=list)
     mass: float = 0.1                       # kg
     hydroelastic_modulus: float = 1e6       # Pa
     friction: float = 0.8                   # dynamic Coulomb coefficient (pair value)
     hunt_crossley_dissipation: float = 5.0  # s/m
     relaxation_time: float = 0.01           # s, SAP's dissipation time scale
-    pedestal_height: float = 0.06           # m, top of the pedestal above the palm top
+    pedestal_height: float = 0.08           # m, top of the pedestal above the palm top
+    resolution_hint: float = 0.008          # m, compliant mesh of spheres and cylinders
 
 
 @dc.dataclass
@@ -86,6 +88,50 @@ class JointsExperimentConfig:
 
 
 @dc.dataclass
+class GraspConfig:
+    desired_force: float = 10.0             # N, F_d per finger (normal component)
+    pregrasp_gap: float = 0.005             # m, tip-to-surface distance of the pre-grasp
+    approach_time: float = 1.0              # s, quintic joint motion to the pre-grasp
+    settle_time: float = 0.2                # s, at the pre-grasp before force control
+    hold_time: float = 3.0                  # s, force control (rise + hold)
+    # Controller's estimate of the contact stiffness = true estimate x this
+    # (1.0: known stiffness; 2.0 or 0.5: the mismatch case).
+    stiffness_scale: float = 1.0
+    drop_distance: float = 0.02             # m, object COM motion that counts as dropped
+    controllers: list[str] = dc.field(default_factory=lambda: ["afim", "imc"])
+
+
+@dc.dataclass
+class ImpedanceConfig:
+    """Eq. 32 per contact normal: M_I (kg), B_I (N s/m), K_I (N/m).
+
+    The paper's M_I = 23, B_I = 70 ring (damping ratio ~0.08 against ~8e3 N/m
+    of contact); M_I = 0.5 with B_I = 300 is overdamped over moduli 1e5-1e7 Pa
+    and closes the pre-grasp gap at F_d / B_I = 3 cm/s."""
+    mass: float = 0.5
+    damping: float = 300.0
+    stiffness: float = 450.0
+
+
+@dc.dataclass
+class AfimConfig:
+    """Eq. 36-37. Force errors enter divided by the stiffness estimate k_est
+    (N/m), so kp and the alpha/beta/gamma gains are dimensionless loop gains
+    (kd in s); w_p, w_d weight the error and its rate in q(t)."""
+    kp0: float = 0.2                        # k_p(0) x k_est, dimensionless
+    kd0: float = 0.002                      # k_d(0) x k_est, s
+    wp: float = 0.02                        # w_p
+    wd: float = 0.001                       # w_d, s
+    alpha1: float = 10000.0                 # 1/s, integral gain of a(t)
+    alpha2: float = 5.0                     # proportional gain of a(t)
+    beta1: float = 0.0                      # integral gain of k_p(t), 1/(m^2 s)
+    beta2: float = 0.0                      # proportional gain of k_p(t), 1/m^2
+    gamma1: float = 0.0                     # integral gain of k_d(t), 1/m^2
+    gamma2: float = 0.0                     # proportional gain of k_d(t), s/m^2
+    rate_filter_time: float = 0.005         # s, low-pass of the force-error rate
+
+
+@dc.dataclass
 class Config:
     preset: str = "default"
     duration: float = 3.0                   # s, joints experiment
@@ -96,6 +142,9 @@ class Config:
     disturbance: DisturbanceConfig = dc.field(default_factory=DisturbanceConfig)
     joint_hosm: JointHosmConfig = dc.field(default_factory=JointHosmConfig)
     joints: JointsExperimentConfig = dc.field(default_factory=JointsExperimentConfig)
+    grasp: GraspConfig = dc.field(default_factory=GraspConfig)
+    impedance: ImpedanceConfig = dc.field(default_factory=ImpedanceConfig)
+    afim: AfimConfig = dc.field(default_factory=AfimConfig)
 
 
 CONTACT_MODELS = ("hydroelastic", "point", "hydroelastic_with_fallback")
@@ -104,6 +153,7 @@ SHAPES = {"box": 3, "sphere": 1, "cylinder": 2}
 HAND_MODELS = ("paper", "bh8_280")
 HOSM_VARIANTS = ("super_twisting", "quasi_continuous")
 JOINT_CONTROLLERS = ("hosm", "hosm_qc", "smc", "ctc")
+GRASP_CONTROLLERS = ("afim", "imc")
 
 
 def preset_path(name_or_path: str) -> Path:
@@ -163,10 +213,11 @@ def apply_override(cfg: Config, item: str) -> None:
         value = yaml_load_data(f"v: {text}")["v"] if text.strip() else None
     except RuntimeError:
         value = text
-    setattr(node, field, _coerce(key, text, value, old))
+    ftype = {f.name: f.type for f in dc.fields(node)}[field]
+    setattr(node, field, _coerce(key, text, value, old, ftype))
 
 
-def _coerce(key: str, text: str, value: Any, old: Any) -> Any:
+def _coerce(key: str, text: str, value: Any, old: Any, ftype=None) -> Any:
     if isinstance(old, bool):
         if isinstance(value, bool):
             return value
@@ -186,7 +237,7 @@ def _coerce(key: str, text: str, value: Any, old: Any) -> Any:
     if isinstance(old, list):
         if not isinstance(value, list):
             value = [value]
-        if old and isinstance(old[0], float):
+        if ftype == list[float]:
             if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
                 raise ConfigError(key, text, "a list of numbers, e.g. [0.04, 0.04, 0.04]")
             return [float(v) for v in value]
@@ -217,6 +268,9 @@ def validate(cfg: Config) -> None:
     _choice("hand.model", cfg.hand.model, HAND_MODELS)
     o = cfg.object
     _choice("object.shape", o.shape, tuple(SHAPES))
+    if not o.size:
+        from .grasp_planning import DEFAULT_SIZES
+        o.size = list(DEFAULT_SIZES[o.shape])
     if len(o.size) != SHAPES[o.shape]:
         raise ConfigError("object.size", o.size,
                           f"{SHAPES[o.shape]} numbers for a {o.shape} "
@@ -229,6 +283,7 @@ def validate(cfg: Config) -> None:
     _positive("object.hunt_crossley_dissipation", o.hunt_crossley_dissipation, True)
     _positive("object.relaxation_time", o.relaxation_time, True)
     _positive("object.pedestal_height", o.pedestal_height)
+    _positive("object.resolution_hint", o.resolution_hint)
     _positive("uncertainty.mass_scale", cfg.uncertainty.mass_scale)
     _positive("disturbance.amplitude", cfg.disturbance.amplitude, True)
     _positive("disturbance.frequency", cfg.disturbance.frequency, True)
@@ -250,6 +305,23 @@ def validate(cfg: Config) -> None:
         raise ConfigError("joints.controllers", j.controllers, "a non-empty list")
     for c in j.controllers:
         _choice("joints.controllers", c, JOINT_CONTROLLERS)
+    g = cfg.grasp
+    _positive("grasp.desired_force", g.desired_force)
+    _positive("grasp.pregrasp_gap", g.pregrasp_gap)
+    _positive("grasp.approach_time", g.approach_time)
+    _positive("grasp.settle_time", g.settle_time, True)
+    _positive("grasp.hold_time", g.hold_time)
+    _positive("grasp.stiffness_scale", g.stiffness_scale)
+    _positive("grasp.drop_distance", g.drop_distance)
+    if not g.controllers:
+        raise ConfigError("grasp.controllers", g.controllers, "a non-empty list")
+    for c in g.controllers:
+        _choice("grasp.controllers", c, GRASP_CONTROLLERS)
+    _positive("impedance.mass", cfg.impedance.mass)
+    _positive("impedance.damping", cfg.impedance.damping, True)
+    _positive("impedance.stiffness", cfg.impedance.stiffness, True)
+    for f in dc.fields(cfg.afim):
+        _positive(f"afim.{f.name}", getattr(cfg.afim, f.name), f.name != "rate_filter_time")
 
 
 def to_dict(cfg: Config) -> dict:

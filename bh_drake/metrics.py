@@ -39,3 +39,39 @@ def joint_metrics(t, q, q_target, q_desired, tau) -> dict:
 
 def all_finite(metrics: dict) -> bool:
     return all(np.isfinite(v) for v in metrics.values() if isinstance(v, (int, float)))
+
+
+def grasp_metrics(t, fn, ft_norm, mu, desired_force, t_grasp, dropped: bool) -> dict:
+    """Grasp-force metrics over the hold (t >= t_grasp, force control on).
+
+    t: (N,) s; fn: (N, 3) normal force per finger (N); ft_norm: (N, 3) |tangential|
+    (N); mu: friction coefficient.
+
+    - force_ss_error_n: max over fingers of |mean F_n - F_d| over the last 20%.
+    - force_overshoot_n: max over fingers of (peak F_n - settled F_n), the
+      settled value being that last-20% mean: the step-response overshoot.
+    - force_rise_time_s: time after t_grasp until every finger has reached 90%
+      of its settled value.
+    - min_friction_margin_n: min of mu F_n - |f_t| over the fingers, from the
+      rise time to the end (the established grasp).
+    - object_dropped: whether the run stopped because the object left the grasp.
+    """
+    t, fn, ft_norm = np.asarray(t), np.asarray(fn), np.asarray(ft_norm)
+    hold = t >= t_grasp
+    th, fh, fth = t[hold], fn[hold], ft_norm[hold]
+    if th.size < 10:
+        nan = float("nan")
+        return {"force_ss_error_n": nan, "force_overshoot_n": nan, "force_rise_time_s": nan,
+                "object_dropped": bool(dropped), "min_friction_margin_n": nan}
+    tail = th >= th[0] + 0.8 * (th[-1] - th[0])
+    settled = fh[tail].mean(axis=0)
+    ss = float(np.max(np.abs(settled - desired_force)))
+    overshoot = float(max(0.0, np.max(fh.max(axis=0) - settled)))
+    reached = fh >= 0.9 * settled
+    first = [np.argmax(reached[:, i]) if reached[:, i].any() else th.size - 1
+             for i in range(fh.shape[1])]
+    k_rise = int(max(first))
+    rise = float(th[k_rise] - t_grasp)
+    margin = float(np.min(mu * fh[k_rise:] - fth[k_rise:]))
+    return {"force_ss_error_n": ss, "force_overshoot_n": overshoot, "force_rise_time_s": rise,
+            "object_dropped": bool(dropped), "min_friction_margin_n": margin}

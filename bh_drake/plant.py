@@ -20,6 +20,7 @@ from pydrake.multibody.plant import (AddMultibodyPlant, CoulombFriction,
 from pydrake.multibody.tree import SpatialInertia, UnitInertia
 
 from .config import Config, ObjectConfig
+from .grasp_planning import object_half_height
 from .kinematics import JOINT_NAMES
 
 MODEL_PATH = Path(__file__).resolve().parent.parent / "models" / "barrett.sdf"
@@ -91,8 +92,12 @@ class Handles:
     object_body: object = None
 
 
-def build_plant(builder, cfg: Config, with_object: bool = False) -> Handles:
-    """Adds the simulated plant (discrete, SAP, hydroelastic) to ``builder``."""
+def build_plant(builder, cfg: Config, with_object: bool = False, p_WO=None,
+                with_pedestal: bool = True) -> Handles:
+    """Adds the simulated plant (discrete, SAP, hydroelastic) to ``builder``.
+
+    The object (if any) rests on the pedestal with its centre at ``p_WO`` (m, W;
+    default: above the palm centre), its axes along W's."""
     plant_config = MultibodyPlantConfig(
         time_step=cfg.plant.time_step,
         contact_model=cfg.plant.contact_model,
@@ -101,7 +106,7 @@ def build_plant(builder, cfg: Config, with_object: bool = False) -> Handles:
     plant, scene_graph = AddMultibodyPlant(plant_config, builder)
     friction = cfg.object.friction if with_object else None
     hand = add_hand(plant, 1.0, cfg.hand.model, friction)
-    body = add_object(plant, cfg.object) if with_object else None
+    body = add_object(plant, cfg.object, p_WO, with_pedestal) if with_object else None
     plant.Finalize()
     names = [plant.get_joint(j).name() for j in plant.GetJointIndices(hand)
              if plant.get_joint(j).num_velocities() == 1]
@@ -128,12 +133,7 @@ def object_shape(o: ObjectConfig):
     return Cylinder(o.size[0], o.size[1])
 
 
-def object_half_height(o: ObjectConfig) -> float:
-    return {"box": lambda s: s[2] / 2, "sphere": lambda s: s[0],
-            "cylinder": lambda s: s[1] / 2}[o.shape](o.size)
-
-
-def add_object(plant: MultibodyPlant, o: ObjectConfig):
+def add_object(plant: MultibodyPlant, o: ObjectConfig, p_WO=None, with_pedestal=True):
     """A free, compliant-hydroelastic object resting on a rigid pedestal.
 
     The object carries the contact compliance (its modulus is the known
@@ -146,23 +146,27 @@ def add_object(plant: MultibodyPlant, o: ObjectConfig):
                        friction=CoulombFriction(o.friction, o.friction),
                        properties=props)
     props.AddProperty("material", "relaxation_time", o.relaxation_time)
-    AddCompliantHydroelasticProperties(resolution_hint=min(o.size) / 2,
+    AddCompliantHydroelasticProperties(resolution_hint=o.resolution_hint,
                                        hydroelastic_modulus=o.hydroelastic_modulus,
                                        properties=props)
     shape = object_shape(o)
     plant.RegisterCollisionGeometry(body, RigidTransform(), shape, "object_collision", props)
     plant.RegisterVisualGeometry(body, RigidTransform(), shape, "object_visual",
                                  np.array([0.9, 0.7, 0.2, 1.0]))
+    if p_WO is None:
+        p_WO = [0.0, 0.0, PALM_TOP_Z + o.pedestal_height + object_half_height(o.shape, o.size)]
+    p_WO = np.asarray(p_WO, float)
+    plant.SetDefaultFloatingBaseBodyPose(body, RigidTransform(p_WO))
+    if not with_pedestal:
+        return body
     # Pedestal: a thin rigid post from the palm top up to the object's base.
     ped_props = ProximityProperties()
     AddContactMaterial(friction=CoulombFriction(0.5, 0.5), properties=ped_props)
     AddRigidHydroelasticProperties(properties=ped_props)
     ped = Box(0.02, 0.02, o.pedestal_height)
-    X_WPed = RigidTransform([0, 0, PALM_TOP_Z + o.pedestal_height / 2])
+    X_WPed = RigidTransform([p_WO[0], p_WO[1], PALM_TOP_Z + o.pedestal_height / 2])
     plant.RegisterCollisionGeometry(plant.world_body(), X_WPed, ped, "pedestal_collision",
                                     ped_props)
     plant.RegisterVisualGeometry(plant.world_body(), X_WPed, ped, "pedestal_visual",
                                  np.array([0.5, 0.5, 0.5, 1.0]))
-    plant.SetDefaultFloatingBaseBodyPose(body, RigidTransform(
-        [0, 0, PALM_TOP_Z + o.pedestal_height + object_half_height(o)]))
     return body

@@ -4,6 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -68,6 +69,36 @@ def fig5(runs, out: Path):
     axes[-1].set_xlabel("time (s)")
     fig.tight_layout()
     path = out / "fig5_f3_torque_smc_vs_hosm.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+GRASP_STYLE = {"afim": ("tab:blue", "-", "AFIM"), "imc": ("tab:red", "--", "IMC")}
+
+
+def fig8(runs, desired_force, out: Path):
+    """Fig 8: normal contact force of each finger vs time, AFIM vs IMC, F_d marked."""
+    fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+    for i, ax in enumerate(axes):
+        for name, run in runs.items():
+            color, ls, label = GRASP_STYLE.get(name, ("k", "-", name))
+            t = run["t"] - run["t_grasp"]
+            keep = t >= -0.05
+            f = run["normal_forces"][:, i]
+            hold = t >= 0
+            tail = t >= 0.8 * t[-1]
+            err = abs(f[hold & tail].mean() - desired_force) if (hold & tail).any() else np.nan
+            ax.plot(t[keep], f[keep], color=color, ls=ls, lw=1.2,
+                    label=f"{label} (steady-state error {err:.3g} N)")
+        ax.axhline(desired_force, color="k", ls=":", lw=0.9, label="F_d")
+        ax.set_ylabel(f"F{i + 1} normal force (N)")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="lower right", fontsize=8)
+    axes[0].set_title("Fig 8: normal contact forces, AFIM vs IMC")
+    axes[-1].set_xlabel("time since force control started (s)")
+    fig.tight_layout()
+    path = out / "fig8_normal_forces_afim_vs_imc.png"
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path

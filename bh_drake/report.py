@@ -18,10 +18,24 @@ def format_table(metrics: dict, claims: dict) -> str:
         vals = []
         for n in names:
             v = metrics[n].get(k)
-            vals.append(f"{v:>11.4g}" if isinstance(v, (int, float)) else f"{str(v):>11}")
+            num = isinstance(v, (int, float)) and not isinstance(v, bool)
+            vals.append(f"{v:>11.4g}" if num else f"{str(v):>11}")
         lines.append(f"{k:<{w}}  " + "  ".join(vals) + f"  {claims[k]}")
     return "\n".join(lines)
 
 
 def print_joint_table(metrics: dict) -> None:
     print(format_table(metrics, JOINT_CLAIMS))
+
+
+GRASP_CLAIMS = {
+    "force_ss_error_n": "IMC leaves a steady-state error, AFIM minimises it (Fig 8)",
+    "force_overshoot_n": "AFIM reduces the overshoot (Fig 8)",
+    "force_rise_time_s": "(not given)",
+    "min_friction_margin_n": "(not given; > 0 means no slip)",
+    "object_dropped": "(the object is held)",
+}
+
+
+def print_grasp_table(metrics: dict) -> None:
+    print(format_table(metrics, GRASP_CLAIMS))

@@ -1,0 +1,82 @@
+"""Grasp force control, AFIM vs IMC (the paper's Fig 8)."""
+from pathlib import Path
+
+import numpy as np
+
+from .. import plots
+from ..config import Config
+from ..diagrams import build_grasp_diagram
+from ..metrics import grasp_metrics
+from ..simulation import simulate
+from .common import ExperimentFailed, write_metrics
+
+
+def object_drop_check(p_WO0, drop_distance: float):
+    """A simulate() check: the object's COM has left its place by ``drop_distance``."""
+    p0 = np.asarray(p_WO0, float)
+
+    def check(plant, context):
+        body = plant.GetBodyByName("object")
+        p = plant.EvalBodyPoseInWorld(context, body).translation()
+        d = np.linalg.norm(p - p0)
+        return f"object dropped ({1e3 * d:.1f} mm from its grasp position)" \
+            if d > drop_distance else ""
+    return check
+
+
+def simulate_grasp(cfg: Config, mode: str) -> dict:
+    """Approach, then force control with ``mode`` ('afim' or 'imc'); logs + metrics."""
+    gd = build_grasp_diagram(cfg, mode)
+    t_end = gd.t_grasp + cfg.grasp.hold_time
+    res = simulate(gd.diagram, t_end, gd.handles.plant,
+                   checks=[object_drop_check(gd.plan.p_WO, cfg.grasp.drop_distance)])
+    ctx = res.context
+    logs = {name: lg.FindLog(ctx) for name, lg in gd.loggers.items()}
+    t = logs["normal_forces"].sample_times().copy()
+    fn = logs["normal_forces"].data().T.copy()
+    f = logs["contact_forces"].data().T.reshape(-1, 3, 3)
+    n = logs["contact_normals"].data().T.reshape(-1, 3, 3)
+    ft = f - fn[:, :, None] * n
+    run = {"t": t, "normal_forces": fn, "contact_forces": f, "contact_normals": n,
+           "tangential_forces": np.linalg.norm(ft, axis=2),
+           "desired_position": logs["desired_position"].data().T.copy(),
+           "regulated_position": logs["regulated_position"].data().T.copy(),
+           "hand_state": logs["state"].data().T.copy(),
+           "object_state": logs["object_state"].data().T.copy(),
+           "torque": logs["torque"].data().T.copy(),
+           "phase": logs["phase"].data().ravel().copy(),
+           "ok": res.ok, "message": res.message, "t_end": res.t_end,
+           "wall_time": res.wall_time, "t_grasp": gd.t_grasp,
+           "stiffness_true": gd.stiffness_true, "stiffness_estimate": gd.stiffness_estimate,
+           "plan": gd.plan}
+    dropped = (not res.ok) and "object dropped" in res.message
+    run["metrics"] = grasp_metrics(t, fn, run["tangential_forces"], cfg.object.friction,
+                                   cfg.grasp.desired_force, gd.t_grasp, dropped)
+    return run
+
+
+def run_grasp(cfg: Config, out: Path | str | None = None) -> dict:
+    """Runs each of ``cfg.grasp.controllers`` and writes metrics.json,
+    fig8_normal_forces_afim_vs_imc.png and log.npz into ``out``.
+    Raises ExperimentFailed (after writing) if a run stopped early."""
+    runs = {name: simulate_grasp(cfg, name) for name in cfg.grasp.controllers}
+    if out is None:
+        return runs
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    any_run = next(iter(runs.values()))
+    extra = {"status": {k: ("ok" if r["ok"] else r["message"]) for k, r in runs.items()},
+             "contact_stiffness_n_per_m": {"true_at_desired_force": any_run["stiffness_true"],
+                                           "controller_estimate":
+                                               any_run["stiffness_estimate"]},
+             "object_position_m": any_run["plan"].p_WO.tolist()}
+    write_metrics(out, "grasp", cfg, {k: r["metrics"] for k, r in runs.items()}, extra)
+    keys = ("t", "normal_forces", "contact_forces", "contact_normals", "desired_position",
+            "regulated_position", "hand_state", "object_state", "torque", "phase")
+    np.savez_compressed(out / "log.npz", t_grasp=any_run["t_grasp"],
+                        **{f"{k}_{key}": r[key] for k, r in runs.items() for key in keys})
+    plots.fig8(runs, cfg.grasp.desired_force, out)
+    failures = {k: r["message"] for k, r in runs.items() if not r["ok"]}
+    if failures:
+        raise ExperimentFailed("; ".join(f"{k}: {m}" for k, m in failures.items()))
+    return runs

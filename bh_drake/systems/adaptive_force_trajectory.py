@@ -1,0 +1,99 @@
+"""AFIM's online desired fingertip position along each contact normal (eq. 36-37)."""
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+# Discrete state layout, 3 fingers each.
+INT_Q, INT_QE, INT_QED, E_PREV, ED_FILT, XD_PREV, XD_RATE, CONTACT = range(8)
+ROWS = 8
+
+
+class AdaptiveForceTrajectory(LeafSystem):
+    r"""X_d(t) = a(t) + k_p(t) e(t) + k_d(t) de(t)   (eq. 36), per finger.
+
+    @system
+    name: AdaptiveForceTrajectory
+    input_ports:
+    - normal_forces      F_n (N), 3: measured push force of each finger
+    output_ports:
+    - desired_position   X_d (m), 3: along each push direction, 0 = nominal surface
+    - desired_rate       dX_d/dt (m/s), 3
+    @endsystem
+
+    X is the fingertip's coordinate along the push direction n_i (into the
+    object). The force error e_F = F_d - F_n enters normalised by the
+    controller's stiffness estimate, e = e_F / k_est (m), so the gains are
+    dimensionless loop gains (the paper leaves their units open). With
+    q = w_p e + w_d de (eq. 37):
+
+        a   = a(0) + alpha1 int q + alpha2 q,      a(0) = F_d / k_est
+        k_p = k_p(0) + beta1 int q e + beta2 q e
+        k_d = k_d(0) + gamma1 int q de + gamma2 q de
+
+    de is the force-error rate through a first-order low-pass (the hydroelastic
+    force is piecewise smooth in the mesh). The integrals start at the first
+    contact (F_n > 5% of F_d, latched): before it the finger closes on X_d with
+    frozen adaptation, so free motion does not wind them up. Nothing changes
+    before ``start_time``. Discrete state, updated every ``time_step`` by
+    explicit Euler. With a one-step-old force, k_p(0) + alpha2 w_p must stay
+    well below ~0.7 (design.md section 3); the paper's k_p(0) = 1.4 oscillates.
+    """
+
+    def __init__(self, desired_force: float, stiffness_estimate, gains, time_step: float,
+                 start_time: float = 0.0):
+        super().__init__()
+        self._fd = float(desired_force)
+        self._k = np.broadcast_to(np.asarray(stiffness_estimate, float), (3,)).copy()
+        self._g = gains
+        self._dt = float(time_step)
+        self._t0 = float(start_time)
+        self._a0 = self._fd / self._k
+        self._force = self.DeclareVectorInputPort("normal_forces", 3)
+        x0 = np.zeros((ROWS, 3))
+        x0[E_PREV] = self._fd / self._k
+        x0[XD_PREV] = self._law(x0, x0[E_PREV], 0.0)
+        self._state = self.DeclareDiscreteState(x0.ravel())
+        self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
+        self.DeclareVectorOutputPort("desired_position", 3, self._calc_xd,
+                                     prerequisites_of_calc={self.xd_ticket()})
+        self.DeclareVectorOutputPort("desired_rate", 3, self._calc_rate,
+                                     prerequisites_of_calc={self.xd_ticket()})
+
+    def get_input_port_normal_forces(self):
+        return self._force
+
+    def _law(self, x, e, ed):
+        g = self._g
+        q = g.wp * e + g.wd * ed
+        a = self._a0 + g.alpha1 * x[INT_Q] + g.alpha2 * q
+        kp = g.kp0 + g.beta1 * x[INT_QE] + g.beta2 * q * e
+        kd = g.kd0 + g.gamma1 * x[INT_QED] + g.gamma2 * q * ed
+        return a + kp * e + kd * ed
+
+    def _update(self, context, discrete_state):
+        x = context.get_discrete_state(0).get_value().reshape(ROWS, 3).copy()
+        if context.get_time() < self._t0 - 0.5 * self._dt:
+            return
+        g, dt = self._g, self._dt
+        fn = self._force.Eval(context)
+        e = (self._fd - fn) / self._k
+        raw_rate = (e - x[E_PREV]) / dt
+        beta = dt / (g.rate_filter_time + dt)
+        ed = x[ED_FILT] + beta * (raw_rate - x[ED_FILT])
+        contact = np.maximum(x[CONTACT], (fn > 0.05 * self._fd).astype(float))
+        q = g.wp * e + g.wd * ed
+        x[INT_Q] += contact * q * dt
+        x[INT_QE] += contact * q * e * dt
+        x[INT_QED] += contact * q * ed * dt
+        x[E_PREV], x[ED_FILT], x[CONTACT] = e, ed, contact
+        xd = self._law(x, e, ed)
+        x[XD_RATE] = (xd - x[XD_PREV]) / dt
+        x[XD_PREV] = xd
+        discrete_state.set_value(0, x.ravel())
+
+    def _calc_xd(self, context, output: BasicVector):
+        x = context.get_discrete_state(0).get_value().reshape(ROWS, 3)
+        output.SetFromVector(x[XD_PREV])
+
+    def _calc_rate(self, context, output: BasicVector):
+        x = context.get_discrete_state(0).get_value().reshape(ROWS, 3)
+        output.SetFromVector(x[XD_RATE])

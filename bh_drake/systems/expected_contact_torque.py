@@ -1,0 +1,56 @@
+"""Joint torques that carry the contact force the reference should produce."""
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from .. import kinematics as kin
+
+
+class ExpectedContactTorque(LeafSystem):
+    r"""tau_ff = sum_i J_i(q)^T n_i F_model(X_r,i), F_model(X) = c max(X, 0)^2.
+
+    @system
+    name: ExpectedContactTorque
+    input_ports:
+    - estimated_state      [q; v] (rad, rad/s), 16
+    - regulated_position   X_r (m), 3: fingertip references along the push directions
+    output_ports:
+    - generalized_force    tau_ff (N m), 8
+    @endsystem
+
+    The finger dynamics in contact are M a + C v + G + J^T f = tau (eq. 17 with
+    the contact force). These fingers are light (about 0.014 kg at the tip),
+    so a joint servo with poles at tens of 1/s is ~10 N/m along the normal,
+    against ~8e3 N/m of contact: tracking X_r in contact needs the contact
+    force in the torque. This system supplies the force the *model* says the
+    object returns at X_r (the known stiffness; ``c`` from
+    ``grasp_planning.contact_force_coefficient``), not the measured one: fed
+    back, a one-step-old measured force makes the finger neutrally stable
+    against the object (measured here: it drifts to 3x F_d, and chatters with
+    the sliding-mode term). The sliding-mode controller's integral absorbs
+    what the model gets wrong, so the tip ends at X_r. J_i is the tip-sphere
+    centre's Jacobian (the normal force's line passes through it).
+    """
+
+    def __init__(self, normals, coefficient):
+        super().__init__()
+        self._n = np.asarray(normals, float).reshape(3, 3)
+        self._c = np.broadcast_to(np.asarray(coefficient, float), (3,)).copy()
+        self._x = self.DeclareVectorInputPort("estimated_state", 16)
+        self._xr = self.DeclareVectorInputPort("regulated_position", 3)
+        self.DeclareVectorOutputPort("generalized_force", 8, self._calc,
+                                     prerequisites_of_calc={self.all_input_ports_ticket()})
+
+    def expected_forces(self, x_r) -> np.ndarray:
+        """F_model (N) per finger for references X_r (m)."""
+        return self._c * np.maximum(np.asarray(x_r, float), 0.0) ** 2
+
+    def _calc(self, context, output: BasicVector):
+        forces = self.expected_forces(self._xr.Eval(context))
+        tau = np.zeros(8)
+        if np.any(forces):
+            q = self._x.Eval(context)[:8]
+            for i, finger in enumerate(kin.FINGERS):
+                if forces[i] > 0:
+                    J = kin.fingertip_jacobian(q, finger, offset=kin.L_TIP_CENTER)
+                    tau += J.T @ (self._n[i] * forces[i])
+        output.SetFromVector(tau)

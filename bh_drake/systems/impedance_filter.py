@@ -1,0 +1,74 @@
+"""The impedance filter of eq. 32 along each contact normal."""
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+
+class ImpedanceFilter(LeafSystem):
+    r"""Regulated fingertip reference X_r from X_d and the force error.
+
+    @system
+    name: ImpedanceFilter
+    input_ports:
+    - desired_position     X_d (m), 3
+    - normal_forces        F_n (N), 3
+    output_ports:
+    - regulated_position     X_r (m), 3
+    - regulated_rate         dX_r/dt (m/s), 3
+    - regulated_acceleration d2X_r/dt2 (m/s^2), 3
+    @endsystem
+
+    Per finger, with X along the push direction into the object::
+
+        M_I X_r'' + B_I X_r' + K_I (X_r - X_d) = F_d - F_n
+
+    which is eq. 32 with X measured the other way (the paper's X_d - X_r: a
+    force below F_d drives X_r deeper than X_d) and X_d's rates set to zero.
+    The rates matter: AFIM's X_d moves with the force error, and its rate,
+    passed through B_I / M_I (~600 1/s), closes a derivative loop on a
+    one-step-old force that diverged in every run measured; with X_d entering
+    through K_I alone the filter low-passes it. For IMC (X_d constant) the two
+    forms are the same. Units: M_I kg, B_I N s/m, K_I N/m.
+    State [X_r, X_r'] starts at ``x0`` (the pre-grasp, -gap) and is held
+    until ``start_time``; discrete, semi-implicit Euler every ``time_step``.
+    IMC, the paper's baseline, is this filter with X_d fixed at the nominal
+    surface (X_d = 0, no adaptation).
+    """
+
+    def __init__(self, mass, damping, stiffness, desired_force, time_step, x0,
+                 start_time: float = 0.0):
+        super().__init__()
+        self._m, self._b, self._k = float(mass), float(damping), float(stiffness)
+        self._fd = float(desired_force)
+        self._dt = float(time_step)
+        self._t0 = float(start_time)
+        self._xd = self.DeclareVectorInputPort("desired_position", 3)
+        self._fn = self.DeclareVectorInputPort("normal_forces", 3)
+        x0 = np.broadcast_to(np.asarray(x0, float), (3,))
+        self.DeclareDiscreteState(np.concatenate([x0, np.zeros(3), np.zeros(3)]))
+        self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
+        for name, lo in (("regulated_position", 0), ("regulated_rate", 3),
+                         ("regulated_acceleration", 6)):
+            self.DeclareVectorOutputPort(name, 3, self._slice(lo),
+                                         prerequisites_of_calc={self.xd_ticket()})
+
+    def _slice(self, lo):
+        def calc(context, output: BasicVector):
+            output.SetFromVector(context.get_discrete_state(0).get_value()[lo:lo + 3])
+        return calc
+
+    def get_input_port_desired_position(self):
+        return self._xd
+
+    def get_input_port_normal_forces(self):
+        return self._fn
+
+    def _update(self, context, discrete_state):
+        if context.get_time() < self._t0 - 0.5 * self._dt:
+            return
+        x = context.get_discrete_state(0).get_value()
+        xr, vr = x[:3], x[3:6]
+        e_f = self._fd - self._fn.Eval(context)
+        acc = (e_f - self._b * vr - self._k * (xr - self._xd.Eval(context))) / self._m
+        vr = vr + self._dt * acc
+        xr = xr + self._dt * vr
+        discrete_state.set_value(0, np.concatenate([xr, vr, acc]))

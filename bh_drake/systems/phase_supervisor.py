@@ -1,0 +1,51 @@
+"""Which phase the experiment is in, and which torque/reference source is live."""
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import InputPortIndex, LeafSystem
+
+
+class PhaseSupervisor(LeafSystem):
+    """Phase index k (discrete state) from the phases' start times.
+
+    @system
+    name: PhaseSupervisor
+    output_ports:
+    - phase            k as a float vector (for logging)
+    - port_selector    InputPortIndex(k + 1), for Drake's PortSwitch
+    @endsystem
+
+    A PortSwitch's selector is its input 0; declare its data inputs in phase
+    order after it, so phase k's input has index k + 1.
+
+    Phase k begins at ``start_times[k]`` (start_times[0] = 0). The state changes
+    in a periodic update at the plant's step, so every system sees the switch
+    at the same tick.
+    """
+
+    def __init__(self, start_times, time_step: float):
+        super().__init__()
+        self._starts = np.asarray(start_times, float)
+        self.DeclareDiscreteState(1)
+        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
+        self.DeclareVectorOutputPort("phase", 1, self._calc_phase,
+                                     prerequisites_of_calc={self.xd_ticket()})
+        self.DeclareAbstractOutputPort(
+            "port_selector", lambda: AbstractValue.Make(InputPortIndex(1)),
+            self._calc_selector, prerequisites_of_calc={self.xd_ticket()})
+
+    def _update(self, context, discrete_state):
+        t = context.get_time()
+        k = int(np.searchsorted(self._starts, t + 1e-9, side="right") - 1)
+        discrete_state.set_value(0, [max(k, 0)])
+
+    def _calc_phase(self, context, output):
+        output.SetFromVector(context.get_discrete_state(0).get_value())
+
+    def _calc_selector(self, context, output):
+        output.set_value(InputPortIndex(int(context.get_discrete_state(0).get_value()[0]) + 1))
+
+    def get_output_port_phase(self):
+        return self.get_output_port(0)
+
+    def get_output_port_selector(self):
+        return self.get_output_port(1)
