@@ -38,11 +38,18 @@ def _parser() -> argparse.ArgumentParser:
                        help="YAML file or preset name (configs/NAME.yaml: default, paper)")
         s.add_argument("--set", dest="overrides", action="append", default=[],
                        metavar="KEY=VALUE", help="override one config key (repeatable)")
+        s.add_argument("--meshcat", action="store_true",
+                       help="show the runs in Meshcat (localhost only) and write "
+                            "DIR/replay*.html")
     return p
 
 
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
+    if args.meshcat and args.command == "bench":
+        print("bh-drake: error: --meshcat is not available with bench (allowed: joints, "
+              "grasp, run; benchmarks run without visualization)", file=sys.stderr)
+        return 2
     try:
         cfg = load_config(args.config, args.overrides)
         if args.command in ("grasp", "run"):
@@ -52,20 +59,24 @@ def main(argv=None) -> int:
         print(f"bh-drake: error: {e}", file=sys.stderr)
         return 2
     from .experiments.common import ExperimentFailed
+    meshcat = None
+    if args.meshcat:
+        from .visualization import start_meshcat
+        meshcat = start_meshcat()
     try:
         if args.command == "joints":
             from .experiments.joints import run_joints
             from .report import print_joint_table
-            runs = run_joints(cfg, args.out)
+            runs = run_joints(cfg, args.out, meshcat)
             print_joint_table({k: r["metrics"] for k, r in runs.items()})
         elif args.command == "grasp":
             from .experiments.grasp import run_grasp
             from .report import print_grasp_table
-            runs = run_grasp(cfg, args.out)
+            runs = run_grasp(cfg, args.out, meshcat)
             print_grasp_table({k: r["metrics"] for k, r in runs.items()})
         elif args.command == "run":
             from .experiments.run_all import run_all
-            run_all(cfg, args.out)
+            run_all(cfg, args.out, meshcat)
         elif args.command == "bench":
             from .bench import run_bench
             run_bench(cfg, args.out)

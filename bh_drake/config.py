@@ -129,6 +129,7 @@ class AfimConfig:
     gamma1: float = 0.0                     # integral gain of k_d(t), 1/m^2
     gamma2: float = 0.0                     # proportional gain of k_d(t), s/m^2
     rate_filter_time: float = 0.005         # s, low-pass of the force-error rate
+    integrate_above: float = 0.5            # integrals start when F_n > this x F_d
 
 
 @dc.dataclass
@@ -217,12 +218,26 @@ def apply_override(cfg: Config, item: str) -> None:
     setattr(node, field, _coerce(key, text, value, old, ftype))
 
 
+def _number_or_text(v):
+    if isinstance(v, str):
+        try:
+            return float(v)
+        except ValueError:
+            return v
+    return v
+
+
 def _coerce(key: str, text: str, value: Any, old: Any, ftype=None) -> Any:
     if isinstance(old, bool):
         if isinstance(value, bool):
             return value
         raise ConfigError(key, text, "true or false")
     if isinstance(old, float):
+        if isinstance(value, str):      # YAML 1.1 reads 1e5 (no dot) as a string
+            try:
+                value = float(value)
+            except ValueError:
+                pass
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             return float(value)
         raise ConfigError(key, text, "a number")
@@ -238,6 +253,7 @@ def _coerce(key: str, text: str, value: Any, old: Any, ftype=None) -> Any:
         if not isinstance(value, list):
             value = [value]
         if ftype == list[float]:
+            value = [_number_or_text(v) for v in value]
             if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
                 raise ConfigError(key, text, "a list of numbers, e.g. [0.04, 0.04, 0.04]")
             return [float(v) for v in value]
@@ -322,6 +338,8 @@ def validate(cfg: Config) -> None:
     _positive("impedance.stiffness", cfg.impedance.stiffness, True)
     for f in dc.fields(cfg.afim):
         _positive(f"afim.{f.name}", getattr(cfg.afim, f.name), f.name != "rate_filter_time")
+    if cfg.afim.integrate_above >= 1:
+        raise ConfigError("afim.integrate_above", cfg.afim.integrate_above, "a fraction < 1")
 
 
 def to_dict(cfg: Config) -> dict:

@@ -60,7 +60,7 @@ class JointDiagram:
 
 
 def build_joint_tracking_diagram(cfg: Config, controller: str | None,
-                                 replay: tuple | None = None) -> JointDiagram:
+                                 replay: tuple | None = None, meshcat=None) -> JointDiagram:
     """Free-space joint tracking (Figs 3-5): reference -> controller -> (+ disturbance) -> plant.
 
     ``controller=None`` applies zero torque, or with ``replay=(t, tau)`` the
@@ -108,7 +108,15 @@ def build_joint_tracking_diagram(cfg: Config, controller: str | None,
     builder.Connect(sine.get_output_port(0), adder.get_input_port(1))
     # B = I (one actuator per joint, in joint order), so tau is the actuation.
     builder.Connect(adder.get_output_port(), plant.get_actuation_input_port())
+    _visualize(builder, h, meshcat)
     return JointDiagram(builder.Build(), h, controller_plant, loggers, q_target)
+
+
+def _visualize(builder, h: Handles, meshcat) -> None:
+    """Only with a Meshcat: without one nothing visual is built (benchmarks stay clean)."""
+    if meshcat is not None:
+        from .visualization import add_visualizers
+        add_visualizers(builder, h.plant, h.scene_graph, meshcat)
 
 
 @dataclass
@@ -152,7 +160,7 @@ def grasp_plan(cfg: Config):
     return plan
 
 
-def build_grasp_diagram(cfg: Config, mode: str = "afim") -> GraspDiagram:
+def build_grasp_diagram(cfg: Config, mode: str = "afim", meshcat=None) -> GraspDiagram:
     """Approach -> grasp on the pedestal (Fig 8).
 
     Phase 0 (approach): joint HOSM tracks a quintic from rest at 0 to the
@@ -276,5 +284,6 @@ def build_grasp_diagram(cfg: Config, mode: str = "afim") -> GraspDiagram:
         "torque": LogVectorOutput(adder.get_output_port(), builder, dt),
         "phase": LogVectorOutput(supervisor.get_output_port_phase(), builder, dt),
     }
+    _visualize(builder, h, meshcat)
     return GraspDiagram(builder.Build(), h, controller_plant, plan, loggers, t_grasp,
                         k_true, k_est)

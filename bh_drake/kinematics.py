@@ -175,7 +175,7 @@ def hand_jacobian(q, offset: float = L_DIST) -> np.ndarray:
 def _wrap(a: float) -> float:
     """Wrap an angle into (-pi, pi]."""
     a = (a + np.pi) % (2 * np.pi) - np.pi
-    return np.pi if np.isclose(a, -np.pi, rtol=0.0, atol=1e-15) else a
+    return np.pi if abs(a + np.pi) <= 1e-15 else a
 
 
 _ELBOWS = {"flexed": 1.0, "extended": -1.0}
@@ -216,7 +216,8 @@ def inverse_kinematics(p_target, finger: str, offset: float = L_DIST,
     p = np.asarray(p_target, dtype=float).reshape(-1)
     if p.shape != (3,):
         raise ValueError(f"p_target must be a 3-vector, got shape {p.shape}")
-    what = f"target {np.array2string(p, precision=6)} m for finger {finger!r}"
+    def what():      # formatted only when an error is raised: IK runs every step
+        return f"target {np.array2string(p, precision=6)} m for finger {finger!r}"
     d = p[:2] - FINGER_BASES[finger]
     b = p[2] - H_BASE
 
@@ -224,7 +225,7 @@ def inverse_kinematics(p_target, finger: str, offset: float = L_DIST,
     if finger == "f3":
         if abs(d[0]) > plane_tol:
             raise ValueError(
-                f"{what} is not in f3's plane x = 0 (|x| = {abs(d[0]):.3g} m "
+                f"{what()} is not in f3's plane x = 0 (|x| = {abs(d[0]):.3g} m "
                 f"> {plane_tol:.3g} m); f3 has no spread joint")
         candidates = [(None, -d[1])]
     else:
@@ -270,7 +271,7 @@ def inverse_kinematics(p_target, finger: str, offset: float = L_DIST,
             reasons.append("joint limits violated: " + ", ".join(bad))
             continue
         return np.array([np.clip(v, lo, hi) for v, (_, (lo, hi)) in zip(sol, lims)])
-    raise ValueError(f"{what} is unreachable: " + "; ".join(reasons))
+    raise ValueError(f"{what()} is unreachable: " + "; ".join(reasons))
 
 
 def skew(r) -> np.ndarray:

@@ -36,3 +36,17 @@ def _jsonable(x):
 def logger_arrays(logger, root_context, prefix: str) -> dict:
     log = logger.FindLog(root_context)
     return {f"{prefix}_t": log.sample_times().copy(), f"{prefix}": log.data().T.copy()}
+
+
+def _replay(out, meshcat, name):
+    """Where a run's Meshcat replay goes (None without a Meshcat or an output folder)."""
+    return None if meshcat is None or out is None else Path(out) / f"replay_{name}.html"
+
+
+def _copy_first_replay(out, meshcat, names) -> None:
+    """``replay.html`` is the first controller's run (the paper's method)."""
+    if meshcat is None or out is None or not names:
+        return
+    first = Path(out) / f"replay_{names[0]}.html"
+    if first.exists():
+        (Path(out) / "replay.html").write_text(first.read_text())

@@ -8,7 +8,8 @@ from ..config import Config
 from ..diagrams import build_grasp_diagram
 from ..metrics import grasp_metrics
 from ..simulation import simulate
-from .common import ExperimentFailed, write_metrics
+from ..visualization import start_recording, write_replay
+from .common import ExperimentFailed, _copy_first_replay, _replay, write_metrics
 
 
 def object_drop_check(p_WO0, drop_distance: float):
@@ -24,12 +25,16 @@ def object_drop_check(p_WO0, drop_distance: float):
     return check
 
 
-def simulate_grasp(cfg: Config, mode: str) -> dict:
-    """Approach, then force control with ``mode`` ('afim' or 'imc'); logs + metrics."""
-    gd = build_grasp_diagram(cfg, mode)
+def simulate_grasp(cfg: Config, mode: str, meshcat=None, replay_path=None) -> dict:
+    """Approach, then force control with ``mode`` ('afim' or 'imc'); logs + metrics.
+    With a Meshcat the run is shown live, recorded, and written to ``replay_path``."""
+    gd = build_grasp_diagram(cfg, mode, meshcat)
     t_end = gd.t_grasp + cfg.grasp.hold_time
+    start_recording(meshcat)
     res = simulate(gd.diagram, t_end, gd.handles.plant,
                    checks=[object_drop_check(gd.plan.p_WO, cfg.grasp.drop_distance)])
+    if replay_path is not None:
+        write_replay(meshcat, replay_path)
     ctx = res.context
     logs = {name: lg.FindLog(ctx) for name, lg in gd.loggers.items()}
     t = logs["normal_forces"].sample_times().copy()
@@ -55,11 +60,13 @@ def simulate_grasp(cfg: Config, mode: str) -> dict:
     return run
 
 
-def run_grasp(cfg: Config, out: Path | str | None = None) -> dict:
+def run_grasp(cfg: Config, out: Path | str | None = None, meshcat=None) -> dict:
     """Runs each of ``cfg.grasp.controllers`` and writes metrics.json,
     fig8_normal_forces_afim_vs_imc.png and log.npz into ``out``.
     Raises ExperimentFailed (after writing) if a run stopped early."""
-    runs = {name: simulate_grasp(cfg, name) for name in cfg.grasp.controllers}
+    runs = {name: simulate_grasp(cfg, name, meshcat, _replay(out, meshcat, name))
+            for name in cfg.grasp.controllers}
+    _copy_first_replay(out, meshcat, cfg.grasp.controllers)
     if out is None:
         return runs
     out = Path(out)

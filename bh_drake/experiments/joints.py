@@ -10,16 +10,22 @@ from ..config import Config
 from ..diagrams import build_joint_tracking_diagram
 from ..metrics import joint_metrics
 from ..simulation import simulate
-from .common import ExperimentFailed, write_metrics
+from ..visualization import start_recording, write_replay
+from .common import ExperimentFailed, _copy_first_replay, _replay, write_metrics
 
 
-def simulate_joint_controller(cfg: Config, controller: str | None) -> dict:
+def simulate_joint_controller(cfg: Config, controller: str | None, meshcat=None,
+                              replay_path=None) -> dict:
     """One run from rest at q = 0 (``controller=None``: zero torque).
 
     Returns the logs (t, q, v, q_desired, tau), the metrics and the run status.
+    With a Meshcat the run is shown live, recorded, and written to ``replay_path``.
     """
-    jd = build_joint_tracking_diagram(cfg, controller)
+    jd = build_joint_tracking_diagram(cfg, controller, meshcat=meshcat)
+    start_recording(meshcat)
     res = simulate(jd.diagram, cfg.duration, jd.handles.plant)
+    if replay_path is not None:
+        write_replay(meshcat, replay_path)
     ctx = res.context
     n = jd.handles.plant.num_velocities()
     state = jd.loggers["state"].FindLog(ctx)
@@ -40,14 +46,18 @@ def simulate_joint_controller(cfg: Config, controller: str | None) -> dict:
     return run
 
 
-def run_joints(cfg: Config, out: Path | str | None = None) -> dict:
+def run_joints(cfg: Config, out: Path | str | None = None, meshcat=None) -> dict:
     """Runs every controller of ``cfg.joints.controllers`` and writes, into ``out``:
     metrics.json, fig3_*.png and fig4_*.png (HOSM vs CTC), fig5_*.png (SMC vs
     HOSM torques of F3, when both ran) and log.npz. Returns {name: run}.
 
+    With a Meshcat, each run is shown and written to ``replay_<name>.html``
+    (``replay.html``: the first controller's).
     Raises ExperimentFailed (after writing what it has) if a run diverged.
     """
-    runs = {name: simulate_joint_controller(cfg, name) for name in cfg.joints.controllers}
+    runs = {name: simulate_joint_controller(cfg, name, meshcat, _replay(out, meshcat, name))
+            for name in cfg.joints.controllers}
+    _copy_first_replay(out, meshcat, cfg.joints.controllers)
     if out is None:
         return runs
     out = Path(out)

@@ -30,9 +30,11 @@ class AdaptiveForceTrajectory(LeafSystem):
         k_d = k_d(0) + gamma1 int q de + gamma2 q de
 
     de is the force-error rate through a first-order low-pass (the hydroelastic
-    force is piecewise smooth in the mesh). The integrals start at the first
-    contact (F_n > 5% of F_d, latched): before it the finger closes on X_d with
-    frozen adaptation, so free motion does not wind them up. Nothing changes
+    force is piecewise smooth in the mesh). The integrals start once the force
+    first exceeds ``integrate_above`` x F_d (latched): before, the finger closes
+    on X_d with frozen adaptation, so the free approach and the rise through
+    contact do not wind them up (the overshoot this removes is measured in the
+    grasp experiment's note). Nothing changes
     before ``start_time``. Discrete state, updated every ``time_step`` by
     explicit Euler. With a one-step-old force, k_p(0) + alpha2 w_p must stay
     well below ~0.7 (design.md section 3); the paper's k_p(0) = 1.4 oscillates.
@@ -79,7 +81,7 @@ class AdaptiveForceTrajectory(LeafSystem):
         raw_rate = (e - x[E_PREV]) / dt
         beta = dt / (g.rate_filter_time + dt)
         ed = x[ED_FILT] + beta * (raw_rate - x[ED_FILT])
-        contact = np.maximum(x[CONTACT], (fn > 0.05 * self._fd).astype(float))
+        contact = np.maximum(x[CONTACT], (fn > g.integrate_above * self._fd).astype(float))
         q = g.wp * e + g.wd * ed
         x[INT_Q] += contact * q * dt
         x[INT_QE] += contact * q * e * dt

@@ -60,8 +60,9 @@ class FingertipReference(LeafSystem):
         for i, f in enumerate(kin.FINGERS):
             idx = list(kin.FINGER_JOINTS[f])
             p = self._p[i] + xr[i] * self._n[i]
-            q[idx] = kin.inverse_kinematics(p, f, offset=kin.L_TIP_CENTER,
-                                            check_limits=False)
+            # Within the planned stroke the in-limit branch exists (the plan
+            # checked it); check_limits also picks that branch of the spread.
+            q[idx] = kin.inverse_kinematics(p, f, offset=kin.L_TIP_CENTER)
         for i, f in enumerate(kin.FINGERS):
             idx = list(kin.FINGER_JOINTS[f])
             J = kin.fingertip_jacobian(q, f, offset=kin.L_TIP_CENTER)[:, idx]

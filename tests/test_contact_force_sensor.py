@@ -1,0 +1,75 @@
+"""ContactForceSensor on a plate resting on three upturned fingertips."""
+import numpy as np
+import pytest
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+
+from bh_drake import kinematics as kin
+from bh_drake.config import load_config
+from bh_drake.diagrams import make_joint_controller
+from bh_drake.plant import build_plant, make_controller_plant
+from bh_drake.simulation import simulate
+from bh_drake.systems.contact_force_sensor import ContactForceSensor
+
+PLATE_MASS = 0.12
+
+
+@pytest.fixture(scope="module")
+def resting_plate():
+    """Proximal links vertical, distal links bent 40 deg inward, a plate dropped
+    3 mm onto the three tips; no pedestal."""
+    cfg = load_config(overrides=["object.shape=box", "object.size=[0.12, 0.12, 0.02]",
+                                 f"object.mass={PLATE_MASS}", "uncertainty.mass_scale=1.0",
+                                 "disturbance.amplitude=0"])
+    q_hold = np.zeros(8)
+    for f in kin.FINGERS:
+        q_hold[kin.FINGER_JOINTS[f][-2]] = np.pi / 2 - kin.Q_OFF_PROX
+    top = max(kin.fingertip_position(q_hold, f, kin.L_TIP_CENTER)[2] for f in kin.FINGERS)
+    p_WO = [0.0, 0.0, top + kin.TIP_RADIUS + 0.01 + 0.003]
+    builder = DiagramBuilder()
+    h = build_plant(builder, cfg, with_object=True, p_WO=p_WO, with_pedestal=False)
+    ctrl_plant = make_controller_plant(cfg)
+    ctrl = builder.AddSystem(make_joint_controller("ctc", ctrl_plant, cfg))
+    des = builder.AddSystem(ConstantVectorSource(np.concatenate([q_hold, np.zeros(8)])))
+    acc = builder.AddSystem(ConstantVectorSource(np.zeros(8)))
+    hand_state = h.plant.get_state_output_port(h.hand)
+    builder.Connect(hand_state, ctrl.get_input_port_estimated_state())
+    builder.Connect(des.get_output_port(), ctrl.get_input_port_desired_state())
+    builder.Connect(acc.get_output_port(), ctrl.get_input_port_desired_acceleration())
+    builder.Connect(ctrl.get_output_port_generalized_force(),
+                    h.plant.get_actuation_input_port(h.hand))
+    sensor = builder.AddSystem(ContactForceSensor(h.plant, h.scene_graph, h.object_body))
+    builder.Connect(h.plant.get_contact_results_output_port(),
+                    sensor.get_input_port_contact_results())
+    builder.Connect(h.plant.get_body_poses_output_port(), sensor.get_input_port_body_poses())
+    log = LogVectorOutput(sensor.GetOutputPort("contact_forces"), builder, 1e-3)
+    nlog = LogVectorOutput(sensor.GetOutputPort("normal_forces"), builder, 1e-3)
+    diagram = builder.Build()
+    # The hand must start at the hold pose, not at zero.
+    from pydrake.systems.analysis import Simulator  # noqa: F401
+    context = diagram.CreateDefaultContext()
+    h.plant.SetPositions(h.plant.GetMyMutableContextFromRoot(context), h.hand, q_hold)
+    res = simulate(diagram, 1.0, h.plant, context=context)
+    assert res.ok, res.message
+    return (log.FindLog(res.context).sample_times(), log.FindLog(res.context).data().T,
+            nlog.FindLog(res.context).data().T)
+
+
+def test_finger_forces_balance_gravity(resting_plate):
+    t, f, _ = resting_plate
+    total = f[t > 0.8].reshape(-1, 3, 3).sum(axis=1).mean(axis=0)
+    assert total[2] == pytest.approx(PLATE_MASS * 9.81, rel=0.01)
+    assert np.linalg.norm(total[:2]) < 0.01 * PLATE_MASS * 9.81
+
+
+def test_every_finger_carries_load_and_pushes_along_its_normal(resting_plate):
+    t, f, fn = resting_plate
+    late = t > 0.8
+    assert np.all(fn[late].mean(axis=0) > 0.2)          # ~0.39 N each
+    assert np.all(f[late].reshape(-1, 3, 3)[:, :, 2] > 0)
+
+
+def test_forces_are_zero_before_touching(resting_plate):
+    t, f, fn = resting_plate
+    early = t < 0.01        # the plate starts 3 mm above the tips
+    assert np.all(f[early] == 0.0) and np.all(fn[early] == 0.0)
