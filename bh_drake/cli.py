@@ -10,7 +10,7 @@ from pathlib import Path
 
 from .config import ConfigError, load_config
 
-SUBCOMMANDS = ("joints", "grasp", "run", "bench")
+SUBCOMMANDS = ("joints", "grasp", "manipulate", "run", "bench")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -29,7 +29,8 @@ def _parser() -> argparse.ArgumentParser:
                            parser_class=_Parser)
     helps = {"joints": "free-space joint tracking, HOSM vs SMC vs CTC (Figs 3-5)",
              "grasp": "grasp force control, AFIM vs IMC (Fig 8)",
-             "run": "every experiment implemented so far, into DIR/<experiment>/",
+             "manipulate": "object manipulation, object-space HOSM vs CTC (Figs 6-7)",
+             "run": "all experiments and the approach-grasp-manipulate pipeline",
              "bench": "real-time factors of the experiments (JSON)"}
     for name in SUBCOMMANDS:
         s = sub.add_parser(name, help=helps[name])
@@ -52,7 +53,7 @@ def main(argv=None) -> int:
         return 2
     try:
         cfg = load_config(args.config, args.overrides)
-        if args.command in ("grasp", "run"):
+        if args.command in ("grasp", "manipulate", "run"):
             from .diagrams import grasp_plan
             grasp_plan(cfg)       # an ungraspable object is bad input, found now
     except ConfigError as e:
@@ -74,6 +75,11 @@ def main(argv=None) -> int:
             from .report import print_grasp_table
             runs = run_grasp(cfg, args.out, meshcat)
             print_grasp_table({k: r["metrics"] for k, r in runs.items()})
+        elif args.command == "manipulate":
+            from .experiments.manipulate import run_manipulate
+            from .report import print_manipulation_table
+            runs = run_manipulate(cfg, args.out, meshcat)
+            print_manipulation_table({k: r["metrics"] for k, r in runs.items()})
         elif args.command == "run":
             from .experiments.run_all import run_all
             run_all(cfg, args.out, meshcat)

@@ -49,7 +49,9 @@ class ObjectConfig:
     friction: float = 0.8                   # dynamic Coulomb coefficient (pair value)
     hunt_crossley_dissipation: float = 5.0  # s/m
     relaxation_time: float = 0.01           # s, SAP's dissipation time scale
-    pedestal_height: float = 0.08           # m, top of the pedestal above the palm top
+    # m, top of the pedestal above the palm top; 0 = the first of
+    # grasp_planning.PEDESTAL_HEIGHTS at which the grasp (and its manipulation) is reachable.
+    pedestal_height: float = 0.0
     resolution_hint: float = 0.008          # m, compliant mesh of spheres and cylinders
 
 
@@ -133,6 +135,26 @@ class AfimConfig:
 
 
 @dc.dataclass
+class ManipulationConfig:
+    """The manipulate phase: after ``grasp_time`` s of force control, the object
+    is lifted ``lift`` m (W z) and rolled ``roll`` rad about ``roll_axis`` (W)
+    by a quintic of ``move_time`` s, then held ``hold_time`` s. Both motions lie
+    in the grasp's manipulable subspace (grasp_analysis). Object-space gains
+    in acceleration units like the joint ones (lam, k 1/s; alpha 1/s^2)."""
+    grasp_time: float = 1.5
+    lift: float = 0.015                     # m
+    roll: float = 0.1                       # rad
+    roll_axis: list[float] = dc.field(default_factory=lambda: [1.0, 0.0, 0.0])
+    move_time: float = 1.5                  # s
+    hold_time: float = 1.0                  # s
+    lam: float = 10.0                       # 1/s
+    k: float = 20.0                         # 1/s
+    alpha: float = 2000.0                   # m/s^2 (rad/s^2 for orientation)
+    object_mass_scale: float = 1.2          # controller's object mass & inertia = true x this
+    controllers: list[str] = dc.field(default_factory=lambda: ["hosm", "ctc"])
+
+
+@dc.dataclass
 class Config:
     preset: str = "default"
     duration: float = 3.0                   # s, joints experiment
@@ -146,6 +168,7 @@ class Config:
     grasp: GraspConfig = dc.field(default_factory=GraspConfig)
     impedance: ImpedanceConfig = dc.field(default_factory=ImpedanceConfig)
     afim: AfimConfig = dc.field(default_factory=AfimConfig)
+    manipulation: ManipulationConfig = dc.field(default_factory=ManipulationConfig)
 
 
 CONTACT_MODELS = ("hydroelastic", "point", "hydroelastic_with_fallback")
@@ -155,6 +178,7 @@ HAND_MODELS = ("paper", "bh8_280")
 HOSM_VARIANTS = ("super_twisting", "quasi_continuous")
 JOINT_CONTROLLERS = ("hosm", "hosm_qc", "smc", "ctc")
 GRASP_CONTROLLERS = ("afim", "imc")
+MANIPULATION_CONTROLLERS = ("hosm", "ctc")
 
 
 def preset_path(name_or_path: str) -> Path:
@@ -298,7 +322,7 @@ def validate(cfg: Config) -> None:
     _positive("object.friction", o.friction)
     _positive("object.hunt_crossley_dissipation", o.hunt_crossley_dissipation, True)
     _positive("object.relaxation_time", o.relaxation_time, True)
-    _positive("object.pedestal_height", o.pedestal_height)
+    _positive("object.pedestal_height", o.pedestal_height, True)
     _positive("object.resolution_hint", o.resolution_hint)
     _positive("uncertainty.mass_scale", cfg.uncertainty.mass_scale)
     _positive("disturbance.amplitude", cfg.disturbance.amplitude, True)
@@ -338,6 +362,20 @@ def validate(cfg: Config) -> None:
     _positive("impedance.stiffness", cfg.impedance.stiffness, True)
     for f in dc.fields(cfg.afim):
         _positive(f"afim.{f.name}", getattr(cfg.afim, f.name), f.name != "rate_filter_time")
+    m = cfg.manipulation
+    for name in ("grasp_time", "move_time", "hold_time", "lam", "object_mass_scale"):
+        _positive(f"manipulation.{name}", getattr(m, name))
+    for name in ("k", "alpha"):
+        _positive(f"manipulation.{name}", getattr(m, name), True)
+    for name in ("lift", "roll"):
+        if not math.isfinite(getattr(m, name)):
+            raise ConfigError(f"manipulation.{name}", getattr(m, name), "a finite number")
+    if len(m.roll_axis) != 3 or math.hypot(*m.roll_axis) < 1e-9:
+        raise ConfigError("manipulation.roll_axis", m.roll_axis, "a non-zero 3-vector")
+    if not m.controllers:
+        raise ConfigError("manipulation.controllers", m.controllers, "a non-empty list")
+    for c in m.controllers:
+        _choice("manipulation.controllers", c, MANIPULATION_CONTROLLERS)
     if cfg.afim.integrate_above >= 1:
         raise ConfigError("afim.integrate_above", cfg.afim.integrate_above, "a fraction < 1")
 

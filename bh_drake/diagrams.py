@@ -129,7 +129,8 @@ class GraspDiagram:
     t_grasp: float                # s, start of force control
     stiffness_true: float         # N/m, effective normal stiffness at F_d
     stiffness_estimate: float     # N/m, the controller's (true x stiffness_scale)
-    systems: dict = field(default_factory=dict)
+    t_manip: float | None = None  # s, start of the manipulate phase (None: no such phase)
+    t_end: float = 0.0            # s, end of the run
 
 
 def press_depth(cfg: Config) -> float:
@@ -141,16 +142,36 @@ def press_depth(cfg: Config) -> float:
                                 cfg.grasp.desired_force) + 0.002
 
 
-def grasp_plan(cfg: Config):
-    """The contact plan for cfg's object; ConfigError if it cannot be grasped."""
+def object_motion(cfg: Config):
+    """The manipulate phase's final displacement: (dp (3) m, dr (3) rad), W frame."""
+    m = cfg.manipulation
+    axis = np.asarray(m.roll_axis, float)
+    return np.array([0.0, 0.0, m.lift]), m.roll * axis / np.linalg.norm(axis)
+
+
+def grasp_plan(cfg: Config, manipulation: bool = True):
+    """The contact plan for cfg's object (reaching the manipulate phase's motion
+    too, unless ``manipulation`` is False); ConfigError if it cannot be grasped.
+    With ``object.pedestal_height`` = 0 (auto) the first height of
+    PEDESTAL_HEIGHTS that works is chosen and written into ``cfg``."""
     from .config import ConfigError
-    from .grasp_planning import plan_grasp
+    from .grasp_planning import PEDESTAL_HEIGHTS, plan_grasp
     o = cfg.object
     press = press_depth(cfg)
-    try:
-        plan = plan_grasp(o.shape, o.size, o.pedestal_height, cfg.grasp.pregrasp_gap, press)
-    except ValueError as e:
-        raise ConfigError("object.size", o.size, f"a graspable object: {e}") from None
+    motions = (object_motion(cfg),) if manipulation else ()
+    heights = PEDESTAL_HEIGHTS if o.pedestal_height == 0 else (o.pedestal_height,)
+    plan, error = None, None
+    for height in heights:
+        try:
+            plan = plan_grasp(o.shape, o.size, height, cfg.grasp.pregrasp_gap, press, motions)
+            o.pedestal_height = height
+            break
+        except ValueError as e:
+            error = e
+    if plan is None:
+        tried = "" if len(heights) == 1 else f" at any pedestal height {list(heights)} m"
+        raise ConfigError("object.size", o.size,
+                          f"a graspable object{tried}: {error}") from None
     if o.friction <= 1.1 * plan.friction_needed:
         raise ConfigError(
             "object.friction", o.friction,
@@ -160,8 +181,9 @@ def grasp_plan(cfg: Config):
     return plan
 
 
-def build_grasp_diagram(cfg: Config, mode: str = "afim", meshcat=None) -> GraspDiagram:
-    """Approach -> grasp on the pedestal (Fig 8).
+def build_grasp_diagram(cfg: Config, mode: str = "afim", meshcat=None,
+                        manipulation: str | None = None) -> GraspDiagram:
+    """Approach -> grasp on the pedestal (Fig 8) [-> manipulate (Figs 6-7)].
 
     Phase 0 (approach): joint HOSM tracks a quintic from rest at 0 to the
     pre-grasp pose (tips ``pregrasp_gap`` off the surface). Phase 1 (grasp, from
@@ -170,8 +192,11 @@ def build_grasp_diagram(cfg: Config, mode: str = "afim", meshcat=None) -> GraspD
         ContactForceSensor -> AdaptiveForceTrajectory (afim) or X_d = 0 (imc)
         -> ImpedanceFilter -> FingertipReference -> joint HOSM (+ J^T f) -> plant
 
-    PortSwitches pick the joint reference by phase. Disturbance and
-    ``uncertainty.mass_scale`` apply as in the joint experiment.
+    Phase 2 (only with ``manipulation`` = 'hosm' or 'ctc', from
+    t_grasp + manipulation.grasp_time): ObjectSlidingModeController moves the
+    object along X_do(t), its internal force from the same AFIM chain; a
+    PortSwitch hands it the torque. The PhaseSupervisor (discrete state) picks
+    every switch. Disturbance and ``uncertainty.mass_scale`` apply throughout.
     """
     from pydrake.systems.primitives import PortSwitch
 
@@ -186,12 +211,15 @@ def build_grasp_diagram(cfg: Config, mode: str = "afim", meshcat=None) -> GraspD
     if mode not in ("afim", "imc"):
         raise ValueError(f"grasp mode {mode!r}: allowed afim, imc")
     g, o, dt = cfg.grasp, cfg.object, cfg.plant.time_step
-    plan = grasp_plan(cfg)
+    plan = grasp_plan(cfg)     # the same placement with or without a manipulate phase
     k_true = effective_normal_stiffness(o.hydroelastic_modulus, plan.pressure_depth,
                                         g.desired_force)
     k_est = k_true * g.stiffness_scale
     t_grasp = g.approach_time + g.settle_time
-    t_end = t_grasp + g.hold_time
+    m = cfg.manipulation
+    t_manip = t_grasp + m.grasp_time
+    t_end = t_manip + m.move_time + m.hold_time if manipulation else t_grasp + g.hold_time
+    starts = [0.0, t_grasp] + ([t_manip] if manipulation else [])
 
     builder = DiagramBuilder()
     h = build_plant(builder, cfg, with_object=True, p_WO=plan.p_WO)
@@ -199,7 +227,7 @@ def build_grasp_diagram(cfg: Config, mode: str = "afim", meshcat=None) -> GraspD
     n = plant.num_velocities(h.hand)
     hand_state = plant.get_state_output_port(h.hand)
 
-    supervisor = builder.AddNamedSystem("phase_supervisor", PhaseSupervisor([0.0, t_grasp], dt))
+    supervisor = builder.AddNamedSystem("phase_supervisor", PhaseSupervisor(starts, dt))
     traj = quintic_rise(np.zeros(8), plan.q_pregrasp, g.approach_time, t_end + 1.0)
     approach = builder.AddNamedSystem("approach_reference", TrajectorySource(traj, 1))
     approach_acc = builder.AddNamedSystem("approach_reference_acceleration",
@@ -231,19 +259,29 @@ def build_grasp_diagram(cfg: Config, mode: str = "afim", meshcat=None) -> GraspD
     for name in ("regulated_position", "regulated_rate", "regulated_acceleration"):
         builder.Connect(filt.GetOutputPort(name), tip_ref.GetInputPort(name))
 
-    switches = {}
-    for name, size, sources in (
-            ("desired_state", 16, (approach.get_output_port(),
-                                   tip_ref.GetOutputPort("desired_state"))),
-            ("desired_acceleration", 8, (approach_acc.get_output_port(),
-                                         tip_ref.GetOutputPort("desired_acceleration")))):
+    phases = ("approach", "grasp", "manipulate")[:len(starts)]
+
+    def add_switch(name, size, sources):
+        """A PortSwitch with one input per phase, in phase order (the selector layout
+        PhaseSupervisor assumes)."""
         sw = builder.AddNamedSystem(f"{name}_switch", PortSwitch(size))
-        for k, (phase, src) in enumerate(zip(("approach", "grasp"), sources)):
+        for k, (phase, src) in enumerate(zip(phases, sources)):
             port = sw.DeclareInputPort(phase)
-            assert port.get_index() == k + 1     # PhaseSupervisor's selector layout
+            assert port.get_index() == k + 1
             builder.Connect(src, port)
         builder.Connect(supervisor.get_output_port_selector(), sw.get_port_selector_input_port())
-        switches[name] = sw
+        return sw
+
+    tip_state, tip_acc = (tip_ref.GetOutputPort("desired_state"),
+                          tip_ref.GetOutputPort("desired_acceleration"))
+    switches = {
+        # In the manipulate phase the joint controller's torque is not used; its
+        # reference stays the fingertip one so its state stays continuous.
+        "desired_state": add_switch("desired_state", 16,
+                                    (approach.get_output_port(), tip_state, tip_state)),
+        "desired_acceleration": add_switch("desired_acceleration", 8,
+                                           (approach_acc.get_output_port(), tip_acc, tip_acc)),
+    }
 
     controller_plant = make_controller_plant(cfg)
     ctrl = builder.AddNamedSystem("hosm", make_joint_controller("hosm", controller_plant, cfg))
@@ -257,18 +295,31 @@ def build_grasp_diagram(cfg: Config, mode: str = "afim", meshcat=None) -> GraspD
     c_est = contact_force_coefficient(o.hydroelastic_modulus, plan.pressure_depth) \
         * g.stiffness_scale ** 2
     ff = builder.AddNamedSystem("expected_contact_torque",
-                                ExpectedContactTorque(plan.n_W, c_est))
+                                ExpectedContactTorque(plan.n_W, c_est, 3.0 * g.desired_force))
     builder.Connect(hand_state, ff.GetInputPort("estimated_state"))
     builder.Connect(filt.GetOutputPort("regulated_position"),
                     ff.GetInputPort("regulated_position"))
 
+    grip = builder.AddNamedSystem("grip_torque", Adder(2, n))
+    builder.Connect(ctrl.get_output_port_generalized_force(), grip.get_input_port(0))
+    builder.Connect(ff.GetOutputPort("generalized_force"), grip.get_input_port(1))
+    torque_port = grip.get_output_port()
+    extra_loggers = {}
+    if manipulation:
+        obj_ctrl, desired = _add_object_controller(builder, cfg, manipulation, plan, h,
+                                                    hand_state, sensor, ff, t_manip, t_end)
+        builder.Connect(torque_port, obj_ctrl.GetInputPort("previous_torque"))
+        torque_port = add_switch("torque", n, (torque_port, torque_port,
+                                                obj_ctrl.get_output_port_generalized_force())
+                                 ).get_output_port()
+        extra_loggers["desired_motion"] = LogVectorOutput(desired, builder, dt)
+
     d = cfg.disturbance
     sine = builder.AddNamedSystem("disturbance", Sine(
         np.full(n, d.amplitude), np.full(n, 2 * np.pi * d.frequency), np.zeros(n)))
-    adder = builder.AddNamedSystem("actuation_sum", Adder(3, n))
-    builder.Connect(ctrl.get_output_port_generalized_force(), adder.get_input_port(0))
-    builder.Connect(ff.get_output_port(), adder.get_input_port(1))
-    builder.Connect(sine.get_output_port(0), adder.get_input_port(2))
+    adder = builder.AddNamedSystem("actuation_sum", Adder(2, n))
+    builder.Connect(torque_port, adder.get_input_port(0))
+    builder.Connect(sine.get_output_port(0), adder.get_input_port(1))
     builder.Connect(adder.get_output_port(), plant.get_actuation_input_port(h.hand))
 
     loggers = {
@@ -283,7 +334,36 @@ def build_grasp_diagram(cfg: Config, mode: str = "afim", meshcat=None) -> GraspD
                                               builder, dt),
         "torque": LogVectorOutput(adder.get_output_port(), builder, dt),
         "phase": LogVectorOutput(supervisor.get_output_port_phase(), builder, dt),
+        **extra_loggers,
     }
     _visualize(builder, h, meshcat)
     return GraspDiagram(builder.Build(), h, controller_plant, plan, loggers, t_grasp,
-                        k_true, k_est)
+                        k_true, k_est, t_manip=t_manip if manipulation else None, t_end=t_end)
+
+
+def _add_object_controller(builder, cfg, law_name, plan, h, hand_state, sensor, ff,
+                           t_manip, t_end):
+    """The object-space controller and its desired motion X_do(t) (relative to
+    the pose latched at t_manip): a quintic lift and roll."""
+    from .plant import object_inertia
+    from .systems.object_sliding_mode_controller import ObjectSlidingModeController
+    m, dt = cfg.manipulation, cfg.plant.time_step
+    target = np.concatenate(object_motion(cfg))
+    traj = quintic_rise(np.zeros(6), target, m.move_time, t_end + 1.0, start_time=t_manip)
+    desired = builder.AddNamedSystem("desired_object_motion", TrajectorySource(traj, 2))
+    inertia = object_inertia(cfg.object)
+    scale = m.object_mass_scale
+    ctrl = builder.AddNamedSystem(f"object_{law_name}", ObjectSlidingModeController(
+        make_controller_plant(cfg), scale * cfg.object.mass,
+        scale * inertia.CalcRotationalInertia().CopyToFullMatrix3(), m.lam, m.k, m.alpha,
+        "super_twisting" if law_name == "hosm" else None, dt, t_manip, plan.n_W))
+    plant = h.plant
+    obj_model = plant.GetModelInstanceByName("object")
+    builder.Connect(hand_state, ctrl.GetInputPort("hand_state"))
+    builder.Connect(plant.get_state_output_port(obj_model), ctrl.GetInputPort("object_state"))
+    builder.Connect(desired.get_output_port(), ctrl.GetInputPort("desired_motion"))
+    builder.Connect(sensor.GetOutputPort("contact_points"), ctrl.GetInputPort("contact_points"))
+    builder.Connect(sensor.GetOutputPort("contact_normals"),
+                    ctrl.GetInputPort("contact_normals"))
+    builder.Connect(ff.GetOutputPort("expected_forces"), ctrl.GetInputPort("internal_force"))
+    return ctrl, desired.get_output_port()

@@ -32,6 +32,7 @@ from . import kinematics as kin
 
 PALM_TOP_Z = kin.H_BASE
 MIN_SPREAD_LEVER = 0.012    # m, horizontal tip distance from the F1/F2 spread axes
+PEDESTAL_HEIGHTS = (0.08, 0.07, 0.06, 0.09, 0.05, 0.10)   # m, tried in order for "auto"
 LIMIT_MARGIN = 0.03         # rad, joint-limit clearance over the whole stroke
 DEFAULT_SIZES = {"box": [0.07, 0.04, 0.04], "sphere": [0.035], "cylinder": [0.035, 0.06]}
 
@@ -67,13 +68,17 @@ def pressure_depth(shape: str, size) -> float:
 
 
 def plan_grasp(shape: str, size, pedestal_height: float, gap: float,
-               press_depth: float = 0.005) -> GraspPlan:
+               press_depth: float = 0.005, motions=()) -> GraspPlan:
+    """``motions``: object displacements (dp (3) m, dr (3) rotation vector rad,
+    W frame, about the COM) the grasp must also reach within joint limits with
+    the contacts carried along (the manipulate phase's X_do)."""
+    key = tuple((tuple(np.round(dp, 5)), tuple(np.round(dr, 5))) for dp, dr in motions)
     return _plan_cached(shape, tuple(float(x) for x in size), float(pedestal_height),
-                        float(gap), round(float(press_depth), 4))
+                        float(gap), round(float(press_depth), 4), key)
 
 
 @functools.lru_cache(maxsize=64)
-def _plan_cached(shape, size, pedestal_height, gap, press_depth) -> GraspPlan:
+def _plan_cached(shape, size, pedestal_height, gap, press_depth, motions) -> GraspPlan:
     """The contact plan of the module docstring. Raises ValueError if no object
     placement lets every finger reach its pre-grasp, touch and pressed poses
     within joint limits (margin ``LIMIT_MARGIN``) and away from the spread axes.
@@ -120,7 +125,7 @@ def _plan_cached(shape, size, pedestal_height, gap, press_depth) -> GraspPlan:
         lever = _spread_lever(plan)
         spread = plan.q_touch[kin.FINGER_JOINTS["f1"][0]]
         try:
-            margin = _limit_margin(plan, press_depth)
+            margin = _limit_margin(plan, press_depth, motions)
         except ValueError as e:
             why = str(e)
             continue
@@ -148,11 +153,20 @@ def _plan(p_WO, p_WC, n_W, shape, size, gap, friction_needed) -> GraspPlan:
                      pressure_depth(shape, size), friction_needed)
 
 
-def _limit_margin(plan: GraspPlan, press_depth: float) -> float:
+def _limit_margin(plan: GraspPlan, press_depth: float, motions=()) -> float:
     """Smallest distance (rad) to a joint limit over the finger's whole stroke,
-    from the pre-grasp to ``press_depth`` inside the nominal surface."""
+    from the pre-grasp to ``press_depth`` inside the nominal surface, and over
+    each object motion (half-way and full) with the fingers pressed in."""
+    from .object_kinematics import rotation_exp
     q_deep = _ik_all(plan.p_WT_touch + press_depth * plan.n_W, "pressed")
-    qs = np.array([plan.q_pregrasp, plan.q_touch, q_deep])
+    qs = [plan.q_pregrasp, plan.q_touch, q_deep]
+    for dp, dr in motions:
+        for frac in (0.5, 1.0):
+            R = rotation_exp(frac * np.asarray(dr))
+            p_o = plan.p_WO + frac * np.asarray(dp)
+            p_t = p_o + (plan.p_WT_touch + press_depth * plan.n_W - plan.p_WO) @ R.T
+            qs.append(_ik_all(p_t, "moved"))
+    qs = np.array(qs)
     return float(np.min(np.minimum(qs - kin.JOINT_LOWER, kin.JOINT_UPPER - qs)))
 
 

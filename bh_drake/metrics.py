@@ -75,3 +75,45 @@ def grasp_metrics(t, fn, ft_norm, mu, desired_force, t_grasp, dropped: bool) -> 
     margin = float(np.min(mu * fh[k_rise:] - fth[k_rise:]))
     return {"force_ss_error_n": ss, "force_overshoot_n": overshoot, "force_rise_time_s": rise,
             "object_dropped": bool(dropped), "min_friction_margin_n": margin}
+
+
+def object_tracking_errors(t, object_state, desired_motion, t_start):
+    """Position (m) and orientation (rad, rotation vector of R R_d^T, W frame)
+    errors of the object from t_start on, against X_do(t) applied to the pose
+    at t_start (as the controller latches it). Returns (t, e_p (N,3), e_R (N,3))."""
+    from .object_kinematics import orientation_error, rotation_exp
+    from .systems.object_sliding_mode_controller import quaternion_to_rotation
+    t = np.asarray(t)
+    k = t >= t_start - 1e-9
+    i0 = int(np.argmax(k))
+    p0 = object_state[i0, 4:7]
+    R0 = quaternion_to_rotation(object_state[i0, :4])
+    e_p = object_state[k, 4:7] - (p0 + desired_motion[k, 0:3])
+    e_R = np.array([orientation_error(quaternion_to_rotation(x[:4]), rotation_exp(d[3:6]) @ R0)
+                    for x, d in zip(object_state[k], desired_motion[k])])
+    return t[k], e_p, e_R
+
+
+def manipulation_metrics(t, e_p, e_R, fn, ft_norm, mu, desired_force, dropped) -> dict:
+    """Over the manipulate window (arrays already cut to it):
+    pos_rms_mm / ori_rms_rad: RMS of |e_p| (mm) and |e_R| (rad);
+    pos_final_mm / ori_final_rad: mean |e| over the last 10% (the hold);
+    min_friction_margin_n: min of mu F_n - |f_t| over fingers and time;
+    force_ss_error_n: max over fingers of |mean F_n - F_d| over the last 20%."""
+    t = np.asarray(t)
+    if t.size < 10:
+        nan = float("nan")
+        return {"pos_rms_mm": nan, "pos_final_mm": nan, "ori_rms_rad": nan,
+                "ori_final_rad": nan, "object_dropped": bool(dropped),
+                "min_friction_margin_n": nan, "force_ss_error_n": nan}
+    ep = np.linalg.norm(e_p, axis=1) * 1e3
+    er = np.linalg.norm(e_R, axis=1)
+    last10 = t >= t[0] + 0.9 * (t[-1] - t[0])
+    last20 = t >= t[0] + 0.8 * (t[-1] - t[0])
+    return {"pos_rms_mm": float(np.sqrt(np.mean(ep ** 2))),
+            "pos_final_mm": float(np.mean(ep[last10])),
+            "ori_rms_rad": float(np.sqrt(np.mean(er ** 2))),
+            "ori_final_rad": float(np.mean(er[last10])),
+            "object_dropped": bool(dropped),
+            "min_friction_margin_n": float(np.min(mu * fn - ft_norm)),
+            "force_ss_error_n": float(np.max(np.abs(fn[last20].mean(axis=0) - desired_force)))}

@@ -102,3 +102,73 @@ def fig8(runs, desired_force, out: Path):
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+MANIP_STYLE = {"hosm": ("tab:blue", "-", "HOSM"), "ctc": ("tab:red", "--", "CTC")}
+
+
+def _error_panels(runs, key, scale, unit, title, fname, out: Path):
+    fig, axes = plt.subplots(3, 1, figsize=(7, 6.5), sharex=True)
+    for i, (ax, axis) in enumerate(zip(axes, "xyz")):
+        for name, run in runs.items():
+            color, ls, label = MANIP_STYLE.get(name, ("k", "-", name))
+            ax.plot(run["manip_t"] - run["manip_t"][0], scale * run[key][:, i], color=color,
+                    ls=ls, lw=1.2, label=label)
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_ylabel(f"{axis} error ({unit})")
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[0].set_title(title)
+    axes[-1].set_xlabel("time since the manipulate phase started (s)")
+    fig.tight_layout()
+    path = out / fname
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def fig6(runs, out: Path):
+    """Fig 6: object position error per W axis, HOSM vs CTC."""
+    return _error_panels(runs, "e_p", 1e3, "mm",
+                         "Fig 6: object position error, HOSM vs CTC",
+                         "fig6_object_position_error.png", out)
+
+
+def fig7(runs, out: Path):
+    """Fig 7: object orientation error per W axis (rotation vector of R R_d^T)."""
+    return _error_panels(runs, "e_R", 1.0, "rad",
+                         "Fig 7: object orientation error (rotation vector), HOSM vs CTC",
+                         "fig7_object_orientation_error.png", out)
+
+
+def pipeline_overview(run, desired_force, out: Path):
+    """The pipeline in one figure: phases shaded; joint angles, normal forces and
+    the object's height over time."""
+    t = run["t"]
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7.5), sharex=True)
+    bounds = [0.0, run["t_grasp"], run["t_manip"], t[-1]]
+    for ax in axes:
+        for k, (a, b) in enumerate(zip(bounds[:-1], bounds[1:])):
+            ax.axvspan(a, b, color=("0.95", "0.88", "0.8")[k], zorder=0)
+        ax.grid(alpha=0.3)
+    for j, name in enumerate(JOINT_NAMES):
+        axes[0].plot(t, run["hand_state"][:, j], lw=1, label=name)
+    axes[0].set_ylabel("joint angle (rad)")
+    axes[0].legend(ncol=4, fontsize=7, loc="upper left")
+    axes[0].set_title("Pipeline: approach | grasp (AFIM) | manipulate (object HOSM)")
+    for i in range(3):
+        axes[1].plot(t, run["normal_forces"][:, i], lw=1, label=f"F{i + 1}")
+    axes[1].axhline(desired_force, color="k", ls=":", lw=0.9, label="F_d")
+    axes[1].set_ylabel("normal force (N)")
+    axes[1].legend(fontsize=8, loc="lower right")
+    z0 = run["object_state"][0, 6]
+    axes[2].plot(t, 1e3 * (run["object_state"][:, 6] - z0), label="object z - z(0)")
+    axes[2].plot(t, 1e3 * run["desired_motion"][:, 2], ls="--", label="desired lift")
+    axes[2].set_ylabel("height (mm)")
+    axes[2].set_xlabel("time (s)")
+    axes[2].legend(fontsize=8, loc="upper left")
+    fig.tight_layout()
+    path = out / "pipeline_overview.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -39,3 +39,28 @@ GRASP_CLAIMS = {
 
 def print_grasp_table(metrics: dict) -> None:
     print(format_table(metrics, GRASP_CLAIMS))
+
+
+MANIPULATION_CLAIMS = {
+    "pos_rms_mm": "CTC errors large; HOSM improved (Fig 6)",
+    "pos_final_mm": "HOSM converges to zero, CTC not on some axes (Fig 6)",
+    "ori_rms_rad": "CTC errors large; HOSM improved (Fig 7)",
+    "ori_final_rad": "HOSM converges to zero, CTC not on some axes (Fig 7)",
+    "min_friction_margin_n": "(not given; > 0 means no slip)",
+    "force_ss_error_n": "(grip held at F_d by AFIM while moving)",
+    "object_dropped": "(the object is held)",
+}
+
+PHASE_CLAIMS = {"approach": JOINT_CLAIMS, "grasp": GRASP_CLAIMS,
+                "manipulate": MANIPULATION_CLAIMS}
+
+
+def print_manipulation_table(metrics: dict) -> None:
+    print(format_table(metrics, MANIPULATION_CLAIMS))
+
+
+def print_pipeline_table(phases: dict) -> None:
+    """The pipeline's phases, each a metric column for the one controller chain."""
+    for phase, metrics in phases.items():
+        print(f"-- {phase} --")
+        print(format_table({"hosm+afim": metrics}, PHASE_CLAIMS[phase]))

@@ -6,11 +6,13 @@ from pydrake.polynomial import Polynomial
 from pydrake.trajectories import PiecewisePolynomial
 
 
-def quintic_rise(q0, q1, rise_time: float, hold_until: float) -> PiecewisePolynomial:
+def quintic_rise(q0, q1, rise_time: float, hold_until: float,
+                 start_time: float = 0.0) -> PiecewisePolynomial:
     """q(t) from q0 to q1 in ``rise_time`` s with zero rate and acceleration at
     both ends (minimum jerk), then constant q1 until ``hold_until`` s.
 
-    With rise_time = 0 it is the paper's step: constant q1 from t = 0.
+    With rise_time = 0 it is the paper's step: constant q1 from t = 0. With
+    ``start_time`` > 0 it holds q0 until then and rises after.
     Feed it to ``TrajectorySource(traj, output_derivative_order=1)`` for
     [q_d; v_d] and to a second source of ``traj.derivative(2)`` for a_d.
     """
@@ -28,4 +30,11 @@ def quintic_rise(q0, q1, rise_time: float, hold_until: float) -> PiecewisePolyno
         rise[i, 0] = Polynomial([q0[i], 0.0, 0.0, 10 * c / T**3, -15 * c / T**4,
                                  6 * c / T**5])
         hold[i, 0] = Polynomial([q1[i]])
-    return PiecewisePolynomial([rise, hold], [0.0, T, max(hold_until, 2 * T)])
+    end = max(hold_until, start_time + 2 * T)
+    if start_time <= 0:
+        return PiecewisePolynomial([rise, hold], [0.0, T, end])
+    before = np.empty((n, 1), dtype=object)
+    for i in range(n):
+        before[i, 0] = Polynomial([q0[i]])
+    return PiecewisePolynomial([before, rise, hold],
+                               [0.0, start_time, start_time + T, end])

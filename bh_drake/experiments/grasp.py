@@ -4,6 +4,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import plots
+from .. import kinematics as kin
 from ..config import Config
 from ..diagrams import build_grasp_diagram
 from ..metrics import grasp_metrics
@@ -12,27 +13,42 @@ from ..visualization import start_recording, write_replay
 from .common import ExperimentFailed, _copy_first_replay, _replay, write_metrics
 
 
-def object_drop_check(p_WO0, drop_distance: float):
-    """A simulate() check: the object's COM has left its place by ``drop_distance``."""
-    p0 = np.asarray(p_WO0, float)
+def object_drop_check(plan, drop_distance: float, t_held: float):
+    """A simulate() check: the object has left its place. Before ``t_held`` (s)
+    its COM must stay within ``drop_distance`` of where it rests; after, within
+    ``drop_distance`` of where the grasp holds it relative to the centroid of the
+    three tip-sphere centres (this follows the hand as it moves the object)."""
+    def centroid(q):
+        return np.mean([kin.fingertip_position(q, f, kin.L_TIP_CENTER)
+                        for f in kin.FINGERS], axis=0)
+    offset0 = np.asarray(plan.p_WO) - centroid(plan.q_touch)
+
+    p_rest = np.asarray(plan.p_WO)
 
     def check(plant, context):
-        body = plant.GetBodyByName("object")
-        p = plant.EvalBodyPoseInWorld(context, body).translation()
-        d = np.linalg.norm(p - p0)
-        return f"object dropped ({1e3 * d:.1f} mm from its grasp position)" \
-            if d > drop_distance else ""
+        p = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName("object")).translation()
+        if context.get_time() < t_held:
+            d = np.linalg.norm(p - p_rest)
+            where = "from where it rested"
+        else:
+            hand = plant.GetModelInstanceByName("barrett_hand")
+            d = np.linalg.norm(p - centroid(plant.GetPositions(context, hand)) - offset0)
+            where = "out of the grasp"
+        return f"object dropped ({1e3 * d:.1f} mm {where})" if d > drop_distance else ""
     return check
 
 
-def simulate_grasp(cfg: Config, mode: str, meshcat=None, replay_path=None) -> dict:
-    """Approach, then force control with ``mode`` ('afim' or 'imc'); logs + metrics.
-    With a Meshcat the run is shown live, recorded, and written to ``replay_path``."""
-    gd = build_grasp_diagram(cfg, mode, meshcat)
-    t_end = gd.t_grasp + cfg.grasp.hold_time
+def simulate_grasp(cfg: Config, mode: str, meshcat=None, replay_path=None,
+                   manipulation: str | None = None) -> dict:
+    """Approach, then force control with ``mode`` ('afim' or 'imc') [then the
+    manipulate phase with object-space ``manipulation`` ('hosm' or 'ctc')];
+    logs + grasp metrics. With a Meshcat the run is shown live, recorded, and
+    written to ``replay_path``."""
+    gd = build_grasp_diagram(cfg, mode, meshcat, manipulation)
     start_recording(meshcat)
-    res = simulate(gd.diagram, t_end, gd.handles.plant,
-                   checks=[object_drop_check(gd.plan.p_WO, cfg.grasp.drop_distance)])
+    res = simulate(gd.diagram, gd.t_end, gd.handles.plant,
+                   checks=[object_drop_check(gd.plan, cfg.grasp.drop_distance,
+                                             gd.t_grasp + 0.5)])
     if replay_path is not None:
         write_replay(meshcat, replay_path)
     ctx = res.context
@@ -51,12 +67,17 @@ def simulate_grasp(cfg: Config, mode: str, meshcat=None, replay_path=None) -> di
            "torque": logs["torque"].data().T.copy(),
            "phase": logs["phase"].data().ravel().copy(),
            "ok": res.ok, "message": res.message, "t_end": res.t_end,
-           "wall_time": res.wall_time, "t_grasp": gd.t_grasp,
+           "wall_time": res.wall_time, "t_grasp": gd.t_grasp, "t_manip": gd.t_manip,
            "stiffness_true": gd.stiffness_true, "stiffness_estimate": gd.stiffness_estimate,
            "plan": gd.plan}
-    dropped = (not res.ok) and "object dropped" in res.message
-    run["metrics"] = grasp_metrics(t, fn, run["tangential_forces"], cfg.object.friction,
-                                   cfg.grasp.desired_force, gd.t_grasp, dropped)
+    if "desired_motion" in logs:
+        run["desired_motion"] = logs["desired_motion"].data().T.copy()
+    run["dropped"] = (not res.ok) and "object dropped" in res.message
+    t_stop = gd.t_manip if manipulation else np.inf
+    hold = t < t_stop
+    run["metrics"] = grasp_metrics(t[hold], fn[hold], run["tangential_forces"][hold],
+                                   cfg.object.friction, cfg.grasp.desired_force, gd.t_grasp,
+                                   run["dropped"] and res.t_end < t_stop)
     return run
 
 

@@ -15,6 +15,7 @@ class ExpectedContactTorque(LeafSystem):
     - regulated_position   X_r (m), 3: fingertip references along the push directions
     output_ports:
     - generalized_force    tau_ff (N m), 8
+    - expected_forces      F_model(X_r) (N), 3: the grip AFIM asks for
     @endsystem
 
     The finger dynamics in contact are M a + C v + G + J^T f = tau (eq. 17 with
@@ -28,21 +29,29 @@ class ExpectedContactTorque(LeafSystem):
     against the object (measured here: it drifts to 3x F_d, and chatters with
     the sliding-mode term). The sliding-mode controller's integral absorbs
     what the model gets wrong, so the tip ends at X_r. J_i is the tip-sphere
-    centre's Jacobian (the normal force's line passes through it).
+    centre's Jacobian (the normal force's line passes through it). The model
+    force is capped at ``max_force`` (3 F_d in the diagrams): with a stiffness
+    estimate 2x too high the model asks 4x the force, and the cap keeps that
+    tug of war with the sliding-mode integral from jolting the grip.
     """
 
-    def __init__(self, normals, coefficient):
+    def __init__(self, normals, coefficient, max_force: float = np.inf):
         super().__init__()
+        self._fmax = float(max_force)
         self._n = np.asarray(normals, float).reshape(3, 3)
         self._c = np.broadcast_to(np.asarray(coefficient, float), (3,)).copy()
         self._x = self.DeclareVectorInputPort("estimated_state", 16)
         self._xr = self.DeclareVectorInputPort("regulated_position", 3)
         self.DeclareVectorOutputPort("generalized_force", 8, self._calc,
                                      prerequisites_of_calc={self.all_input_ports_ticket()})
+        self.DeclareVectorOutputPort(
+            "expected_forces", 3,
+            lambda context, out: out.SetFromVector(self.expected_forces(self._xr.Eval(context))),
+            prerequisites_of_calc={self._xr.ticket()})
 
     def expected_forces(self, x_r) -> np.ndarray:
         """F_model (N) per finger for references X_r (m)."""
-        return self._c * np.maximum(np.asarray(x_r, float), 0.0) ** 2
+        return np.minimum(self._c * np.maximum(np.asarray(x_r, float), 0.0) ** 2, self._fmax)
 
     def _calc(self, context, output: BasicVector):
         forces = self.expected_forces(self._xr.Eval(context))

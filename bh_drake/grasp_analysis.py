@@ -1,0 +1,90 @@
+"""What a three-finger grasp can do to the object (pure numpy).
+
+Eq. 5 (G^T x_o' = J_h q') with 8 joints and 9 contact-velocity components:
+eq. 12's inverse does not exist, so the object twists the fingers can produce
+without breaking contact are those whose contact velocities G^T V lie in the
+range of J_h. Frames: W (palm); twists V = [v_WO; w_WO] at the object's COM.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import kinematics as kin
+
+
+@dataclass
+class GraspAnalysis:
+    G: np.ndarray               # (6, 9) grasp matrix, eq. 1-2
+    J_h: np.ndarray             # (9, 8) stacked contact-point Jacobians
+    rank_G: int
+    rank_J_h: int
+    manipulable: np.ndarray     # (6, k) orthonormal basis of producible object twists
+    blocked: np.ndarray         # (6, 6 - k) the twists the grasp cannot produce
+    singular_values: np.ndarray  # of (I - J_h J_h^+) G^T, ascending; ~0 = manipulable
+
+
+def contact_jacobian(q, p_WC) -> np.ndarray:
+    """(9, 8) Jacobian of the contact points p_WC (3 x 3, rows f1..f3), each
+    taken as fixed on its distal link: J_WTc + the shift from the tip-sphere
+    centre to the contact point (p_WC - p_WTc)."""
+    J = np.zeros((9, 8))
+    for i, f in enumerate(kin.FINGERS):
+        # A point on the distal link off its axis: v = v_Tc + w_distal x (p - p_Tc).
+        J_c = kin.fingertip_jacobian(q, f, offset=kin.L_TIP_CENTER)
+        J_w = distal_angular_jacobian(q, f)
+        r = np.asarray(p_WC[i]) - kin.fingertip_position(q, f, offset=kin.L_TIP_CENTER)
+        J[3 * i:3 * i + 3] = J_c - kin.skew(r) @ J_w
+    return J
+
+
+def distal_angular_jacobian(q, finger: str) -> np.ndarray:
+    """(3, 8) angular-velocity Jacobian of ``finger``'s distal link in W."""
+    q = np.asarray(q, float)
+    idx = kin.FINGER_JOINTS[finger]
+    J = np.zeros((3, 8))
+    if finger == "f3":
+        phi, flex_axis_dir = None, np.array([-1.0, 0.0, 0.0])   # knuckle yawed by pi
+    else:
+        phi = q[idx[0]]
+        sign = 1.0 if finger == "f1" else -1.0
+        J[:, idx[0]] = [0.0, 0.0, sign]
+        c, s = np.cos(sign * phi), np.sin(sign * phi)
+        flex_axis_dir = np.array([c, s, 0.0])          # the knuckle's x axis, turned
+    J[:, idx[-2]] = flex_axis_dir
+    J[:, idx[-1]] = flex_axis_dir
+    return J
+
+
+def analyze_grasp(q, p_WC, p_WO, tol: float = 1e-8) -> GraspAnalysis:
+    G = kin.grasp_matrix(np.asarray(p_WC), np.asarray(p_WO))
+    J = contact_jacobian(q, p_WC)
+    P_perp = np.eye(9) - J @ np.linalg.pinv(J)
+    _, sv, Vt = np.linalg.svd(P_perp @ G.T)
+    order = np.argsort(sv)
+    sv, Vt = sv[order], Vt[order]
+    scale = max(1.0, np.linalg.norm(G))
+    k = int(np.sum(sv < tol * scale))
+    return GraspAnalysis(G, J, int(np.linalg.matrix_rank(G)), int(np.linalg.matrix_rank(J)),
+                         Vt[:k].T, Vt[k:].T, sv)
+
+
+def in_subspace_residual(analysis: GraspAnalysis, twist) -> float:
+    """|twist - its projection on the manipulable subspace| / |twist|."""
+    V = np.asarray(twist, float)
+    B = analysis.manipulable
+    return float(np.linalg.norm(V - B @ (B.T @ V)) / max(np.linalg.norm(V), 1e-15))
+
+
+def internal_forces(G, normals, magnitudes) -> np.ndarray:
+    """Contact forces (9,) that exert no net wrench (G f = 0) and whose normal
+    components are ``magnitudes`` (N): eq. 35's F_I, keeping each finger at its
+    desired normal force. 9 unknowns, 6 + 3 conditions: solved exactly when
+    the grasp allows it, in least squares otherwise. The tangential parts are
+    the friction the grasp must supply (for the box pinch, F3's push shared by
+    F1 and F2)."""
+    N = np.zeros((3, 9))
+    for i in range(3):
+        N[i, 3 * i:3 * i + 3] = normals[i]
+    A = np.vstack([G, N])
+    b = np.concatenate([np.zeros(6), np.asarray(magnitudes, float)])
+    return np.linalg.lstsq(A, b, rcond=None)[0]

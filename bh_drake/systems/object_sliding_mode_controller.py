@@ -1,0 +1,156 @@
+"""Object-space sliding-mode control of the held object (eq. 23-31, 35, 17-20)."""
+import numpy as np
+from pydrake.multibody.tree import MultibodyForces
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from .. import kinematics as kin
+from ..grasp_analysis import contact_jacobian, internal_forces
+from ..object_kinematics import orientation_error, rotation_exp
+
+GRAVITY = np.array([0.0, 0.0, -9.81])
+
+
+def quaternion_to_rotation(wxyz) -> np.ndarray:
+    w, x, y, z = np.asarray(wxyz, float) / np.linalg.norm(wxyz)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+class ObjectSlidingModeController(LeafSystem):
+    r"""Finger torques that move the grasped object along X_do(t).
+
+    @system
+    name: ObjectSlidingModeController
+    input_ports:
+    - hand_state            [q; v] (rad, rad/s), 16
+    - object_state          the object's free-body state [q_wxyz, p_WO, w_WO, v_WO], 13
+    - desired_motion        [dp, dr, v_d, w_d, a_d, alpha_d], 18: the desired object
+                            motion relative to its pose at ``start_time`` (dp m,
+                            dr rotation vector rad, W frame) and its rates
+    - contact_points        p_WC (m), 9, from the ContactForceSensor
+    - contact_normals       push directions, 9
+    - internal_force        normal-force magnitudes for F_I (N), 3 (AFIM's grip)
+    - previous_torque       the torque the hand received before ``start_time`` (N m), 8
+    output_ports:
+    - generalized_force     tau (N m), 8
+    @endsystem
+
+    Errors (W frame; orientation on SO(3), see below): e = [p - p_d;
+    log(R R_d^T)], de = [v - v_d; w - w_d], s = de + lam e (eq. 23, 29). The
+    commanded object acceleration is a = a_d - lam de - k s + u_h with the
+    robust term u_h of the joint controller (super-twisting, amplitude alpha;
+    ``law=None`` drops it: object-space CTC, the same poles -lam, -k). Then
+
+        F_o = [m_o (a_lin - g); I_W a_ang + w x I_W w]     (eq. 9-11)
+        F_c = G^+ F_o + F_I                                 (eq. 35)
+        q_r'' = J_h^+ G^T a                                 (eq. 13, J_h' terms dropped)
+        tau = M_f q_r'' + C_f v + N_f + J_h^T F_c            (eq. 17-20)
+
+    F_I is the internal force (G F_I = 0) whose normal components are the
+    ``internal_force`` input, so AFIM keeps the grip at F_d while the object
+    moves. m_o, I_O are the controller's estimates; M_f, C_f, N_f come from the
+    controller's hand plant (mass_scale). The pseudo-inverses are least
+    squares: J_h is 9 x 8 (eq. 12 has no inverse) and X_do must lie in the
+    manipulable subspace (grasp_analysis). Orientation is tracked on SO(3)
+    rather than with Z-Y-Z angles because the object's upright rest
+    orientation is the Z-Y-Z singularity (theta = 0, det Pi = 0).
+    The desired pose is latched from the measured object pose at
+    ``start_time``; before it the output is zero. Bumpless transfer: the jump
+    between ``previous_torque`` and this law at the switch decays as
+    exp(-(t - start_time) / blend_time) (a hard switch jolted the grip to 17 N
+    and out of the friction cone for 5 ms). The super-twisting integral is a
+    discrete state updated every ``time_step``.
+    """
+
+    def __init__(self, hand_plant, object_mass, object_inertia_B, lam, k, alpha, law,
+                 time_step, start_time, planned_normals, blend_time: float = 0.1):
+        super().__init__()
+        self._n_plan = np.asarray(planned_normals, float).reshape(3, 3)
+        if law not in (None, "super_twisting"):
+            raise ValueError(f"law={law!r}: allowed None (CTC) or 'super_twisting'")
+        self._plant = hand_plant
+        self._ctx = hand_plant.CreateDefaultContext()
+        self._forces = MultibodyForces(hand_plant)
+        self._m = float(object_mass)
+        self._I_B = np.asarray(object_inertia_B, float)
+        self._lam, self._k, self._alpha = float(lam), float(k), float(alpha)
+        self._k1 = 1.5 * np.sqrt(self._alpha)
+        self._law = law
+        self._dt, self._t0 = float(time_step), float(start_time)
+        self._hand = self.DeclareVectorInputPort("hand_state", 16)
+        self._obj = self.DeclareVectorInputPort("object_state", 13)
+        self._des = self.DeclareVectorInputPort("desired_motion", 18)
+        self._pc = self.DeclareVectorInputPort("contact_points", 9)
+        self._nc = self.DeclareVectorInputPort("contact_normals", 9)
+        self._fi = self.DeclareVectorInputPort("internal_force", 3)
+        self._prev = self.DeclareVectorInputPort("previous_torque", 8)
+        self._blend = float(blend_time)
+        # State: [latched (1), p0 (3), R0 (9), z (6), torque jump at the switch (8)]
+        self.DeclareDiscreteState(np.zeros(27))
+        self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
+        self.DeclareVectorOutputPort("generalized_force", 8, self._calc,
+                                     prerequisites_of_calc={self.all_input_ports_ticket(),
+                                                            self.xd_ticket()})
+
+    def get_output_port_generalized_force(self):
+        return self.get_output_port(0)
+
+    def _errors(self, context, x):
+        obj = self._obj.Eval(context)
+        R = quaternion_to_rotation(obj[:4])
+        p, w, v = obj[4:7], obj[7:10], obj[10:13]
+        d = self._des.Eval(context)
+        p_d = x[1:4] + d[0:3]
+        R_d = rotation_exp(d[3:6]) @ x[4:13].reshape(3, 3)
+        e = np.concatenate([p - p_d, orientation_error(R, R_d)])
+        de = np.concatenate([v - d[6:9], w - d[9:12]])
+        return R, p, w, e, de, de + self._lam * e, d[12:18]
+
+    def _update(self, context, state):
+        x = context.get_discrete_state(0).get_value().copy()
+        if context.get_time() < self._t0 - 0.5 * self._dt:
+            return
+        if x[0] == 0.0:
+            obj = self._obj.Eval(context)
+            x[0], x[1:4] = 1.0, obj[4:7]
+            x[4:13] = quaternion_to_rotation(obj[:4]).ravel()
+            x[19:27] = self._prev.Eval(context) - self._law_torque(context, x)
+        elif self._law == "super_twisting":
+            *_, s, _ = self._errors(context, x)
+            x[13:19] -= self._alpha * np.sign(s) * self._dt
+        state.set_value(0, x)
+
+    def _calc(self, context, output: BasicVector):
+        x = context.get_discrete_state(0).get_value()
+        if x[0] == 0.0:
+            output.SetFromVector(np.zeros(8))
+            return
+        decay = np.exp(-max(context.get_time() - self._t0, 0.0) / self._blend)
+        output.SetFromVector(self._law_torque(context, x) + decay * x[19:27])
+
+    def _law_torque(self, context, x):
+        R, p_o, w, e, de, s, a_d = self._errors(context, x)
+        hand = self._hand.Eval(context)
+        q = hand[:8]
+        a = a_d - self._lam * de - self._k * s
+        if self._law == "super_twisting":
+            a = a - self._k1 * np.sqrt(np.abs(s)) * np.sign(s) + x[13:19]
+        I_W = R @ self._I_B @ R.T
+        F_o = np.concatenate([self._m * (a[:3] - GRAVITY), I_W @ a[3:] + np.cross(w, I_W @ w)])
+        p_c = self._pc.Eval(context).reshape(3, 3).copy()
+        n_c = self._nc.Eval(context).reshape(3, 3).copy()
+        for i, f in enumerate(kin.FINGERS):
+            if not np.any(n_c[i]):      # no contact this step: the planned normal at the tip
+                n_c[i] = self._n_plan[i]
+                p_c[i] = kin.fingertip_position(q, f, kin.L_TIP_CENTER) \
+                    + kin.TIP_RADIUS * n_c[i]
+        G = kin.grasp_matrix(p_c, p_o)
+        F_c = np.linalg.lstsq(G, F_o, rcond=None)[0] + internal_forces(
+            G, n_c, self._fi.Eval(context))
+        J = contact_jacobian(q, p_c)
+        qdd = np.linalg.lstsq(J, G.T @ a, rcond=None)[0]
+        self._plant.SetPositionsAndVelocities(self._ctx, hand)
+        self._plant.CalcForceElementsContribution(self._ctx, self._forces)
+        return self._plant.CalcInverseDynamics(self._ctx, qdd, self._forces) + J.T @ F_c
