@@ -5,7 +5,10 @@ Speed is measured here, never asserted in tests.
 import json
 import os
 import platform
+import time
 from pathlib import Path
+
+import numpy as np
 
 from .config import Config, to_dict
 from .diagrams import build_joint_tracking_diagram
@@ -49,12 +52,102 @@ def bench_joints(cfg: Config, repeats: int = 3) -> dict:
     return {"sim_time_s": cfg.duration, "rows": rows}
 
 
+def build_replay_diagram(cfg: Config, t, tau):
+    """The pipeline's plant (hand, object, pedestal) driven by logged actuation
+    from a C++ TrajectorySource (zero-order hold): the same motion and contacts
+    as the closed loop, without any Python system."""
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import TrajectorySource
+    from pydrake.trajectories import PiecewisePolynomial
+
+    from .diagrams import grasp_plan
+    from .plant import build_plant
+    plan = grasp_plan(cfg)
+    builder = DiagramBuilder()
+    h = build_plant(builder, cfg, with_object=True, p_WO=plan.p_WO)
+    src = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(
+        np.asarray(t), np.asarray(tau).T)))
+    builder.Connect(src.get_output_port(), h.plant.get_actuation_input_port(h.hand))
+    return builder.Build(), h
+
+
+def contact_query_cost(diagram, h, context, repeats: int = 200) -> dict:
+    """Wall time of the geometry query the plant makes each step (hydroelastic
+    contact surfaces with point fallback) at the state in ``context``, and the
+    contact surfaces' polygon counts."""
+    from pydrake.geometry import HydroelasticContactRepresentation
+    pc = h.plant.GetMyContextFromRoot(context)
+    query = h.plant.get_geometry_query_input_port().Eval(pc)
+    rep = HydroelasticContactRepresentation.kPolygon
+    start = time.perf_counter()
+    for _ in range(repeats):
+        surfaces, _pairs = query.ComputeContactSurfacesWithFallback(rep)
+    per_query = (time.perf_counter() - start) / repeats
+    return {"query_s": per_query, "surfaces": len(surfaces),
+            "polygons": [s.num_faces() for s in surfaces]}
+
+
+def bench_pipeline(cfg: Config, repeats: int = 2) -> dict:
+    """Time per simulated second of the approach -> grasp -> manipulate pipeline
+    (HOSM + AFIM) against its floor, the same plant replaying the pipeline's
+    logged actuation; and the contact query's share of a plant step."""
+    from .experiments.manipulate import simulate_manipulation
+    walls, run = [], None
+    for _ in range(repeats):
+        run = simulate_manipulation(cfg, "hosm")
+        walls.append(run["wall_time"])
+    sim_time = float(run["t"][-1])
+    floor_walls = []
+    for _ in range(repeats):
+        diagram, h = build_replay_diagram(cfg, run["t"], run["torque"])
+        res = simulate(diagram, sim_time, h.plant)
+        floor_walls.append(res.wall_time)
+    steps = sim_time / cfg.plant.time_step
+    floor = min(floor_walls)
+    query = contact_query_cost(diagram, h, res.context)
+    pc = h.plant.GetMyContextFromRoot(res.context)
+    replay_end = h.plant.GetPositions(pc, h.plant.GetModelInstanceByName("object"))[4:]
+    return {"sim_time_s": sim_time,
+            "pipeline_s_per_sim_s": min(walls) / sim_time,
+            "floor_s_per_sim_s": floor / sim_time,
+            "ratio_to_floor": min(walls) / floor,
+            "python_us_per_step": 1e6 * (min(walls) - floor) / steps,
+            "plant_step_us": 1e6 * floor / steps,
+            "contact_query_us": 1e6 * query["query_s"],
+            "contact_query_share_of_step": query["query_s"] / (floor / steps),
+            "contact_surfaces_at_end": query["surfaces"],
+            "contact_polygons_at_end": query["polygons"],
+            "finger_resolution_hint_m": cfg.plant.finger_resolution_hint,
+            "replay_object_position_error_m": float(np.linalg.norm(
+                replay_end - run["object_state"][-1, 4:7])),
+            "manipulation_metrics": run["metrics"], "grasp_phase_metrics": run["grasp_metrics"]}
+
+
+def bench_resolution(cfg: Config, hints=(0.003, 0.005, 0.008)) -> dict:
+    """Grasp (AFIM) wall time and force error against the fingers' mesh resolution."""
+    import copy
+
+    from .experiments.grasp import simulate_grasp
+    rows = {}
+    for hint in hints:
+        c = copy.deepcopy(cfg)
+        c.plant.finger_resolution_hint = hint
+        c.grasp.controllers = ["afim"]
+        run = simulate_grasp(c, "afim")
+        rows[f"{hint * 1e3:g}mm"] = {
+            "s_per_sim_s": run["wall_time"] / float(run["t"][-1]),
+            "force_ss_error_n": run["metrics"]["force_ss_error_n"],
+            "force_ripple_std_n": float(run["normal_forces"][-500:].std(axis=0).max())}
+    return rows
+
+
 def run_bench(cfg: Config, out: Path) -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     doc = {"machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
                        "platform": platform.platform()},
-           "config": to_dict(cfg), "joints": bench_joints(cfg)}
+           "config": to_dict(cfg), "joints": bench_joints(cfg),
+           "pipeline": bench_pipeline(cfg), "finger_mesh_resolution": bench_resolution(cfg)}
     (out / "bench.json").write_text(json.dumps(doc, indent=2) + "\n")
     print(f"joints ({cfg.duration} s simulated, best of 3)")
     print(f"{'controller':<12} {'RTF':>8} {'replay RTF':>11} {'x floor':>8} {'us/step':>8}")
@@ -63,4 +156,13 @@ def run_bench(cfg: Config, out: Path) -> dict:
               f"{row.get('replay_real_time_factor', float('nan')):>11.2f} "
               f"{row.get('ratio_to_floor', float('nan')):>8.2f} "
               f"{row.get('controller_us_per_step', float('nan')):>8.1f}")
+    p = doc["pipeline"]
+    print(f"pipeline ({p['sim_time_s']:.1f} s simulated): {p['pipeline_s_per_sim_s']:.2f} s/s, "
+          f"floor (torque replay) {p['floor_s_per_sim_s']:.2f} s/s, ratio "
+          f"{p['ratio_to_floor']:.2f}; plant step {p['plant_step_us']:.0f} us, contact query "
+          f"{p['contact_query_us']:.0f} us ({100 * p['contact_query_share_of_step']:.0f}% of a "
+          f"step, polygons {p['contact_polygons_at_end']})")
+    for hint, row in doc["finger_mesh_resolution"].items():
+        print(f"finger mesh {hint}: {row['s_per_sim_s']:.2f} s/s, AFIM ss error "
+              f"{row['force_ss_error_n']:.4f} N, ripple std {row['force_ripple_std_n']:.3f} N")
     return doc

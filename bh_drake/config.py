@@ -30,6 +30,7 @@ class PlantConfig:
     time_step: float = 1e-3                 # s, discrete MultibodyPlant period
     contact_model: str = "hydroelastic_with_fallback"
     discrete_contact_approximation: str = "sap"
+    finger_resolution_hint: float = 0.005   # m, rigid hydroelastic meshes of tips and phalanges
 
 
 @dc.dataclass
@@ -149,7 +150,8 @@ class ManipulationConfig:
     hold_time: float = 1.0                  # s
     lam: float = 10.0                       # 1/s
     k: float = 20.0                         # 1/s
-    alpha: float = 2000.0                   # m/s^2 (rad/s^2 for orientation)
+    alpha: float = 2000.0                   # m/s^2, robust term of the position rows
+    alpha_rotation: float = 5000.0          # rad/s^2, robust term of the orientation rows
     object_mass_scale: float = 1.2          # controller's object mass & inertia = true x this
     controllers: list[str] = dc.field(default_factory=lambda: ["hosm", "ctc"])
 
@@ -303,6 +305,7 @@ def validate(cfg: Config) -> None:
     if cfg.plant.time_step > 0.01:
         raise ConfigError("plant.time_step", cfg.plant.time_step, "a step in (0, 0.01] s")
     _choice("plant.contact_model", cfg.plant.contact_model, CONTACT_MODELS)
+    _positive("plant.finger_resolution_hint", cfg.plant.finger_resolution_hint)
     _choice("plant.discrete_contact_approximation",
             cfg.plant.discrete_contact_approximation, APPROXIMATIONS)
     _choice("hand.model", cfg.hand.model, HAND_MODELS)
@@ -365,7 +368,7 @@ def validate(cfg: Config) -> None:
     m = cfg.manipulation
     for name in ("grasp_time", "move_time", "hold_time", "lam", "object_mass_scale"):
         _positive(f"manipulation.{name}", getattr(m, name))
-    for name in ("k", "alpha"):
+    for name in ("k", "alpha", "alpha_rotation"):
         _positive(f"manipulation.{name}", getattr(m, name), True)
     for name in ("lift", "roll"):
         if not math.isfinite(getattr(m, name)):

@@ -11,6 +11,7 @@ from pydrake.systems.primitives import (Adder, ConstantVectorSource, LogVectorOu
                                         Sine, TrajectorySource)
 
 from .config import Config
+from . import kinematics as kin
 from .kinematics import FINGER_JOINTS
 from .plant import Handles, build_plant, make_controller_plant
 from .systems.sliding_mode_joint_controller import SlidingModeJointController
@@ -237,7 +238,7 @@ def build_grasp_diagram(cfg: Config, mode: str = "afim", meshcat=None,
                                     ContactForceSensor(plant, h.scene_graph, h.object_body))
     builder.Connect(plant.get_contact_results_output_port(),
                     sensor.get_input_port_contact_results())
-    builder.Connect(plant.get_body_poses_output_port(), sensor.get_input_port_body_poses())
+    builder.Connect(hand_state, sensor.get_input_port_hand_state())
     fn_port = sensor.GetOutputPort("normal_forces")
 
     imp = cfg.impedance
@@ -274,13 +275,16 @@ def build_grasp_diagram(cfg: Config, mode: str = "afim", meshcat=None,
 
     tip_state, tip_acc = (tip_ref.GetOutputPort("desired_state"),
                           tip_ref.GetOutputPort("desired_acceleration"))
+    # In the manipulate phase the joint controller's torque is not used: it is
+    # given its own state as reference (zero error, its integral frozen), which
+    # also spares the fingertip reference's IK every step.
+    zero_acc = builder.AddNamedSystem("zero_acceleration", ConstantVectorSource(np.zeros(8)))
     switches = {
-        # In the manipulate phase the joint controller's torque is not used; its
-        # reference stays the fingertip one so its state stays continuous.
         "desired_state": add_switch("desired_state", 16,
-                                    (approach.get_output_port(), tip_state, tip_state)),
+                                    (approach.get_output_port(), tip_state, hand_state)),
         "desired_acceleration": add_switch("desired_acceleration", 8,
-                                           (approach_acc.get_output_port(), tip_acc, tip_acc)),
+                                           (approach_acc.get_output_port(), tip_acc,
+                                            zero_acc.get_output_port())),
     }
 
     controller_plant = make_controller_plant(cfg)
@@ -294,8 +298,11 @@ def build_grasp_diagram(cfg: Config, mode: str = "afim", meshcat=None,
     # stiffness at F_d is stiffness_scale x the true one (k ~ sqrt(c F)).
     c_est = contact_force_coefficient(o.hydroelastic_modulus, plan.pressure_depth) \
         * g.stiffness_scale ** 2
-    ff = builder.AddNamedSystem("expected_contact_torque",
-                                ExpectedContactTorque(plan.n_W, c_est, 3.0 * g.desired_force))
+    from .grasp_analysis import internal_forces
+    G_plan = kin.grasp_matrix(plan.p_WC, plan.p_WO)
+    basis = np.column_stack([internal_forces(G_plan, plan.n_W, e) for e in np.eye(3)])
+    ff = builder.AddNamedSystem("expected_contact_torque", ExpectedContactTorque(
+        plan.n_W, c_est, 3.0 * g.desired_force, force_basis=basis))
     builder.Connect(hand_state, ff.GetInputPort("estimated_state"))
     builder.Connect(filt.GetOutputPort("regulated_position"),
                     ff.GetInputPort("regulated_position"))
@@ -356,7 +363,8 @@ def _add_object_controller(builder, cfg, law_name, plan, h, hand_state, sensor, 
     ctrl = builder.AddNamedSystem(f"object_{law_name}", ObjectSlidingModeController(
         make_controller_plant(cfg), scale * cfg.object.mass,
         scale * inertia.CalcRotationalInertia().CopyToFullMatrix3(), m.lam, m.k, m.alpha,
-        "super_twisting" if law_name == "hosm" else None, dt, t_manip, plan.n_W))
+        "super_twisting" if law_name == "hosm" else None, dt, t_manip, plan.n_W,
+        alpha_rotation=m.alpha_rotation))
     plant = h.plant
     obj_model = plant.GetModelInstanceByName("object")
     builder.Connect(hand_state, ctrl.GetInputPort("hand_state"))

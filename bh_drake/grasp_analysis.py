@@ -82,9 +82,12 @@ def internal_forces(G, normals, magnitudes) -> np.ndarray:
     the grasp allows it, in least squares otherwise. The tangential parts are
     the friction the grasp must supply (for the box pinch, F3's push shared by
     F1 and F2)."""
-    N = np.zeros((3, 9))
+    A = np.zeros((9, 9))
+    A[:6] = G
     for i in range(3):
-        N[i, 3 * i:3 * i + 3] = normals[i]
-    A = np.vstack([G, N])
+        A[6 + i, 3 * i:3 * i + 3] = normals[i]
     b = np.concatenate([np.zeros(6), np.asarray(magnitudes, float)])
-    return np.linalg.lstsq(A, b, rcond=None)[0]
+    try:
+        return np.linalg.solve(A, b)
+    except np.linalg.LinAlgError:
+        return np.linalg.lstsq(A, b, rcond=None)[0]

@@ -136,6 +136,12 @@ def fingertip_position(q, finger: str, offset: float = L_DIST) -> np.ndarray:
     return base + (L_KNUCKLE + r) * _u(finger, phi) + h * _Z
 
 
+def proximal_joint_position(q, finger: str) -> np.ndarray:
+    """p_W of finger's proximal joint axis point (m): the knuckle's end."""
+    phi = _finger_angles(_check_q(q), finger)[0]
+    return np.array([*FINGER_BASES[finger], H_BASE]) + L_KNUCKLE * _u(finger, phi)
+
+
 def fingertip_positions(q, offset: float = L_DIST) -> np.ndarray:
     """(3, 3) array, row i = p_WF of finger FINGERS[i] (m, world frame)."""
     return np.array([fingertip_position(q, f, offset) for f in FINGERS])

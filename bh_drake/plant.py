@@ -33,13 +33,16 @@ BH8_280_MASSES = {"knuckle_link": 0.141, "proximal_link": 0.062,
 
 
 def hand_sdf_text(mass_scale: float = 1.0, hand_model: str = "paper",
-                  friction: float | None = None) -> str:
+                  friction: float | None = None,
+                  resolution_hint: float | None = None) -> str:
     """The hand SDF with masses replaced or scaled, and the fingers' friction set.
 
     Inertias scale with the mass (the link geometry is unchanged), so a scaled
     model stays physically consistent. ``friction`` replaces every finger
     geometry's coefficient so that the pair value with an object of the same
     coefficient is that coefficient (Drake combines 2 mu1 mu2 / (mu1 + mu2)).
+    ``resolution_hint`` (m) replaces the rigid hydroelastic mesh resolution of
+    the fingers' spheres and capsules.
     """
     root = ET.parse(MODEL_PATH).getroot()
     for link in root.iter("link"):
@@ -59,16 +62,19 @@ def hand_sdf_text(mass_scale: float = 1.0, hand_model: str = "paper",
             for tag in ("mu_dynamic", "mu_static"):
                 for el in link.iter(SDF_NS + tag):
                     el.text = repr(float(friction))
+        if resolution_hint is not None:
+            for el in link.iter(SDF_NS + "mesh_resolution_hint"):
+                el.text = repr(float(resolution_hint))
     ET.register_namespace("drake", SDF_NS[1:-1])
     return ET.tostring(root, encoding="unicode")
 
 
 def add_hand(plant: MultibodyPlant, mass_scale: float = 1.0, hand_model: str = "paper",
-             friction: float | None = None):
+             friction: float | None = None, resolution_hint: float | None = None):
     """Parses the hand into ``plant`` and welds its palm to the world (palm-up)."""
     parser = Parser(plant)
     (hand,) = parser.AddModelsFromString(
-        hand_sdf_text(mass_scale, hand_model, friction), "sdf")
+        hand_sdf_text(mass_scale, hand_model, friction, resolution_hint), "sdf")
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("palm", hand))
     return hand
 
@@ -105,7 +111,7 @@ def build_plant(builder, cfg: Config, with_object: bool = False, p_WO=None,
     )
     plant, scene_graph = AddMultibodyPlant(plant_config, builder)
     friction = cfg.object.friction if with_object else None
-    hand = add_hand(plant, 1.0, cfg.hand.model, friction)
+    hand = add_hand(plant, 1.0, cfg.hand.model, friction, cfg.plant.finger_resolution_hint)
     body = add_object(plant, cfg.object, p_WO, with_pedestal) if with_object else None
     plant.Finalize()
     names = [plant.get_joint(j).name() for j in plant.GetJointIndices(hand)
@@ -153,6 +159,9 @@ def add_object(plant: MultibodyPlant, o: ObjectConfig, p_WO=None, with_pedestal=
     plant.RegisterCollisionGeometry(body, RigidTransform(), shape, "object_collision", props)
     plant.RegisterVisualGeometry(body, RigidTransform(), shape, "object_visual",
                                  np.array([0.9, 0.7, 0.2, 1.0]))
+    if with_pedestal and o.pedestal_height <= 0:
+        raise ValueError("object.pedestal_height is 0 (auto): resolve it first with "
+                         "bh_drake.diagrams.grasp_plan(cfg), which picks the height")
     if p_WO is None:
         p_WO = [0.0, 0.0, PALM_TOP_Z + o.pedestal_height + object_half_height(o.shape, o.size)]
     p_WO = np.asarray(p_WO, float)

@@ -41,7 +41,7 @@ def resting_plate():
     sensor = builder.AddSystem(ContactForceSensor(h.plant, h.scene_graph, h.object_body))
     builder.Connect(h.plant.get_contact_results_output_port(),
                     sensor.get_input_port_contact_results())
-    builder.Connect(h.plant.get_body_poses_output_port(), sensor.get_input_port_body_poses())
+    builder.Connect(h.plant.get_state_output_port(h.hand), sensor.get_input_port_hand_state())
     log = LogVectorOutput(sensor.GetOutputPort("contact_forces"), builder, 1e-3)
     nlog = LogVectorOutput(sensor.GetOutputPort("normal_forces"), builder, 1e-3)
     diagram = builder.Build()

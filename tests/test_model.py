@@ -8,6 +8,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from bh_drake import kinematics as kin
 from bh_drake.config import load_config
+from bh_drake.diagrams import grasp_plan
 from bh_drake.plant import MODEL_PATH, build_plant, hand_sdf_text, make_controller_plant
 
 
@@ -96,8 +97,10 @@ def test_bh8_280_preset_uses_barretts_masses():
 
 
 def test_hydroelastic_fingers_and_hand_hand_filtered():
+    cfg = load_config()
+    grasp_plan(cfg)                     # resolves the automatic pedestal height
     builder = DiagramBuilder()
-    h = build_plant(builder, load_config(), with_object=True)
+    h = build_plant(builder, cfg, with_object=True)
     inspector = h.scene_graph.model_inspector()
     hand_geoms = [g for b in h.plant.GetBodyIndices(h.hand)
                   for g in h.plant.GetCollisionGeometriesForBody(h.plant.get_body(b))]

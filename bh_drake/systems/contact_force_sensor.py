@@ -3,9 +3,9 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import Capsule, Role, Sphere
 from pydrake.multibody.plant import ContactResults
-from pydrake.math import RigidTransform
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from .. import kinematics as kin
 from ..kinematics import FINGERS
 
 SUMMARY_SIZE = 30    # forces (9), points (9), normals (9), normal forces (3)
@@ -18,7 +18,7 @@ class ContactForceSensor(LeafSystem):
     name: ContactForceSensor
     input_ports:
     - contact_results   (the plant's ContactResults)
-    - body_poses        (the plant's body poses, X_WB)
+    - hand_state        [q; v] of the hand (rad, rad/s), 16
     output_ports:
     - contact_forces    f_i (N), force finger i applies on the object, world frame, 3 x 3
     - contact_points    p_WC_i (m): force-weighted centroid of finger i's contacts
@@ -31,33 +31,27 @@ class ContactForceSensor(LeafSystem):
     acts on body B. Geometries map to fingers by their body's name prefix
     (f1_, f2_, f3_), through the SceneGraph inspector. The normal of a contact
     with a fingertip sphere runs from the sphere's centre to the contact
-    centroid, with a phalanx capsule from its axis: the geometry of the rigid
-    finger, so friction does not tilt it. A discrete plant reports the contacts
-    of the last step's state (one step old).
+    centroid, with a phalanx capsule from its axis (both from the analytic
+    kinematics of q, cheaper than the plant's body poses): the geometry of the
+    rigid finger, so friction does not tilt it. A discrete plant reports the
+    contacts of the last step's state (one step old).
     """
 
     def __init__(self, plant, scene_graph, object_body):
         super().__init__()
         inspector = scene_graph.model_inspector()
         self._object_geoms = set(plant.GetCollisionGeometriesForBody(object_body))
-        self._geom = {}     # geometry id -> (finger index, body index, kind, data)
+        self._geom = {}     # geometry id -> (finger index, finger, link, kind)
         for i, finger in enumerate(FINGERS):
-            for link in ("proximal_link", "distal_link", "knuckle_link"):
-                body = plant.GetBodyByName(f"{finger}_{link}")
+            for link in ("proximal", "distal", "knuckle"):
+                body = plant.GetBodyByName(f"{finger}_{link}_link")
                 for g in plant.GetCollisionGeometriesForBody(body):
                     shape = inspector.GetShape(g)
-                    X_BG = inspector.GetPoseInFrame(g)
-                    if isinstance(shape, Sphere):
-                        data = ("sphere", X_BG.translation().copy(), 0.0)
-                    elif isinstance(shape, Capsule):
-                        data = ("capsule", X_BG.translation().copy(),
-                                X_BG.rotation().matrix()[:, 2] * shape.length() / 2)
-                    else:
-                        data = ("other", None, None)
-                    self._geom[g] = (i, int(body.index()), *data)
+                    kind = ("sphere" if isinstance(shape, Sphere) else
+                            "capsule" if isinstance(shape, Capsule) else "other")
+                    self._geom[g] = (i, finger, link, kind)
         self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
-        self.DeclareAbstractInputPort("body_poses",
-                                      AbstractValue.Make([RigidTransform()]))
+        self.DeclareVectorInputPort("hand_state", 16)
         summary = self.DeclareVectorOutputPort(
             "contact_summary", SUMMARY_SIZE, self._calc_summary,
             prerequisites_of_calc={self.all_input_ports_ticket()})
@@ -76,27 +70,36 @@ class ContactForceSensor(LeafSystem):
     def get_input_port_contact_results(self):
         return self.get_input_port(0)
 
-    def get_input_port_body_poses(self):
+    def get_input_port_hand_state(self):
         return self.get_input_port(1)
 
-    def _normal(self, g, p_WC, X_WB_all, fallback):
-        finger, body, kind, p_BG, half = self._geom[g]
-        X_WB = X_WB_all[body]
+    @staticmethod
+    def _normal(points, q, finger, link, kind, p_WC, fallback):
+        """``points`` caches this step's FK per (finger, point name)."""
+        def point(name):
+            key = (finger, name)
+            if key not in points:
+                points[key] = (kin.proximal_joint_position(q, finger) if name == "proximal"
+                               else kin.fingertip_position(q, finger, {
+                                   "tip": kin.L_TIP_CENTER, "distal": 1e-9,
+                                   "end": kin.L_DIST}[name]))
+            return points[key]
         if kind == "sphere":
-            d = p_WC - X_WB.multiply(p_BG)
+            d = p_WC - point("tip")
         elif kind == "capsule":
-            c = X_WB.multiply(p_BG)
-            a = X_WB.rotation().multiply(half)
-            t = np.clip(np.dot(p_WC - c, a) / np.dot(a, a), -1.0, 1.0)
-            d = p_WC - (c + t * a)
+            # Closest point of the link's axis segment (joint to joint / to the tip).
+            a, b = (point("distal"), point("end")) if link == "distal" else \
+                (point("proximal"), point("distal"))
+            ab = b - a
+            t = min(max(float(np.dot(p_WC - a, ab) / np.dot(ab, ab)), 0.0), 1.0)
+            d = p_WC - (a + t * ab)
         else:
             d = fallback
-        norm = np.linalg.norm(d)
+        norm = float(np.sqrt(d @ d))
         return d / norm if norm > 1e-12 else np.zeros(3)
 
     def _calc_summary(self, context, output: BasicVector):
         results = self.get_input_port(0).Eval(context)
-        X_WB_all = self.get_input_port(1).Eval(context)
         f = np.zeros((3, 3))
         pw = np.zeros((3, 3))
         nw = np.zeros((3, 3))
@@ -120,12 +123,14 @@ class ContactForceSensor(LeafSystem):
                 contacts.append((gA, f_B, info.contact_point(), -pair.nhat_BA_W))
             elif gA in self._object_geoms and gB in self._geom:
                 contacts.append((gB, -f_B, info.contact_point(), pair.nhat_BA_W))
+        q = self.get_input_port(1).Eval(context)[:8] if contacts else None
+        points = {}
         for g, f_obj, p_WC, fallback in contacts:
-            i = self._geom[g][0]
-            w = np.linalg.norm(f_obj)
+            i, finger, link, kind = self._geom[g]
+            w = float(np.sqrt(f_obj @ f_obj))
             f[i] += f_obj
             pw[i] += w * p_WC
-            nw[i] += w * self._normal(g, p_WC, X_WB_all, fallback)
+            nw[i] += w * self._normal(points, q, finger, link, kind, p_WC, fallback)
             wsum[i] += w
         points = np.zeros((3, 3))
         normals = np.zeros((3, 3))

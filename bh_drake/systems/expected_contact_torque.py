@@ -6,7 +6,7 @@ from .. import kinematics as kin
 
 
 class ExpectedContactTorque(LeafSystem):
-    r"""tau_ff = sum_i J_i(q)^T n_i F_model(X_r,i), F_model(X) = c max(X, 0)^2.
+    r"""tau_ff = sum_i J_i(q)^T f_i, f = B F_model(X_r), F_model(X) = c max(X, 0)^2.
 
     @system
     name: ExpectedContactTorque
@@ -29,16 +29,28 @@ class ExpectedContactTorque(LeafSystem):
     against the object (measured here: it drifts to 3x F_d, and chatters with
     the sliding-mode term). The sliding-mode controller's integral absorbs
     what the model gets wrong, so the tip ends at X_r. J_i is the tip-sphere
-    centre's Jacobian (the normal force's line passes through it). The model
+    centre's Jacobian (the normal force's line passes through it).
+
+    ``force_basis`` B (9 x 3) maps the three normal-force magnitudes to the
+    contact forces: by default n_i alone; the diagrams pass the internal-force
+    basis of the planned grasp (G B = 0, normal parts of B m = m), so the grip
+    fed forward is balanced. For the box pinch it carries F3's push on F1's and
+    F2's friction, which the weak joint servo could not hold laterally (with
+    mass_scale 0.7 the box slid 23 mm off the pedestal). The model
     force is capped at ``max_force`` (3 F_d in the diagrams): with a stiffness
     estimate 2x too high the model asks 4x the force, and the cap keeps that
     tug of war with the sliding-mode integral from jolting the grip.
     """
 
-    def __init__(self, normals, coefficient, max_force: float = np.inf):
+    def __init__(self, normals, coefficient, max_force: float = np.inf, force_basis=None):
         super().__init__()
         self._fmax = float(max_force)
-        self._n = np.asarray(normals, float).reshape(3, 3)
+        n = np.asarray(normals, float).reshape(3, 3)
+        if force_basis is None:
+            force_basis = np.zeros((9, 3))
+            for i in range(3):
+                force_basis[3 * i:3 * i + 3, i] = n[i]
+        self._B = np.asarray(force_basis, float).reshape(9, 3)
         self._c = np.broadcast_to(np.asarray(coefficient, float), (3,)).copy()
         self._x = self.DeclareVectorInputPort("estimated_state", 16)
         self._xr = self.DeclareVectorInputPort("regulated_position", 3)
@@ -58,8 +70,9 @@ class ExpectedContactTorque(LeafSystem):
         tau = np.zeros(8)
         if np.any(forces):
             q = self._x.Eval(context)[:8]
+            f = (self._B @ forces).reshape(3, 3)
             for i, finger in enumerate(kin.FINGERS):
-                if forces[i] > 0:
+                if np.any(f[i]):
                     J = kin.fingertip_jacobian(q, finger, offset=kin.L_TIP_CENTER)
-                    tau += J.T @ (self._n[i] * forces[i])
+                    tau += J.T @ f[i]
         output.SetFromVector(tau)

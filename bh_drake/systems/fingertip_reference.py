@@ -66,7 +66,9 @@ class FingertipReference(LeafSystem):
         for i, f in enumerate(kin.FINGERS):
             idx = list(kin.FINGER_JOINTS[f])
             J = kin.fingertip_jacobian(q, f, offset=kin.L_TIP_CENTER)[:, idx]
-            Jp = np.linalg.pinv(J)
-            v[idx] = Jp @ (self._n[i] * vr[i])
-            a[idx] = Jp @ (self._n[i] * ar[i])
+            # J^+ (least squares): F3's J is 3 x 2, with n in its plane.
+            JtJ, Jtn = J.T @ J, J.T @ self._n[i]
+            sol = np.linalg.solve(JtJ, Jtn)
+            v[idx] = sol * vr[i]
+            a[idx] = sol * ar[i]
         output.SetFromVector(np.concatenate([q, v, a]))

@@ -65,7 +65,8 @@ class ObjectSlidingModeController(LeafSystem):
     """
 
     def __init__(self, hand_plant, object_mass, object_inertia_B, lam, k, alpha, law,
-                 time_step, start_time, planned_normals, blend_time: float = 0.1):
+                 time_step, start_time, planned_normals, blend_time: float = 0.1,
+                 alpha_rotation: float | None = None):
         super().__init__()
         self._n_plan = np.asarray(planned_normals, float).reshape(3, 3)
         if law not in (None, "super_twisting"):
@@ -75,7 +76,9 @@ class ObjectSlidingModeController(LeafSystem):
         self._forces = MultibodyForces(hand_plant)
         self._m = float(object_mass)
         self._I_B = np.asarray(object_inertia_B, float)
-        self._lam, self._k, self._alpha = float(lam), float(k), float(alpha)
+        self._lam, self._k = float(lam), float(k)
+        a_rot = alpha if alpha_rotation is None else alpha_rotation
+        self._alpha = np.array([alpha] * 3 + [a_rot] * 3, float)
         self._k1 = 1.5 * np.sqrt(self._alpha)
         self._law = law
         self._dt, self._t0 = float(time_step), float(start_time)
@@ -147,10 +150,12 @@ class ObjectSlidingModeController(LeafSystem):
                 p_c[i] = kin.fingertip_position(q, f, kin.L_TIP_CENTER) \
                     + kin.TIP_RADIUS * n_c[i]
         G = kin.grasp_matrix(p_c, p_o)
-        F_c = np.linalg.lstsq(G, F_o, rcond=None)[0] + internal_forces(
+        # Minimum-norm G^+ F_o = G^T (G G^T)^-1 F_o; J_h^+ by its normal equations
+        # (G and J_h have full row / column rank in the planned grasps).
+        F_c = G.T @ np.linalg.solve(G @ G.T, F_o) + internal_forces(
             G, n_c, self._fi.Eval(context))
         J = contact_jacobian(q, p_c)
-        qdd = np.linalg.lstsq(J, G.T @ a, rcond=None)[0]
+        qdd = np.linalg.solve(J.T @ J, J.T @ (G.T @ a))
         self._plant.SetPositionsAndVelocities(self._ctx, hand)
         self._plant.CalcForceElementsContribution(self._ctx, self._forces)
         return self._plant.CalcInverseDynamics(self._ctx, qdd, self._forces) + J.T @ F_c

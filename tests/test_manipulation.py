@@ -1,0 +1,53 @@
+"""Object manipulation (Figs 6-7): object-space HOSM vs CTC, on the diagram's logs."""
+import numpy as np
+import pytest
+
+from bh_drake.config import load_config
+from bh_drake.experiments.manipulate import simulate_manipulation
+
+CASES = {
+    "default_box": [],                                    # mass_scale 1.3, 0.1 kg
+    "sphere": ["object.shape=sphere"],
+    "light_box": ["object.mass=0.05"],
+    "heavy_box": ["object.mass=0.3"],
+    "mass_scale_0.7": ["uncertainty.mass_scale=0.7"],
+}
+
+
+@pytest.fixture(scope="module", params=list(CASES))
+def manip_runs(request):
+    cfg = load_config(overrides=CASES[request.param])
+    return request.param, cfg, {c: simulate_manipulation(cfg, c) for c in ("hosm", "ctc")}
+
+
+def test_hosm_reaches_the_target_pose(manip_runs):
+    name, cfg, runs = manip_runs
+    m = runs["hosm"]["metrics"]
+    assert runs["hosm"]["ok"], runs["hosm"]["message"]
+    assert m["pos_final_mm"] < 1.0, (name, m)
+    assert m["ori_final_rad"] < 0.01, (name, m)
+
+
+def test_hosm_tracks_better_than_ctc(manip_runs):
+    name, cfg, runs = manip_runs
+    h, c = runs["hosm"]["metrics"], runs["ctc"]["metrics"]
+    assert h["pos_rms_mm"] < c["pos_rms_mm"], (name, h, c)
+    assert h["ori_rms_rad"] < c["ori_rms_rad"], (name, h, c)
+
+
+def test_hosm_holds_the_object_inside_the_friction_cone(manip_runs):
+    name, cfg, runs = manip_runs
+    m = runs["hosm"]["metrics"]
+    assert m["object_dropped"] is False
+    assert m["min_friction_margin_n"] > 0, (name, m)
+    assert m["force_ss_error_n"] < 0.5, (name, m)
+
+
+def test_the_object_really_left_the_pedestal(manip_runs):
+    """The lift is tracked in the plant's state, not just in the error signal."""
+    name, cfg, runs = manip_runs
+    run = runs["hosm"]
+    z = run["object_state"][:, 6]
+    i0 = np.searchsorted(run["t"], run["t_manip"])
+    assert z[-1] - z[i0] == pytest.approx(cfg.manipulation.lift, abs=1e-3)
+    assert set(np.unique(run["phase"])) == {0.0, 1.0, 2.0}
