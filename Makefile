@@ -18,7 +18,7 @@ run: setup
 	$(PY) -m bh_drake run --out out
 
 test: setup
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n 2 --dist loadscope
 
 bench: setup
 	$(PY) -m bh_drake bench --out out/bench

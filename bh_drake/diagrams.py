@@ -234,11 +234,12 @@ def build_grasp_diagram(cfg: Config, mode: str = "afim", meshcat=None,
     approach_acc = builder.AddNamedSystem("approach_reference_acceleration",
                                           TrajectorySource(traj.derivative(2)))
 
-    sensor = builder.AddNamedSystem("contact_force_sensor",
-                                    ContactForceSensor(plant, h.scene_graph, h.object_body))
+    sensor = builder.AddNamedSystem("contact_force_sensor", ContactForceSensor(
+        plant, h.scene_graph, h.object_body, o.shape, o.size))
     builder.Connect(plant.get_contact_results_output_port(),
                     sensor.get_input_port_contact_results())
-    builder.Connect(hand_state, sensor.get_input_port_hand_state())
+    object_state = plant.get_state_output_port(plant.GetModelInstanceByName("object"))
+    builder.Connect(object_state, sensor.get_input_port_object_state())
     fn_port = sensor.GetOutputPort("normal_forces")
 
     imp = cfg.impedance

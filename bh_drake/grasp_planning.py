@@ -124,6 +124,9 @@ def _plan_cached(shape, size, pedestal_height, gap, press_depth, motions) -> Gra
             continue
         lever = _spread_lever(plan)
         spread = plan.q_touch[kin.FINGER_JOINTS["f1"][0]]
+        if not _links_clear(plan, shape, size):
+            why = "a finger's phalanx would pass through the object"
+            continue
         try:
             margin = _limit_margin(plan, press_depth, motions)
         except ValueError as e:
@@ -168,6 +171,32 @@ def _limit_margin(plan: GraspPlan, press_depth: float, motions=()) -> float:
             qs.append(_ik_all(p_t, "moved"))
     qs = np.array(qs)
     return float(np.min(np.minimum(qs - kin.JOINT_LOWER, kin.JOINT_UPPER - qs)))
+
+
+def _links_clear(plan: GraspPlan, shape: str, size, clearance: float = 0.001) -> bool:
+    """No phalanx (its axis inflated by the capsule radius) enters the object at
+    the pre-grasp or touch pose, except the last 2 cm of the distal link."""
+    link_r = 0.009 + clearance
+    for q in (plan.q_pregrasp, plan.q_touch):
+        for f in kin.FINGERS:
+            a = kin.proximal_joint_position(q, f)
+            pts = [a + t * (kin.fingertip_position(q, f, 1e-9) - a)
+                   for t in np.linspace(0.0, 1.0, 8)]
+            pts += list(kin.distal_axis_points(q, f, np.linspace(0.0, kin.L_DIST - 0.02, 6)))
+            d = np.array(pts) - plan.p_WO
+            if shape == "box":
+                half = np.asarray(size) / 2 + link_r
+                if np.any(np.all(np.abs(d) < half, axis=1)):
+                    return False
+            elif shape == "sphere":
+                if np.any(np.linalg.norm(d, axis=1) < size[0] + link_r):
+                    return False
+            else:
+                inside = (np.hypot(d[:, 0], d[:, 1]) < size[0] + link_r) & \
+                    (np.abs(d[:, 2]) < size[1] / 2 + link_r)
+                if np.any(inside):
+                    return False
+    return True
 
 
 def _spread_lever(plan: GraspPlan) -> float:

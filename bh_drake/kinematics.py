@@ -136,6 +136,20 @@ def fingertip_position(q, finger: str, offset: float = L_DIST) -> np.ndarray:
     return base + (L_KNUCKLE + r) * _u(finger, phi) + h * _Z
 
 
+def distal_axis_points(q, finger: str, offsets) -> np.ndarray:
+    """(len(offsets), 3): points at several ``offsets`` (m) along the distal
+    link's axis, one FK evaluation (the contact sensor needs three per finger)."""
+    q = _check_q(q)
+    phi, q2, q3 = _finger_angles(q, finger)
+    u = _u(finger, phi)
+    base = np.array([*FINGER_BASES[finger], H_BASE]) + L_KNUCKLE * u
+    t1 = q2 + Q_OFF_PROX
+    t2 = t1 + q3 + Q_OFF_DIST
+    p_joint = base + L_PROX * (np.cos(t1) * u + np.sin(t1) * _Z)
+    axis = np.cos(t2) * u + np.sin(t2) * _Z
+    return p_joint + np.outer(np.asarray(offsets, float), axis)
+
+
 def proximal_joint_position(q, finger: str) -> np.ndarray:
     """p_W of finger's proximal joint axis point (m): the knuckle's end."""
     phi = _finger_angles(_check_q(q), finger)[0]

@@ -49,7 +49,9 @@ def grasp_metrics(t, fn, ft_norm, mu, desired_force, t_grasp, dropped: bool) -> 
 
     - force_ss_error_n: max over fingers of |mean F_n - F_d| over the last 20%.
     - force_overshoot_n: max over fingers of (peak F_n - settled F_n), the
-      settled value being that last-20% mean: the step-response overshoot.
+      settled value being that last-20% mean: the step-response overshoot. The
+      peak is taken on F_n averaged over 20 ms, so the ripple of the contact
+      mesh (std ~0.02-0.04 N, single-sample spikes to 0.1 N) is not counted.
     - force_rise_time_s: time after t_grasp until every finger has reached 90%
       of its settled value.
     - min_friction_margin_n: min of mu F_n - |f_t| over the fingers, from the
@@ -66,7 +68,12 @@ def grasp_metrics(t, fn, ft_norm, mu, desired_force, t_grasp, dropped: bool) -> 
     tail = th >= th[0] + 0.8 * (th[-1] - th[0])
     settled = fh[tail].mean(axis=0)
     ss = float(np.max(np.abs(settled - desired_force)))
-    overshoot = float(max(0.0, np.max(fh.max(axis=0) - settled)))
+    dt = max(float(np.median(np.diff(th))), 1e-9)
+    width = max(1, int(round(0.02 / dt)))
+    kernel = np.ones(width) / width
+    smooth = np.column_stack([np.convolve(fh[:, i], kernel, mode="valid")
+                              for i in range(fh.shape[1])])
+    overshoot = float(max(0.0, np.max(smooth.max(axis=0) - settled)))
     reached = fh >= 0.9 * settled
     first = [np.argmax(reached[:, i]) if reached[:, i].any() else th.size - 1
              for i in range(fh.shape[1])]
@@ -81,8 +88,7 @@ def object_tracking_errors(t, object_state, desired_motion, t_start):
     """Position (m) and orientation (rad, rotation vector of R R_d^T, W frame)
     errors of the object from t_start on, against X_do(t) applied to the pose
     at t_start (as the controller latches it). Returns (t, e_p (N,3), e_R (N,3))."""
-    from .object_kinematics import orientation_error, rotation_exp
-    from .systems.object_sliding_mode_controller import quaternion_to_rotation
+    from .object_kinematics import orientation_error, quaternion_to_rotation, rotation_exp
     t = np.asarray(t)
     k = t >= t_start - 1e-9
     i0 = int(np.argmax(k))

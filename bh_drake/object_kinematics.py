@@ -73,3 +73,12 @@ def rotation_exp(r) -> np.ndarray:
 def orientation_error(R, R_d) -> np.ndarray:
     """e_R = log(R R_d^T) (rad, world frame): the rotation taking R_d to R."""
     return rotation_log(np.asarray(R) @ np.asarray(R_d).T)
+
+
+def quaternion_to_rotation(wxyz) -> np.ndarray:
+    """R of a (not necessarily unit) quaternion [w, x, y, z], Drake's order."""
+    w, x, y, z = np.asarray(wxyz, float) / np.linalg.norm(wxyz)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])

@@ -3,13 +3,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
 import numpy as np
+# Figure without pyplot: no backend is chosen or changed, so importing this
+# module leaves a notebook's inline backend (and a headless CI) alone.
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from .kinematics import JOINT_NAMES  # noqa: E402
+from .kinematics import JOINT_NAMES
 
 STYLE = {"hosm": ("tab:blue", "-"), "hosm_qc": ("tab:purple", "-"),
          "smc": ("tab:orange", "-"), "ctc": ("tab:red", "--")}
@@ -18,7 +17,8 @@ LABEL = {"hosm": "HOSM", "hosm_qc": "HOSM (quasi-continuous)", "smc": "SMC",
 
 
 def _joint_panels(runs, q_target, joints, title, path: Path):
-    fig, axes = plt.subplots(len(joints), 1, figsize=(7, 2.2 * len(joints)), sharex=True)
+    fig = Figure(figsize=(7, 2.2 * len(joints)))
+    axes = fig.subplots(len(joints), 1, sharex=True)
     for ax, name in zip(axes, joints):
         j = JOINT_NAMES.index(name)
         for ctrl, run in runs.items():
@@ -32,7 +32,6 @@ def _joint_panels(runs, q_target, joints, title, path: Path):
     axes[-1].set_xlabel("time (s)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
@@ -55,7 +54,8 @@ def fig4(runs, q_target, out: Path):
 def fig5(runs, out: Path):
     """Fig 5: F3's joint torques, SMC (top) and HOSM (bottom); each panel has its own
     torque scale so the HOSM torque's shape is visible (the TV in the titles compares them)."""
-    fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    fig = Figure(figsize=(7, 5))
+    axes = fig.subplots(2, 1, sharex=True)
     for ax, ctrl in zip(axes, ("smc", "hosm")):
         run = runs[ctrl]
         for name, color in (("f3_proximal", "tab:blue"), ("f3_distal", "tab:green")):
@@ -70,7 +70,6 @@ def fig5(runs, out: Path):
     fig.tight_layout()
     path = out / "fig5_f3_torque_smc_vs_hosm.png"
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
@@ -79,7 +78,8 @@ GRASP_STYLE = {"afim": ("tab:blue", "-", "AFIM"), "imc": ("tab:red", "--", "IMC"
 
 def fig8(runs, desired_force, out: Path):
     """Fig 8: normal contact force of each finger vs time, AFIM vs IMC, F_d marked."""
-    fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+    fig = Figure(figsize=(7, 7))
+    axes = fig.subplots(3, 1, sharex=True)
     for i, ax in enumerate(axes):
         for name, run in runs.items():
             color, ls, label = GRASP_STYLE.get(name, ("k", "-", name))
@@ -100,7 +100,6 @@ def fig8(runs, desired_force, out: Path):
     fig.tight_layout()
     path = out / "fig8_normal_forces_afim_vs_imc.png"
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
@@ -108,7 +107,8 @@ MANIP_STYLE = {"hosm": ("tab:blue", "-", "HOSM"), "ctc": ("tab:red", "--", "CTC"
 
 
 def _error_panels(runs, key, scale, unit, title, fname, out: Path):
-    fig, axes = plt.subplots(3, 1, figsize=(7, 6.5), sharex=True)
+    fig = Figure(figsize=(7, 6.5))
+    axes = fig.subplots(3, 1, sharex=True)
     for i, (ax, axis) in enumerate(zip(axes, "xyz")):
         for name, run in runs.items():
             color, ls, label = MANIP_STYLE.get(name, ("k", "-", name))
@@ -123,7 +123,6 @@ def _error_panels(runs, key, scale, unit, title, fname, out: Path):
     fig.tight_layout()
     path = out / fname
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
@@ -145,7 +144,8 @@ def pipeline_overview(run, desired_force, out: Path):
     """The pipeline in one figure: phases shaded; joint angles, normal forces and
     the object's height over time."""
     t = run["t"]
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7.5), sharex=True)
+    fig = Figure(figsize=(8, 7.5))
+    axes = fig.subplots(3, 1, sharex=True)
     bounds = [0.0, run["t_grasp"], run["t_manip"], t[-1]]
     for ax in axes:
         for k, (a, b) in enumerate(zip(bounds[:-1], bounds[1:])):
@@ -170,5 +170,4 @@ def pipeline_overview(run, desired_force, out: Path):
     fig.tight_layout()
     path = out / "pipeline_overview.png"
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path

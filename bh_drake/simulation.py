@@ -24,16 +24,19 @@ class SimResult:
 
 
 def simulate(diagram, duration: float, plant, checks: list[Callable] = (),
-             context=None) -> SimResult:
+             context=None, check_every: int = 10) -> SimResult:
     """Advances ``diagram`` to ``duration`` s.
 
-    Every step the plant state must be finite and each ``checks`` item, called
-    as ``check(plant, plant_context)``, may return a string naming a failure
-    (e.g. "object dropped"). The run then stops at that time with ``ok=False``
-    and the message; loggers keep what they recorded up to it.
+    Every step the plant state must be finite, and every ``check_every`` steps
+    each ``checks`` item, called as ``check(plant, plant_context)``, may return
+    a string naming a failure (e.g. "object dropped"). The run then stops at
+    that time with ``ok=False`` and the message; loggers keep what they
+    recorded up to it.
     """
     simulator = Simulator(diagram, context) if context is not None else Simulator(diagram)
     root = simulator.get_mutable_context()
+
+    count = [0]
 
     def monitor(root_context):
         pc = plant.GetMyContextFromRoot(root_context)
@@ -41,6 +44,9 @@ def simulate(diagram, duration: float, plant, checks: list[Callable] = (),
         t = root_context.get_time()
         if not np.all(np.isfinite(x)):
             return EventStatus.Failed(plant, f"non-finite plant state at t={t:.4f} s")
+        count[0] += 1
+        if count[0] % check_every:
+            return EventStatus.Succeeded()
         for check in checks:
             why = check(plant, pc)
             if why:

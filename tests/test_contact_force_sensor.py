@@ -38,10 +38,12 @@ def resting_plate():
     builder.Connect(acc.get_output_port(), ctrl.get_input_port_desired_acceleration())
     builder.Connect(ctrl.get_output_port_generalized_force(),
                     h.plant.get_actuation_input_port(h.hand))
-    sensor = builder.AddSystem(ContactForceSensor(h.plant, h.scene_graph, h.object_body))
+    sensor = builder.AddSystem(ContactForceSensor(h.plant, h.scene_graph, h.object_body,
+                                                  cfg.object.shape, cfg.object.size))
     builder.Connect(h.plant.get_contact_results_output_port(),
                     sensor.get_input_port_contact_results())
-    builder.Connect(h.plant.get_state_output_port(h.hand), sensor.get_input_port_hand_state())
+    builder.Connect(h.plant.get_state_output_port(h.plant.GetModelInstanceByName("object")),
+                    sensor.get_input_port_object_state())
     log = LogVectorOutput(sensor.GetOutputPort("contact_forces"), builder, 1e-3)
     nlog = LogVectorOutput(sensor.GetOutputPort("normal_forces"), builder, 1e-3)
     diagram = builder.Build()

@@ -180,3 +180,14 @@ def test_friction_cone():
     assert kin.friction_margin(2 * n2, n2, 0.3) == pytest.approx(0.6)
     with pytest.raises(ValueError):
         kin.friction_margin([1, 0, 0], [0, 0, 0], 0.5)
+
+
+def test_distal_axis_points_match_fingertip_position():
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        q = rng.uniform(kin.JOINT_LOWER, kin.JOINT_UPPER)
+        for f in kin.FINGERS:
+            offsets = (0.0, kin.L_TIP_CENTER, kin.L_DIST)
+            P = kin.distal_axis_points(q, f, offsets)
+            for p, off in zip(P[1:], offsets[1:]):
+                np.testing.assert_allclose(p, kin.fingertip_position(q, f, off), atol=1e-12)

@@ -1,12 +1,11 @@
 """Per-finger contact force on the object, from the plant's contact results."""
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.geometry import Capsule, Role, Sphere
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from .. import kinematics as kin
 from ..kinematics import FINGERS
+from ..object_kinematics import quaternion_to_rotation
 
 SUMMARY_SIZE = 30    # forces (9), points (9), normals (9), normal forces (3)
 
@@ -18,7 +17,7 @@ class ContactForceSensor(LeafSystem):
     name: ContactForceSensor
     input_ports:
     - contact_results   (the plant's ContactResults)
-    - hand_state        [q; v] of the hand (rad, rad/s), 16
+    - object_state      the object's free-body state [q_wxyz, p_WO, w_WO, v_WO], 13
     output_ports:
     - contact_forces    f_i (N), force finger i applies on the object, world frame, 3 x 3
     - contact_points    p_WC_i (m): force-weighted centroid of finger i's contacts
@@ -29,29 +28,28 @@ class ContactForceSensor(LeafSystem):
     Hydroelastic pairs: ``F_Ac_W`` acts on the body of geometry ``id_M`` at the
     contact surface's centroid. Point pairs (the fallback): ``contact_force()``
     acts on body B. Geometries map to fingers by their body's name prefix
-    (f1_, f2_, f3_), through the SceneGraph inspector. The normal of a contact
-    with a fingertip sphere runs from the sphere's centre to the contact
-    centroid, with a phalanx capsule from its axis (both from the analytic
-    kinematics of q, cheaper than the plant's body poses): the geometry of the
-    rigid finger, so friction does not tilt it. A discrete plant reports the
+    (f1_, f2_, f3_), through the SceneGraph inspector. The normal is the
+    object's inward surface normal at the contact centroid, from its known
+    shape and measured pose (box: the face the centroid lies on; sphere and
+    cylinder: radial, or a cylinder's cap), so friction does not tilt it and a
+    phalanx touching at an angle does not either (a normal taken from the
+    finger's capsule axis was 22 deg off). A discrete plant reports the
     contacts of the last step's state (one step old).
     """
 
-    def __init__(self, plant, scene_graph, object_body):
+    def __init__(self, plant, scene_graph, object_body, shape: str, size):
         super().__init__()
+        self._shape, self._size = shape, np.asarray(size, float)
         inspector = scene_graph.model_inspector()
         self._object_geoms = set(plant.GetCollisionGeometriesForBody(object_body))
-        self._geom = {}     # geometry id -> (finger index, finger, link, kind)
+        self._geom = {}     # geometry id -> (finger index, finger, link)
         for i, finger in enumerate(FINGERS):
             for link in ("proximal", "distal", "knuckle"):
                 body = plant.GetBodyByName(f"{finger}_{link}_link")
                 for g in plant.GetCollisionGeometriesForBody(body):
-                    shape = inspector.GetShape(g)
-                    kind = ("sphere" if isinstance(shape, Sphere) else
-                            "capsule" if isinstance(shape, Capsule) else "other")
-                    self._geom[g] = (i, finger, link, kind)
+                    self._geom[g] = (i, finger, link)
         self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
-        self.DeclareVectorInputPort("hand_state", 16)
+        self.DeclareVectorInputPort("object_state", 13)
         summary = self.DeclareVectorOutputPort(
             "contact_summary", SUMMARY_SIZE, self._calc_summary,
             prerequisites_of_calc={self.all_input_ports_ticket()})
@@ -70,33 +68,28 @@ class ContactForceSensor(LeafSystem):
     def get_input_port_contact_results(self):
         return self.get_input_port(0)
 
-    def get_input_port_hand_state(self):
+    def get_input_port_object_state(self):
         return self.get_input_port(1)
 
-    @staticmethod
-    def _normal(points, q, finger, link, kind, p_WC, fallback):
-        """``points`` caches this step's FK per (finger, point name)."""
-        def point(name):
-            key = (finger, name)
-            if key not in points:
-                points[key] = (kin.proximal_joint_position(q, finger) if name == "proximal"
-                               else kin.fingertip_position(q, finger, {
-                                   "tip": kin.L_TIP_CENTER, "distal": 1e-9,
-                                   "end": kin.L_DIST}[name]))
-            return points[key]
-        if kind == "sphere":
-            d = p_WC - point("tip")
-        elif kind == "capsule":
-            # Closest point of the link's axis segment (joint to joint / to the tip).
-            a, b = (point("distal"), point("end")) if link == "distal" else \
-                (point("proximal"), point("distal"))
-            ab = b - a
-            t = min(max(float(np.dot(p_WC - a, ab) / np.dot(ab, ab)), 0.0), 1.0)
-            d = p_WC - (a + t * ab)
+    def _normal(self, R_WO, p_WO, p_WC, fallback):
+        """Inward unit normal of the object's surface nearest p_WC (W frame)."""
+        p = R_WO.T @ (p_WC - p_WO)                    # centroid in the object frame
+        if self._shape == "box":
+            k = int(np.argmax(np.abs(p) / (self._size / 2)))
+            n_O = np.zeros(3)
+            n_O[k] = -np.sign(p[k])
+        elif self._shape == "sphere":
+            n_O = -p
         else:
+            radial, cap = np.hypot(p[0], p[1]) / self._size[0], abs(p[2]) / (self._size[1] / 2)
+            n_O = -np.array([p[0], p[1], 0.0]) if radial >= cap else \
+                np.array([0.0, 0.0, -np.sign(p[2])])
+        norm = float(np.sqrt(n_O @ n_O))
+        if norm < 1e-12:
             d = fallback
-        norm = float(np.sqrt(d @ d))
-        return d / norm if norm > 1e-12 else np.zeros(3)
+            norm = float(np.sqrt(d @ d))
+            return d / norm if norm > 1e-12 else np.zeros(3)
+        return R_WO @ (n_O / norm)
 
     def _calc_summary(self, context, output: BasicVector):
         results = self.get_input_port(0).Eval(context)
@@ -123,14 +116,15 @@ class ContactForceSensor(LeafSystem):
                 contacts.append((gA, f_B, info.contact_point(), -pair.nhat_BA_W))
             elif gA in self._object_geoms and gB in self._geom:
                 contacts.append((gB, -f_B, info.contact_point(), pair.nhat_BA_W))
-        q = self.get_input_port(1).Eval(context)[:8] if contacts else None
-        points = {}
+        if contacts:
+            x = self.get_input_port(1).Eval(context)
+            R_WO, p_WO = quaternion_to_rotation(x[:4]), x[4:7]
         for g, f_obj, p_WC, fallback in contacts:
-            i, finger, link, kind = self._geom[g]
+            i = self._geom[g][0]
             w = float(np.sqrt(f_obj @ f_obj))
             f[i] += f_obj
             pw[i] += w * p_WC
-            nw[i] += w * self._normal(points, q, finger, link, kind, p_WC, fallback)
+            nw[i] += w * self._normal(R_WO, p_WO, p_WC, fallback)
             wsum[i] += w
         points = np.zeros((3, 3))
         normals = np.zeros((3, 3))
@@ -143,3 +137,4 @@ class ContactForceSensor(LeafSystem):
                 fn[i] = f[i] @ normals[i]
         output.SetFromVector(np.concatenate([f.ravel(), points.ravel(),
                                              normals.ravel(), fn]))
+

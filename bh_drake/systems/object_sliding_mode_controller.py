@@ -5,17 +5,9 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from .. import kinematics as kin
 from ..grasp_analysis import contact_jacobian, internal_forces
-from ..object_kinematics import orientation_error, rotation_exp
+from ..object_kinematics import orientation_error, quaternion_to_rotation, rotation_exp
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
-
-
-def quaternion_to_rotation(wxyz) -> np.ndarray:
-    w, x, y, z = np.asarray(wxyz, float) / np.linalg.norm(wxyz)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
 class ObjectSlidingModeController(LeafSystem):
@@ -90,6 +82,7 @@ class ObjectSlidingModeController(LeafSystem):
         self._fi = self.DeclareVectorInputPort("internal_force", 3)
         self._prev = self.DeclareVectorInputPort("previous_torque", 8)
         self._blend = float(blend_time)
+        self._cache_key, self._cache_val = None, None
         # State: [latched (1), p0 (3), R0 (9), z (6), torque jump at the switch (8)]
         self.DeclareDiscreteState(np.zeros(27))
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
@@ -101,7 +94,16 @@ class ObjectSlidingModeController(LeafSystem):
         return self.get_output_port(0)
 
     def _errors(self, context, x):
+        # The discrete update and the output at one tick see the same inputs:
+        # compute the errors once per tick.
         obj = self._obj.Eval(context)
+        key = (context.get_time(), obj.tobytes(), x[:13].tobytes())
+        if self._cache_key == key:
+            return self._cache_val
+        self._cache_key, self._cache_val = key, self._compute_errors(context, x, obj)
+        return self._cache_val
+
+    def _compute_errors(self, context, x, obj):
         R = quaternion_to_rotation(obj[:4])
         p, w, v = obj[4:7], obj[7:10], obj[10:13]
         d = self._des.Eval(context)
