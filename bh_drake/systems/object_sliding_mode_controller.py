@@ -4,7 +4,7 @@ from pydrake.multibody.tree import MultibodyForces
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from .. import kinematics as kin
-from ..grasp_analysis import contact_jacobian, internal_forces
+from ..grasp_analysis import internal_forces
 from ..object_kinematics import orientation_error, quaternion_to_rotation, rotation_exp
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
@@ -37,7 +37,8 @@ class ObjectSlidingModeController(LeafSystem):
 
         F_o = [m_o (a_lin - g); I_W a_ang + w x I_W w]     (eq. 9-11)
         F_c = G^+ F_o + F_I                                 (eq. 35)
-        q_r'' = J_h^+ G^T a                                 (eq. 13, J_h' terms dropped)
+        q_r'' = J_h^+ G^T a                                 (eq. 13, J_h' terms dropped;
+                                                            J_h of the tip-sphere centres)
         tau = M_f q_r'' + C_f v + N_f + J_h^T F_c            (eq. 17-20)
 
     F_I is the internal force (G F_I = 0) whose normal components are the
@@ -156,7 +157,10 @@ class ObjectSlidingModeController(LeafSystem):
         # (G and J_h have full row / column rank in the planned grasps).
         F_c = G.T @ np.linalg.solve(G @ G.T, F_o) + internal_forces(
             G, n_c, self._fi.Eval(context))
-        J = contact_jacobian(q, p_c)
+        # The tip-sphere centres' Jacobian: a tip's normal force acts through its
+        # centre, and the contact points sit r_tip from it (their difference,
+        # the spin of the tip about its centre, is not commanded).
+        J = kin.hand_jacobian(q, offset=kin.L_TIP_CENTER)
         qdd = np.linalg.solve(J.T @ J, J.T @ (G.T @ a))
         self._plant.SetPositionsAndVelocities(self._ctx, hand)
         self._plant.CalcForceElementsContribution(self._ctx, self._forces)
