@@ -101,16 +101,24 @@ def build_joint_tracking_diagram(cfg: Config, controller: str | None,
         builder.Connect(acc.get_output_port(), ctrl.get_input_port_desired_acceleration())
         torque_port = ctrl.get_output_port_generalized_force()
         loggers["torque"] = LogVectorOutput(torque_port, builder, dt)
+    _add_disturbed_actuation(builder, cfg, torque_port, h)
+    _visualize(builder, h, meshcat)
+    return JointDiagram(builder.Build(), h, controller_plant, loggers, q_target)
+
+
+def _add_disturbed_actuation(builder, cfg: Config, torque_port, h: Handles):
+    """torque + the disturbance sine (disturbance.amplitude N m at .frequency Hz on
+    every joint) -> the hand's actuation (B = I: one actuator per joint, in
+    joint order, so the generalized force is the actuation). Returns the sum."""
+    n = h.plant.num_velocities(h.hand)
     d = cfg.disturbance
     sine = builder.AddNamedSystem("disturbance", Sine(
         np.full(n, d.amplitude), np.full(n, 2 * np.pi * d.frequency), np.zeros(n)))
     adder = builder.AddNamedSystem("actuation_sum", Adder(2, n))
     builder.Connect(torque_port, adder.get_input_port(0))
     builder.Connect(sine.get_output_port(0), adder.get_input_port(1))
-    # B = I (one actuator per joint, in joint order), so tau is the actuation.
-    builder.Connect(adder.get_output_port(), plant.get_actuation_input_port())
-    _visualize(builder, h, meshcat)
-    return JointDiagram(builder.Build(), h, controller_plant, loggers, q_target)
+    builder.Connect(adder.get_output_port(), h.plant.get_actuation_input_port(h.hand))
+    return adder
 
 
 def _visualize(builder, h: Handles, meshcat) -> None:
@@ -322,13 +330,7 @@ def build_grasp_diagram(cfg: Config, mode: str = "afim", meshcat=None,
                                  ).get_output_port()
         extra_loggers["desired_motion"] = LogVectorOutput(desired, builder, dt)
 
-    d = cfg.disturbance
-    sine = builder.AddNamedSystem("disturbance", Sine(
-        np.full(n, d.amplitude), np.full(n, 2 * np.pi * d.frequency), np.zeros(n)))
-    adder = builder.AddNamedSystem("actuation_sum", Adder(2, n))
-    builder.Connect(torque_port, adder.get_input_port(0))
-    builder.Connect(sine.get_output_port(0), adder.get_input_port(1))
-    builder.Connect(adder.get_output_port(), plant.get_actuation_input_port(h.hand))
+    adder = _add_disturbed_actuation(builder, cfg, torque_port, h)
 
     loggers = {
         "state": LogVectorOutput(hand_state, builder, dt),

@@ -30,6 +30,7 @@ def _joint_panels(runs, q_target, joints, title, path: Path):
     axes[0].legend(loc="lower right", fontsize=8)
     axes[0].set_title(title)
     axes[-1].set_xlabel("time (s)")
+    fig.align_ylabels(axes)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return path
@@ -120,6 +121,7 @@ def _error_panels(runs, key, scale, unit, title, fname, out: Path):
     axes[0].legend(loc="upper right", fontsize=8)
     axes[0].set_title(title)
     axes[-1].set_xlabel("time since the manipulate phase started (s)")
+    fig.align_ylabels(axes)
     fig.tight_layout()
     path = out / fname
     fig.savefig(path, dpi=110)
@@ -154,7 +156,7 @@ def pipeline_overview(run, desired_force, out: Path):
     for j, name in enumerate(JOINT_NAMES):
         axes[0].plot(t, run["hand_state"][:, j], lw=1, label=name)
     axes[0].set_ylabel("joint angle (rad)")
-    axes[0].legend(ncol=4, fontsize=7, loc="upper left")
+    axes[0].legend(ncol=2, fontsize=7, loc="center right")
     axes[0].set_title("Pipeline: approach | grasp (AFIM) | manipulate (object HOSM)")
     for i in range(3):
         axes[1].plot(t, run["normal_forces"][:, i], lw=1, label=f"F{i + 1}")
