@@ -69,5 +69,5 @@ def _monitor_message(text: str) -> str:
     for marker in ("non-finite", "object"):
         i = text.find(marker)
         if i >= 0:
-            return text[i:].splitlines()[0].rstrip(". ")
+            return text[i:].splitlines()[0].rstrip(". \"'")
     return text.strip().splitlines()[0] if text.strip() else "simulation failed"
