@@ -109,18 +109,16 @@ def stable_screenshot(page, timeout_s=10.0) -> np.ndarray:
     settled), taken at most every 0.2 s until timeout_s."""
     from PIL import Image
     page.add_style_tag(content=HIDE_OVERLAYS_CSS)
-    deadline = time.monotonic() + timeout_s
     prev = None
-    while True:
+    for _ in range(max(2, int(timeout_s / 0.2))):      # a bounded number of tries
         page.evaluate("() => new Promise(r => requestAnimationFrame(() => "
                       "requestAnimationFrame(r)))")
         img = np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB"))
         if prev is not None and np.array_equal(img, prev):
             return img
-        if time.monotonic() > deadline:
-            raise AssertionError(f"screenshot still changing after {timeout_s} s")
         prev = img
         time.sleep(0.2)
+    raise AssertionError(f"screenshot still changing after {timeout_s} s")
 
 
 def changed_pixels(img: np.ndarray, background: np.ndarray, tol: int = 16) -> int:

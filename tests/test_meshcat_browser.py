@@ -181,9 +181,10 @@ def test_socket_parser_finds_own_listeners():
 
 
 def test_meshcat_listens_on_loopback_only(meshcat):
-    deadline = time.monotonic() + 5
-    while not (found := bu.listening_sockets(meshcat.port())):
-        assert time.monotonic() < deadline, f"nothing listens on {meshcat.port()}"
+    for _ in range(100):                              # up to ~5 s
+        if found := bu.listening_sockets(meshcat.port()):
+            break
         time.sleep(0.05)
+    assert found, f"nothing listens on {meshcat.port()}"
     print("meshcat listens on", found)
     assert all(bu.is_loopback(addr) for addr, _ in found), found

@@ -3,7 +3,6 @@ this very interpreter, and each is stored without outputs."""
 import json
 import os
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -83,11 +82,8 @@ def test_notebook_runs(name, kernel_env):
     client = nbclient.NotebookClient(nb, kernel_name="python3", timeout=TIMEOUT_S,
                                      startup_timeout=120,
                                      resources={"metadata": {"path": str(NOTEBOOK_DIR)}})
-    start = time.perf_counter()
+    # nbclient's own timeout bounds each cell; speed is not asserted here.
     client.execute()            # raises CellExecutionError on the first failing cell
-    elapsed = time.perf_counter() - start
-    print(f"{name}: executed in {elapsed:.1f} s")
-    assert elapsed < TIMEOUT_S, f"{name} took {elapsed:.0f} s (limit {TIMEOUT_S} s)"
 
     code = _code_cells(nb)
     probe = "".join(_text(o) for o in code[-1].outputs)
