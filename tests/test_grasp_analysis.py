@@ -127,3 +127,10 @@ def test_zyz_angles_and_Pi_of_eq_8():
         w_B = np.array([W[2, 1], W[0, 2], W[1, 0]])
         np.testing.assert_allclose(Pi(xi) @ xid, w_B, atol=1e-8)
     assert abs(np.linalg.det(Pi([0.3, 0.0, 0.2]))) < 1e-12     # singular upright
+
+
+def test_T_o_of_eq_7_maps_pose_rates_to_the_body_twist():
+    from bh_drake.object_kinematics import T_o
+    xi = np.array([0.4, 1.1, -0.7])
+    rates = np.array([0.01, -0.02, 0.03, 0.5, -0.2, 0.1])      # [p'; xi']
+    np.testing.assert_allclose(T_o(xi) @ rates, np.concatenate([rates[:3], Pi(xi) @ rates[3:]]))

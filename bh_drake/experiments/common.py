@@ -33,11 +33,6 @@ def _jsonable(x):
     raise TypeError(type(x))
 
 
-def logger_arrays(logger, root_context, prefix: str) -> dict:
-    log = logger.FindLog(root_context)
-    return {f"{prefix}_t": log.sample_times().copy(), f"{prefix}": log.data().T.copy()}
-
-
 def _replay(out, meshcat, name):
     """Where a run's Meshcat replay goes (None without a Meshcat or an output folder)."""
     return None if meshcat is None or out is None else Path(out) / f"replay_{name}.html"
