@@ -41,6 +41,15 @@ def all_finite(metrics: dict) -> bool:
     return all(np.isfinite(v) for v in metrics.values() if isinstance(v, (int, float)))
 
 
+def settled_forces(t, fn, t_grasp) -> np.ndarray:
+    """Per finger, mean F_n (N) over the last 20% of the hold (t >= t_grasp)."""
+    t, fn = np.asarray(t), np.asarray(fn)
+    th, fh = t[t >= t_grasp], fn[t >= t_grasp]
+    if th.size == 0:
+        return np.full(fn.shape[1], np.nan)
+    return fh[th >= th[0] + 0.8 * (th[-1] - th[0])].mean(axis=0)
+
+
 def grasp_metrics(t, fn, ft_norm, mu, desired_force, t_grasp, dropped: bool) -> dict:
     """Grasp-force metrics over the hold (t >= t_grasp, force control on).
 
@@ -65,8 +74,7 @@ def grasp_metrics(t, fn, ft_norm, mu, desired_force, t_grasp, dropped: bool) -> 
         nan = float("nan")
         return {"force_ss_error_n": nan, "force_overshoot_n": nan, "force_rise_time_s": nan,
                 "object_dropped": bool(dropped), "min_friction_margin_n": nan}
-    tail = th >= th[0] + 0.8 * (th[-1] - th[0])
-    settled = fh[tail].mean(axis=0)
+    settled = settled_forces(th, fh, t_grasp)
     ss = float(np.max(np.abs(settled - desired_force)))
     dt = max(float(np.median(np.diff(th))), 1e-9)
     width = max(1, int(round(0.02 / dt)))

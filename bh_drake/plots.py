@@ -9,6 +9,13 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .kinematics import JOINT_NAMES
+from .metrics import settled_forces
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    return path
+
 
 STYLE = {"hosm": ("tab:blue", "-"), "hosm_qc": ("tab:purple", "-"),
          "smc": ("tab:orange", "-"), "ctc": ("tab:red", "--")}
@@ -31,9 +38,7 @@ def _joint_panels(runs, q_target, joints, title, path: Path):
     axes[0].set_title(title)
     axes[-1].set_xlabel("time (s)")
     fig.align_ylabels(axes)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return path
+    return _save(fig, path)
 
 
 def fig3(runs, q_target, out: Path):
@@ -68,10 +73,7 @@ def fig5(runs, out: Path):
         ax.grid(alpha=0.3)
         ax.legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("time (s)")
-    fig.tight_layout()
-    path = out / "fig5_f3_torque_smc_vs_hosm.png"
-    fig.savefig(path, dpi=110)
-    return path
+    return _save(fig, out / "fig5_f3_torque_smc_vs_hosm.png")
 
 
 GRASP_STYLE = {"afim": ("tab:blue", "-", "AFIM"), "imc": ("tab:red", "--", "IMC")}
@@ -87,9 +89,8 @@ def fig8(runs, desired_force, out: Path):
             t = run["t"] - run["t_grasp"]
             keep = t >= -0.05
             f = run["normal_forces"][:, i]
-            hold = t >= 0
-            tail = t >= 0.8 * t[-1]
-            err = abs(f[hold & tail].mean() - desired_force) if (hold & tail).any() else np.nan
+            err = abs(settled_forces(run["t"], run["normal_forces"], run["t_grasp"])[i]
+                      - desired_force)
             ax.plot(t[keep], f[keep], color=color, ls=ls, lw=1.2,
                     label=f"{label} (steady-state error {err:.3g} N)")
         ax.axhline(desired_force, color="k", ls=":", lw=0.9, label="F_d")
@@ -98,10 +99,7 @@ def fig8(runs, desired_force, out: Path):
         ax.legend(loc="lower right", fontsize=8)
     axes[0].set_title("Fig 8: normal contact forces, AFIM vs IMC")
     axes[-1].set_xlabel("time since force control started (s)")
-    fig.tight_layout()
-    path = out / "fig8_normal_forces_afim_vs_imc.png"
-    fig.savefig(path, dpi=110)
-    return path
+    return _save(fig, out / "fig8_normal_forces_afim_vs_imc.png")
 
 
 MANIP_STYLE = {"hosm": ("tab:blue", "-", "HOSM"), "ctc": ("tab:red", "--", "CTC")}
@@ -122,10 +120,7 @@ def _error_panels(runs, key, scale, unit, title, fname, out: Path):
     axes[0].set_title(title)
     axes[-1].set_xlabel("time since the manipulate phase started (s)")
     fig.align_ylabels(axes)
-    fig.tight_layout()
-    path = out / fname
-    fig.savefig(path, dpi=110)
-    return path
+    return _save(fig, out / fname)
 
 
 def fig6(runs, out: Path):
@@ -169,7 +164,4 @@ def pipeline_overview(run, desired_force, out: Path):
     axes[2].set_ylabel("height (mm)")
     axes[2].set_xlabel("time (s)")
     axes[2].legend(fontsize=8, loc="upper left")
-    fig.tight_layout()
-    path = out / "pipeline_overview.png"
-    fig.savefig(path, dpi=110)
-    return path
+    return _save(fig, out / "pipeline_overview.png")

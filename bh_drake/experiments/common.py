@@ -13,6 +13,18 @@ class ExperimentFailed(RuntimeError):
     """A run stopped early (divergence, object lost); its outputs were written."""
 
 
+def run_status(runs: dict) -> dict:
+    """{controller: "ok" or the message it stopped with}, for metrics.json."""
+    return {k: ("ok" if r["ok"] else r["message"]) for k, r in runs.items()}
+
+
+def raise_if_failed(runs: dict) -> None:
+    """After the outputs are written: ExperimentFailed naming every run that stopped."""
+    failures = {k: r["message"] for k, r in runs.items() if not r["ok"]}
+    if failures:
+        raise ExperimentFailed("; ".join(f"{k}: {m}" for k, m in failures.items()))
+
+
 def write_metrics(out: Path, experiment: str, cfg: Config, controllers: dict,
                   extra: dict | None = None) -> dict:
     doc = {"experiment": experiment, "config": to_dict(cfg), "controllers": controllers}

@@ -10,7 +10,7 @@ from ..diagrams import build_grasp_diagram
 from ..metrics import grasp_metrics
 from ..simulation import simulate
 from ..visualization import start_recording, write_replay
-from .common import ExperimentFailed, _copy_first_replay, _replay, write_metrics
+from .common import _copy_first_replay, _replay, raise_if_failed, run_status, write_metrics
 
 
 def object_drop_check(plan, drop_distance: float, t_held: float):
@@ -93,7 +93,7 @@ def run_grasp(cfg: Config, out: Path | str | None = None, meshcat=None) -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     any_run = next(iter(runs.values()))
-    extra = {"status": {k: ("ok" if r["ok"] else r["message"]) for k, r in runs.items()},
+    extra = {"status": run_status(runs),
              "contact_stiffness_n_per_m": {"true_at_desired_force": any_run["stiffness_true"],
                                            "controller_estimate":
                                                any_run["stiffness_estimate"]},
@@ -104,7 +104,5 @@ def run_grasp(cfg: Config, out: Path | str | None = None, meshcat=None) -> dict:
     np.savez_compressed(out / "log.npz", t_grasp=any_run["t_grasp"],
                         **{f"{k}_{key}": r[key] for k, r in runs.items() for key in keys})
     plots.fig8(runs, cfg.grasp.desired_force, out)
-    failures = {k: r["message"] for k, r in runs.items() if not r["ok"]}
-    if failures:
-        raise ExperimentFailed("; ".join(f"{k}: {m}" for k, m in failures.items()))
+    raise_if_failed(runs)
     return runs

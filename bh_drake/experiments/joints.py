@@ -11,7 +11,7 @@ from ..diagrams import build_joint_tracking_diagram
 from ..metrics import joint_metrics
 from ..simulation import simulate
 from ..visualization import start_recording, write_replay
-from .common import ExperimentFailed, _copy_first_replay, _replay, write_metrics
+from .common import _copy_first_replay, _replay, raise_if_failed, run_status, write_metrics
 
 
 def simulate_joint_controller(cfg: Config, controller: str | None, meshcat=None,
@@ -62,9 +62,8 @@ def run_joints(cfg: Config, out: Path | str | None = None, meshcat=None) -> dict
         return runs
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    failures = {k: r["message"] for k, r in runs.items() if not r["ok"]}
     write_metrics(out, "joints", cfg, {k: r["metrics"] for k, r in runs.items()},
-                  {"status": {k: ("ok" if r["ok"] else r["message"]) for k, r in runs.items()}})
+                  {"status": run_status(runs)})
     logs = {}
     for k, r in runs.items():
         for key in ("t", "q", "v", "q_desired", "tau"):
@@ -77,6 +76,5 @@ def run_joints(cfg: Config, out: Path | str | None = None, meshcat=None) -> dict
     plots.fig4(pair, q_target, out)
     if "smc" in runs and "hosm" in runs:
         plots.fig5(runs, out)
-    if failures:
-        raise ExperimentFailed("; ".join(f"{k}: {m}" for k, m in failures.items()))
+    raise_if_failed(runs)
     return runs

@@ -6,7 +6,7 @@ import numpy as np
 from .. import plots
 from ..config import Config
 from ..metrics import manipulation_metrics, object_tracking_errors
-from .common import ExperimentFailed, _copy_first_replay, _replay, write_metrics
+from .common import _copy_first_replay, _replay, raise_if_failed, run_status, write_metrics
 from .grasp import simulate_grasp
 
 
@@ -39,7 +39,7 @@ def run_manipulate(cfg: Config, out: Path | str | None = None, meshcat=None) -> 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     any_run = next(iter(runs.values()))
-    extra = {"status": {k: ("ok" if r["ok"] else r["message"]) for k, r in runs.items()},
+    extra = {"status": run_status(runs),
              "grasp_phase": {k: r["grasp_metrics"] for k, r in runs.items()},
              "t_manipulate_s": any_run["t_manip"]}
     write_metrics(out, "manipulate", cfg, {k: r["metrics"] for k, r in runs.items()}, extra)
@@ -49,7 +49,5 @@ def run_manipulate(cfg: Config, out: Path | str | None = None, meshcat=None) -> 
                         **{f"{k}_{key}": r[key] for k, r in runs.items() for key in keys})
     plots.fig6(runs, out)
     plots.fig7(runs, out)
-    failures = {k: r["message"] for k, r in runs.items() if not r["ok"]}
-    if failures:
-        raise ExperimentFailed("; ".join(f"{k}: {m}" for k, m in failures.items()))
+    raise_if_failed(runs)
     return runs
