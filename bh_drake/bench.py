@@ -52,22 +52,24 @@ def bench_joints(cfg: Config, repeats: int = 3) -> dict:
     return {"sim_time_s": cfg.duration, "rows": rows}
 
 
-def build_replay_diagram(cfg: Config, setup, t, tau):
-    """The pipeline's station (hand, object, pedestal, sensor) driven by logged
-    actuation (disturbance included, so the station adds none) from a C++
+def build_replay_diagram(cfg: Config, setup, t, tau, manipulation: bool = True):
+    """The pipeline's station (hand, object, pedestal and its withdrawal, the
+    disturbance) driven by the logged actuator torques from a C++
     TrajectorySource (zero-order hold): the same motion and contacts as the
-    closed loop, without the controllers."""
+    closed loop, with no Python system evaluated (the sensor is not read)."""
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import TrajectorySource
     from pydrake.trajectories import PiecewisePolynomial
 
+    from .diagrams import AddPedestalWithdrawal
     from .station import AddHandStation, ObjectPlacement
     builder = DiagramBuilder()
     placement = ObjectPlacement(setup.object_size, setup.plan.p_WO, setup.pedestal_height)
-    station = AddHandStation(builder, cfg, placement, with_disturbance=False)
+    station = AddHandStation(builder, cfg, placement)
     src = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(
         np.asarray(t), np.asarray(tau).T)))
     builder.Connect(src.get_output_port(), station.torque_input())
+    AddPedestalWithdrawal(builder, cfg, setup, station, manipulation)
     return builder.Build(), station
 
 

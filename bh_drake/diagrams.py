@@ -192,18 +192,19 @@ def AddInternalForceProjection(builder, setup: GraspSetup, normal_forces):
 
 
 def AddPedestalWithdrawal(builder, cfg: Config, setup: GraspSetup, station: HandStation,
-                          grip_feedforward, manipulation: bool) -> None:
+                          manipulation: bool, grip_feedforward=None) -> None:
     """The pedestal's desired height: raised (0) until the hold ends, then lowered
     grasp.withdraw_depth m by a quintic of grasp.withdraw_time s; the grip's
-    feed-forward takes the object's weight over on the same quintic (0 -> 1)."""
+    feed-forward (if given) takes the object's weight over on the same quintic."""
     g = cfg.grasp
     start, end = setup.withdraw_start(manipulation), setup.t_end(manipulation) + 1.0
     traj = quintic_rise(np.zeros(1), [-g.withdraw_depth], g.withdraw_time, end, start)
     src = builder.AddNamedSystem("pedestal_schedule", TrajectorySource(traj, 1))
     builder.Connect(src.get_output_port(), station.system.GetInputPort("pedestal_desired_state"))
-    share = builder.AddNamedSystem("load_share", TrajectorySource(
-        quintic_rise(np.zeros(1), np.ones(1), g.withdraw_time, end, start)))
-    builder.Connect(share.get_output_port(), grip_feedforward.GetInputPort("load_share"))
+    if grip_feedforward is not None:
+        share = builder.AddNamedSystem("load_share", TrajectorySource(
+            quintic_rise(np.zeros(1), np.ones(1), g.withdraw_time, end, start)))
+        builder.Connect(share.get_output_port(), grip_feedforward.GetInputPort("load_share"))
 
 
 def AddGripServo(builder, cfg: Config, setup: GraspSetup, station: HandStation,
@@ -323,8 +324,7 @@ def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", mes
     grip = AddGripForceChain(builder, cfg, setup, grasp, station, controller_plant)
     torque = AddGripServo(builder, cfg, setup, station, grip, supervisor, controller_plant,
                           moving)
-    AddPedestalWithdrawal(builder, cfg, setup, station, grip.feedforward_system,
-                          manipulation is not None)
+    AddPedestalWithdrawal(builder, cfg, setup, station, moving, grip.feedforward_system)
     ports = {"desired_position": grip.desired_position,
              "regulated_position": grip.regulated_position,
              "pedestal_state": station.port("pedestal_state")}

@@ -23,18 +23,21 @@ class GraspAnalysis:
     singular_values: np.ndarray  # of (I - J_h J_h^+) G^T, ascending; ~0 = manipulable
 
 
-def contact_jacobian(q, p_WC) -> np.ndarray:
+def contact_jacobian(q, p_WC, angular: bool = False):
     """(9, 8) Jacobian of the contact points p_WC (3 x 3, rows f1..f3), each
     taken as fixed on its distal link: J_WTc + the shift from the tip-sphere
-    centre to the contact point (p_WC - p_WTc)."""
+    centre to the contact point (p_WC - p_WTc). With ``angular`` also the three
+    distal links' angular-velocity Jacobians (3, 8) it was built from."""
     J = np.zeros((9, 8))
+    J_ws = []
     for i, f in enumerate(kin.FINGERS):
         # A point on the distal link off its axis: v = v_Tc + w_distal x (p - p_Tc).
         J_c = kin.fingertip_jacobian(q, f, offset=kin.L_TIP_CENTER)
         J_w = distal_angular_jacobian(q, f)
         r = np.asarray(p_WC[i]) - kin.fingertip_position(q, f, offset=kin.L_TIP_CENTER)
         J[3 * i:3 * i + 3] = J_c - kin.skew(r) @ J_w
-    return J
+        J_ws.append(J_w)
+    return (J, J_ws) if angular else J
 
 
 def distal_angular_jacobian(q, finger: str) -> np.ndarray:
@@ -91,5 +94,9 @@ def internal_forces(G, normals, magnitudes) -> np.ndarray:
     N = np.zeros((3, 9))
     for i in range(3):
         N[i, 3 * i:3 * i + 3] = normals[i]
-    c = np.linalg.lstsq(N @ Z, np.asarray(magnitudes, float), rcond=None)[0]
+    # A squeeze along a line tangential to both its contacts' normals (F1-F2 in
+    # two_against_one) has no normal component: its singular value is rounding
+    # noise (~1e-16, the others >= 0.5 in every planned grasp). lstsq's default
+    # cutoff kept it on some steps and returned 6e15 N; drop it explicitly.
+    c = np.linalg.lstsq(N @ Z, np.asarray(magnitudes, float), rcond=1e-3)[0]
     return Z @ c

@@ -301,6 +301,15 @@ def _planar_ik(a, b, offset, sgn, phi):
     return ([q2, q3] if phi is None else [phi, q2, q3]), ""
 
 
+def cross(a, b) -> np.ndarray:
+    """a x b of 3-vectors, or row by row of (N, 3) arrays (numpy's cross costs
+    ~30x more on a few vectors)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+
 def skew(r) -> np.ndarray:
     """[r x]: the (3, 3) skew-symmetric matrix with skew(r) @ f = r x f."""
     x, y, z = np.asarray(r, dtype=float).reshape(3)
@@ -324,8 +333,12 @@ def grasp_matrix(p_contacts, p_object) -> np.ndarray:
     P = np.atleast_2d(np.asarray(p_contacts, dtype=float))
     if P.shape[1] != 3:
         raise ValueError(f"p_contacts must be (n, 3), got {P.shape}")
-    p_o = np.asarray(p_object, dtype=float).reshape(3)
-    return np.hstack([contact_map_A(p_c - p_o) for p_c in P])
+    r = P - np.asarray(p_object, dtype=float).reshape(3)
+    G = np.zeros((6, 3 * len(r)))
+    for i, (x, y, z) in enumerate(r):
+        G[:, 3 * i:3 * i + 3] = [[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0],
+                                 [0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]]
+    return G
 
 
 def contact_map_A(r_f) -> np.ndarray:

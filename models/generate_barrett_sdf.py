@@ -35,6 +35,11 @@ PALM_SIZE = (0.12, 0.12, H_BASE)
 PALM_MASS = 0.61          # BH8-280 palm; welded, so it never enters the dynamics
 DAMPING = 1e-3            # N m s / rad, every joint
 TIP_FRICTION = 1.0        # rewritten by the plant builder to the object's friction
+# The distal capsule ends where the tip sphere begins (m along the link): a
+# fingertip then touches with one contact patch, not two overlapping ones (the
+# capsule's end inside the sphere doubled the patches, the SAP constraints and
+# the moment the merged patches left out).
+DISTAL_CAPSULE_END = L_DIST - 2 * TIP_RADIUS
 RESOLUTION_HINT = 0.005   # m, rigid hydroelastic meshes of spheres and capsules
 
 
@@ -95,6 +100,7 @@ def rigid_props(mu):
 
 
 def capsule(name, length):
+    """A capsule of radius LINK_RADIUS along the link's y from 0 to ``length``."""
     # Capsule axis is the geometry's z; turn it onto the link's y (its length).
     return f"""      <collision name="{name}_collision">
         <pose>0 {length / 2:.12g} 0 {np.pi / 2:.12g} 0 0</pose>
@@ -153,7 +159,7 @@ def finger(tag, base_xy, yaw, spread_axis, color):
     out.append(link(f"{tag}_proximal_link", X_prox, M_PROX, L_PROX, color,
                     capsule(f"{tag}_proximal", L_PROX)))
     out.append(link(f"{tag}_distal_link", X_dist, M_DIST, L_DIST, color,
-                    capsule(f"{tag}_distal", L_DIST) + "\n" + tip_sphere(tag)))
+                    capsule(f"{tag}_distal", DISTAL_CAPSULE_END) + "\n" + tip_sphere(tag)))
     if spread_axis is None:
         out.append(joint(f"{tag}_knuckle_weld", "fixed", "palm", f"{tag}_knuckle_link"))
     else:

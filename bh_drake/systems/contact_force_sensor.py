@@ -4,7 +4,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from ..kinematics import FINGERS
+from ..kinematics import FINGERS, cross
 from ..object_kinematics import quaternion_to_rotation
 
 # forces (9), points (9), normals (9), normal forces (3), moments (9), external wrench (6)
@@ -95,36 +95,32 @@ class ContactForceSensor(LeafSystem):
     def get_input_port_object_state(self):
         return self.get_input_port(1)
 
-    def _normal(self, R_WO, p_WO, p_WC, fallback):
-        """Inward unit normal of the object's surface nearest p_WC (W frame)."""
-        p = R_WO.T @ (p_WC - p_WO)                    # centroid in the object frame
+    def _normals(self, R_WO, p_WO, P, fallback) -> np.ndarray:
+        """(N, 3) inward unit normals of the object's surface nearest each
+        centroid P (N, 3), W frame; ``fallback`` (N, 3) where that is undefined."""
+        p = (P - p_WO) @ R_WO                           # centroids in the object frame
+        n_O = np.zeros_like(p)
+        rows = np.arange(len(p))
         if self._shape == "box":
-            k = int(np.argmax(np.abs(p) / (self._size / 2)))
-            n_O = np.zeros(3)
-            n_O[k] = -np.sign(p[k])
+            k = np.argmax(np.abs(p) / (self._size / 2), axis=1)
+            n_O[rows, k] = -np.sign(p[rows, k])
         elif self._shape == "sphere":
             n_O = -p
         else:
-            radial, cap = np.hypot(p[0], p[1]) / self._size[0], abs(p[2]) / (self._size[1] / 2)
-            n_O = -np.array([p[0], p[1], 0.0]) if radial >= cap else \
-                np.array([0.0, 0.0, -np.sign(p[2])])
-        norm = float(np.sqrt(n_O @ n_O))
-        if norm < 1e-12:
-            d = fallback
-            norm = float(np.sqrt(d @ d))
-            return d / norm if norm > 1e-12 else np.zeros(3)
-        return R_WO @ (n_O / norm)
+            radial = np.hypot(p[:, 0], p[:, 1]) / self._size[0]
+            side = radial >= np.abs(p[:, 2]) / (self._size[1] / 2)
+            n_O[side, :2] = -p[side, :2]
+            n_O[~side, 2] = -np.sign(p[~side, 2])
+        n = n_O @ R_WO.T
+        norm = np.linalg.norm(n, axis=1)
+        bad = norm < 1e-12
+        n[bad], norm[bad] = fallback[bad], np.linalg.norm(fallback[bad], axis=1)
+        return np.divide(n, norm[:, None], out=np.zeros_like(n), where=norm[:, None] > 1e-12)
 
-    def _calc_summary(self, context, output: BasicVector):
-        results = self.get_input_port(0).Eval(context)
-        f = np.zeros((3, 3))
-        pw = np.zeros((3, 3))
-        nw = np.zeros((3, 3))
-        wsum = np.zeros(3)
-        M_O = np.zeros((3, 3))   # finger i's moment about p_WO
-        external = np.zeros(6)
-        # (finger geometry or None, force on object, point, moment about it, fallback normal)
-        contacts = []
+    def _contacts(self, results):
+        """(finger index or -1, force on the object, point, moment about it,
+        fallback normal) of every contact the object has."""
+        out = []
         for k in range(results.num_hydroelastic_contacts()):
             info = results.hydroelastic_contact_info(k)
             surface = info.contact_surface()
@@ -132,46 +128,58 @@ class ContactForceSensor(LeafSystem):
             F = info.F_Ac_W()
             f_M, m_M = F.translational(), F.rotational()
             if gM in self._object_geoms:
-                contacts.append((self._geom.get(gN), f_M, surface.centroid(), m_M, f_M))
+                out.append((self._finger(gN), f_M, surface.centroid(), m_M, f_M))
             elif gN in self._object_geoms:
-                contacts.append((self._geom.get(gM), -f_M, surface.centroid(), -m_M, -f_M))
+                out.append((self._finger(gM), -f_M, surface.centroid(), -m_M, -f_M))
         for k in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(k)
             pair = info.point_pair()
-            gA, gB = pair.id_A, pair.id_B
             f_B = info.contact_force()
-            if gB in self._object_geoms:
-                contacts.append((self._geom.get(gA), f_B, info.contact_point(), np.zeros(3),
-                                 -pair.nhat_BA_W))
-            elif gA in self._object_geoms:
-                contacts.append((self._geom.get(gB), -f_B, info.contact_point(), np.zeros(3),
-                                 pair.nhat_BA_W))
+            if pair.id_B in self._object_geoms:
+                out.append((self._finger(pair.id_A), f_B, info.contact_point(), np.zeros(3),
+                            -pair.nhat_BA_W))
+            elif pair.id_A in self._object_geoms:
+                out.append((self._finger(pair.id_B), -f_B, info.contact_point(), np.zeros(3),
+                            pair.nhat_BA_W))
+        return out
+
+    def _finger(self, geometry) -> int:
+        g = self._geom.get(geometry)
+        return -1 if g is None else g[0]
+
+    def _calc_summary(self, context, output: BasicVector):
+        contacts = self._contacts(self.get_input_port(0).Eval(context))
+        summary = np.zeros(SUMMARY_SIZE)
         if contacts:
             x = self.get_input_port(1).Eval(context)
-            R_WO, p_WO = quaternion_to_rotation(x[:4]), x[4:7]
-        for finger, f_obj, p_WC, m_C, fallback in contacts:
-            moment = np.cross(p_WC - p_WO, f_obj) + m_C
-            if finger is None:          # not a finger: the pedestal
-                external += np.concatenate([f_obj, moment])
-                continue
-            i = finger[0]
-            w = float(np.sqrt(f_obj @ f_obj))
-            f[i] += f_obj
-            M_O[i] += moment
-            pw[i] += w * p_WC
-            nw[i] += w * self._normal(R_WO, p_WO, p_WC, fallback)
-            wsum[i] += w
-        points = np.zeros((3, 3))
-        normals = np.zeros((3, 3))
-        moments = np.zeros((3, 3))
-        fn = np.zeros(3)
-        for i in range(3):
-            if wsum[i] > 0:
-                points[i] = pw[i] / wsum[i]
-                n = np.linalg.norm(nw[i])
-                normals[i] = nw[i] / n if n > 0 else 0.0
-                fn[i] = f[i] @ normals[i]
-                moments[i] = M_O[i] - np.cross(points[i] - p_WO, f[i])
-        output.SetFromVector(np.concatenate([f.ravel(), points.ravel(), normals.ravel(), fn,
-                                             moments.ravel(), external]))
+            summary[:] = self._summarize(contacts, quaternion_to_rotation(x[:4]), x[4:7])
+        output.SetFromVector(summary)
 
+    def _summarize(self, contacts, R_WO, p_WO) -> np.ndarray:
+        """Per finger: force, force-weighted centroid, normal, normal force and
+        moment about the centroid; the non-finger contacts' wrench about p_WO."""
+        idx = np.array([c[0] for c in contacts])
+        F, P, M, fb = (np.array([c[k] for c in contacts]) for k in range(1, 5))
+        moment = cross(P - p_WO, F) + M                          # about p_WO
+        ext = idx < 0
+        external = np.concatenate([F[ext].sum(axis=0), moment[ext].sum(axis=0)])
+        if ext.all():                   # only the pedestal touches the object
+            return np.concatenate([np.zeros(SUMMARY_SIZE - 6), external])
+        w = np.linalg.norm(F, axis=1)
+        nw = w[:, None] * self._normals(R_WO, p_WO, P, fb)
+        f, pw, n_sum, M_O, wsum = (np.zeros((3, 3)), np.zeros((3, 3)), np.zeros((3, 3)),
+                                   np.zeros((3, 3)), np.zeros(3))
+        fingers = idx[~ext]
+        for acc, val in ((f, F), (pw, w[:, None] * P), (n_sum, nw), (M_O, moment)):
+            np.add.at(acc, fingers, val[~ext])
+        np.add.at(wsum, fingers, w[~ext])
+        held = wsum > 0
+        points = np.zeros((3, 3))
+        points[held] = pw[held] / wsum[held, None]
+        norm = np.linalg.norm(n_sum, axis=1)
+        normals = np.divide(n_sum, norm[:, None], out=np.zeros((3, 3)),
+                            where=(norm[:, None] > 0) & held[:, None])
+        fn = np.sum(f * normals, axis=1)
+        moments = np.where(held[:, None], M_O - cross(points - p_WO, f), 0.0)
+        return np.concatenate([f.ravel(), points.ravel(), normals.ravel(), fn,
+                               moments.ravel(), external])

@@ -4,7 +4,7 @@ from pydrake.multibody.tree import MultibodyForces
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from .. import kinematics as kin
-from ..grasp_analysis import contact_jacobian, distal_angular_jacobian, internal_forces
+from ..grasp_analysis import contact_jacobian, internal_forces
 from ..object_kinematics import orientation_error, quaternion_to_rotation, rotation_exp
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
@@ -184,7 +184,7 @@ class ObjectSlidingModeController(LeafSystem):
             feedback = feedback - self._k1 * np.sqrt(np.abs(s_m)) * np.sign(s_m) + x[13:19]
         a = a_d + self._P @ feedback
         I_W = R @ self._I_B @ R.T
-        F_o = np.concatenate([self._m * (a[:3] - GRAVITY), I_W @ a[3:] + np.cross(w, I_W @ w)])
+        F_o = np.concatenate([self._m * (a[:3] - GRAVITY), I_W @ a[3:] + kin.cross(w, I_W @ w)])
         p_c = self._pc.Eval(context).reshape(3, 3).copy()
         n_c = self._nc.Eval(context).reshape(3, 3).copy()
         m_c = self._mc.Eval(context).reshape(3, 3).copy()
@@ -203,17 +203,16 @@ class ObjectSlidingModeController(LeafSystem):
         F_c = G.T @ np.linalg.solve(G @ G.T, F_o - W_m) + internal_forces(
             G, n_c, self._fi.Eval(context))
         # J_h of the points where G applies F_c (fixed on the distal links).
-        J = contact_jacobian(q, p_c)
-        JtJ = J.T @ J
-        # The joint rates that roll with the object's measured twist; the fingers'
-        # own motion away from them (sliding on the object) is damped at rate k.
+        J, J_w = contact_jacobian(q, p_c, angular=True)
+        # J_h^+ G^T of the commanded acceleration and of the object's measured twist:
+        # the joint rates that roll with the object; the fingers' own motion away
+        # from them (sliding on the object) is damped at rate k.
         v_obj = np.concatenate([self._obj.Eval(context)[10:13], w])
-        v_slide = hand[8:] - np.linalg.solve(JtJ, J.T @ (G.T @ v_obj))
-        qdd = np.linalg.solve(JtJ, J.T @ (G.T @ a)) - self._k * v_slide
+        both = np.linalg.solve(J.T @ J, J.T @ (G.T @ np.column_stack([a, v_obj])))
+        qdd = both[:, 0] - self._k * (hand[8:] - both[:, 1])
         self._plant.SetPositionsAndVelocities(self._ctx, hand)
         self._plant.CalcForceElementsContribution(self._ctx, self._forces)
         tau = self._plant.CalcInverseDynamics(self._ctx, qdd, self._forces) + J.T @ F_c
-        for i, f in enumerate(kin.FINGERS):     # the moments load the distal links
-            if np.any(m_c[i]):
-                tau += distal_angular_jacobian(q, f).T @ m_c[i]
+        for i in range(3):                      # the moments load the distal links
+            tau += J_w[i].T @ m_c[i]
         return tau
