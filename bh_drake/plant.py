@@ -31,7 +31,12 @@ from pydrake.multibody.tree import (
 )
 
 from .config import Config, ObjectConfig
-from .grasp_planning import object_half_height, object_size
+from .grasp_planning import (
+    effective_normal_stiffness,
+    object_half_height,
+    object_size,
+    pressure_depth,
+)
 from .kinematics import H_BASE, JOINT_NAMES
 from .resources import model_text
 
@@ -61,13 +66,15 @@ def _set_mass(link, hand_model: str, mass_scale: float) -> None:
 
 def hand_sdf_text(mass_scale: float = 1.0, hand_model: str = "paper",
                   friction: float | None = None,
-                  resolution_hint: float | None = None) -> str:
+                  resolution_hint: float | None = None,
+                  point_stiffness: float | None = None) -> str:
     """The hand SDF with masses replaced or scaled, and the fingers' friction set.
 
     ``friction`` replaces every finger geometry's coefficient so that the pair
     value with an object of the same coefficient is that coefficient (Drake
     combines 2 mu1 mu2 / (mu1 + mu2)). ``resolution_hint`` (m) replaces the
-    rigid hydroelastic mesh resolution of the fingers' spheres and capsules.
+    rigid hydroelastic mesh resolution of the fingers' spheres and capsules;
+    ``point_stiffness`` (N/m) is the fingers' point-contact stiffness.
     """
     root = ET.fromstring(model_text())
     for link in root.iter("link"):
@@ -79,16 +86,21 @@ def hand_sdf_text(mass_scale: float = 1.0, hand_model: str = "paper",
         if resolution_hint is not None:
             for el in link.iter(SDF_NS + "mesh_resolution_hint"):
                 el.text = repr(float(resolution_hint))
+        if point_stiffness is not None:
+            for props in link.iter(SDF_NS + "proximity_properties"):
+                ET.SubElement(props, SDF_NS + "point_contact_stiffness").text = \
+                    repr(float(point_stiffness))
     ET.register_namespace("drake", SDF_NS[1:-1])
     return ET.tostring(root, encoding="unicode")
 
 
 def add_hand(plant: MultibodyPlant, mass_scale: float = 1.0, hand_model: str = "paper",
-             friction: float | None = None, resolution_hint: float | None = None):
+             friction: float | None = None, resolution_hint: float | None = None,
+             point_stiffness: float | None = None):
     """Parses the hand into ``plant`` and welds its palm to the world (palm-up)."""
     parser = Parser(plant)
-    (hand,) = parser.AddModelsFromString(
-        hand_sdf_text(mass_scale, hand_model, friction, resolution_hint), "sdf")
+    (hand,) = parser.AddModelsFromString(hand_sdf_text(
+        mass_scale, hand_model, friction, resolution_hint, point_stiffness), "sdf")
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("palm", hand))
     return hand
 
@@ -111,11 +123,17 @@ def add_plant(builder, cfg: Config, object_pose=None):
     hand, object body or None), the plant finalized."""
     plant, scene_graph = AddMultibodyPlant(cfg.plant, builder)
     friction = cfg.object.friction if object_pose is not None else None
-    hand = add_hand(plant, 1.0, cfg.hand.model, friction, cfg.hand.finger_resolution_hint)
+    size = object_pose[0] if object_pose is not None else None
+    # Under point contact only (hydroelastic's fallback contacts keep Drake's
+    # defaults); fingers 1000x stiffer than the object leave it 99.9% in series.
+    point = cfg.plant.contact_model == "point" and object_pose is not None
+    k_object = point_stiffness(cfg, size) if point else None
+    hand = add_hand(plant, 1.0, cfg.hand.model, friction, cfg.hand.finger_resolution_hint,
+                    None if k_object is None else 1e3 * k_object)
     body = None
     if object_pose is not None:
         size, p_WO, pedestal = object_pose
-        body = add_object(plant, cfg.object, size, p_WO)
+        body = add_object(plant, cfg.object, size, p_WO, k_object)
         if pedestal is not None:
             add_pedestal(plant, scene_graph, p_WO, pedestal)
     plant.Finalize()
@@ -150,10 +168,21 @@ def object_rest_position(o: ObjectConfig, size, pedestal_height: float) -> np.nd
     return np.array([0.0, 0.0, H_BASE + pedestal_height + object_half_height(o.shape, size)])
 
 
-def add_object(plant: MultibodyPlant, o: ObjectConfig, size, p_WO):
+def point_stiffness(cfg: Config, size) -> float:
+    """The object's point-contact stiffness (N/m, used when plant.contact_model
+    is point): the hydroelastic tip contact's dF/d(delta) at F_d, so that both
+    contact models are equally stiff where the grasp regulates the force."""
+    o = cfg.object
+    return effective_normal_stiffness(o.hydroelastic_modulus, pressure_depth(o.shape, size),
+                                      cfg.grasp.desired_force)
+
+
+def add_object(plant: MultibodyPlant, o: ObjectConfig, size, p_WO,
+               point_stiffness: float | None = None):
     """A free, compliant-hydroelastic object with its centre at ``p_WO`` (m, W),
     axes along W's. The object carries the contact compliance (its modulus is
-    the known stiffness of the paper's compliance model); fingers are rigid."""
+    the known stiffness of the paper's compliance model); fingers are rigid.
+    ``point_stiffness`` (N/m) is its stiffness under point contact."""
     model = plant.AddModelInstance("object")
     body = plant.AddRigidBody("object", model, object_inertia(o, size))
     props = ProximityProperties()
@@ -161,6 +190,8 @@ def add_object(plant: MultibodyPlant, o: ObjectConfig, size, p_WO):
                        friction=CoulombFriction(o.friction, o.friction),
                        properties=props)
     props.AddProperty("material", "relaxation_time", o.relaxation_time)
+    if point_stiffness is not None:
+        props.AddProperty("material", "point_contact_stiffness", point_stiffness)
     AddCompliantHydroelasticProperties(resolution_hint=o.resolution_hint,
                                        hydroelastic_modulus=o.hydroelastic_modulus,
                                        properties=props)
