@@ -144,13 +144,66 @@ def bench_resolution(cfg: Config, hints=(0.003, 0.005, 0.008)) -> dict:
     return rows
 
 
+def bench_fast(cfg: Config, out: Path) -> dict:
+    """Grasp (AFIM, the sweep's 2 s hold) wall time at ``cfg`` and on the fast
+    preset (point contact) over it; ``success_agreement`` is read from
+    OUT/fast_agreement.json (benchmarks/bench_fast_agreement.py) if present."""
+    from .config import load_config
+    from .experiments.grasp import simulate_grasp
+    rows = {}
+    for name, c in (("default", cfg), ("fast", load_config("fast", base=cfg))):
+        c = load_config(None, ["grasp.hold_time=2.0"], base=c)
+        run = simulate_grasp(c, "afim")
+        rows[name] = {"wall_s": run.status.wall_time,
+                      "force_ss_error_n": run.metrics["force_ss_error_n"],
+                      "object_dropped": run.metrics["object_dropped"]}
+    doc = {"grasp": rows, "speedup": rows["default"]["wall_s"] / rows["fast"]["wall_s"],
+           "success_agreement": None}
+    agreement = Path(out) / "fast_agreement.json"
+    if agreement.is_file():
+        doc["success_agreement"] = json.loads(agreement.read_text())["success_agreement"]
+    return doc
+
+
+def bench_overhead(cfg: Config, repeats: int = 3) -> dict:
+    """A sweep task's wall time outside the simulation (config, checks, planning,
+    diagram build), as a share of the task: joints and grasp, after a first
+    task that pays the imports."""
+    from .experiments.sample import run_sample
+    from .simulation import set_quiet
+    set_quiet(True)
+    doc = {}
+    for experiment, controller in (("joints", "hosm"), ("grasp", "afim")):
+        plain = to_dict(cfg)
+        shares = []
+        for _ in range(repeats + 1):
+            start = time.perf_counter()
+            result = run_sample(experiment, plain, controller)
+            shares.append(1.0 - result["wall_s"] / (time.perf_counter() - start))
+        doc[experiment] = {"first_task": shares[0], "overhead_share": max(shares[1:])}
+    set_quiet(False)
+    doc["overhead_share"] = max(doc[e]["overhead_share"] for e in ("joints", "grasp"))
+    return doc
+
+
+def bench_sweep_rates() -> dict:
+    """The sweep bench's samples per minute on 1 and 2 local workers."""
+    from .sweep.bench import bench_sweep
+    res = bench_sweep(None, workers=(1, 2), serial=False)
+    return {"samples_per_minute": {w: res["results"][f"workers_{w}"]["samples_per_min"]
+                                   for w in (1, 2)},
+            "parallel_capacity": res["machine"]["parallel_capacity"]}
+
+
 def run_bench(cfg: Config, out: Path) -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     doc = {"machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
                        "platform": platform.platform()},
            "config": to_dict(cfg), "joints": bench_joints(cfg),
-           "pipeline": bench_pipeline(cfg), "finger_mesh_resolution": bench_resolution(cfg)}
+           "pipeline": bench_pipeline(cfg), "finger_mesh_resolution": bench_resolution(cfg),
+           "fast": bench_fast(cfg, out)}
+    doc["sweep"] = {**bench_sweep_rates(), **bench_overhead(cfg)}
     (out / "bench.json").write_text(json.dumps(doc, indent=2) + "\n")
     print(f"joints ({cfg.duration} s simulated, best of 3)")
     print(f"{'controller':<12} {'RTF':>8} {'replay RTF':>11} {'x floor':>8} {'us/step':>8}")
@@ -168,4 +221,19 @@ def run_bench(cfg: Config, out: Path) -> dict:
     for hint, row in doc["finger_mesh_resolution"].items():
         print(f"finger mesh {hint}: {row['s_per_sim_s']:.2f} s/s, AFIM ss error "
               f"{row['force_ss_error_n']:.4f} N, ripple std {row['force_ripple_std_n']:.3f} N")
+    print(format_speed(doc))
     return doc
+
+
+def format_speed(doc: dict) -> str:
+    f, sw = doc["fast"], doc["sweep"]
+    agreement = f["success_agreement"]
+    rates = ", ".join(f"{w} worker(s) {r:.1f}" for w, r in sw["samples_per_minute"].items())
+    return "\n".join([
+        f"fast preset: grasp {f['grasp']['default']['wall_s']:.1f} s -> "
+        f"{f['grasp']['fast']['wall_s']:.1f} s (x{f['speedup']:.2f}); success agreement "
+        + (f"{100 * agreement:.1f}%" if agreement is not None else
+           "not measured (benchmarks/bench_fast_agreement.py)"),
+        f"sweep: samples/min {rates}; per-task overhead {100 * sw['overhead_share']:.1f}% "
+        f"(joints {100 * sw['joints']['overhead_share']:.1f}%, grasp "
+        f"{100 * sw['grasp']['overhead_share']:.1f}%)"])

@@ -79,6 +79,34 @@ def test_sample_configs_carry_the_drawn_values():
         assert c["duration"] == 0.3
 
 
+def test_config_is_the_layer_under_base(tmp_path):
+    # The preset's values reach every sample's config; base and the drawn values
+    # still win over it, and the spec round-trips with it.
+    spec = parse_spec(ALL_KINDS).with_samples(2).with_config("fast")
+    configs = sample_configs(spec, draw_samples(spec), "spec")
+    assert all(c["plant"]["contact_model"] == "point" for c in configs)
+    assert all(c["duration"] == 0.3 for c in configs)
+    plain = sample_configs(parse_spec(ALL_KINDS).with_samples(2),
+                           draw_samples(spec), "spec")
+    assert all(c["plant"]["contact_model"] == "hydroelastic_with_fallback" for c in plain)
+    path = write_spec(tmp_path / "s.yaml", spec.to_yaml())
+    assert load_spec(path) == spec and load_spec(path).config == "fast"
+
+
+def test_fast_flag_and_resume_on_another_config_is_refused(tmp_path, capsys):
+    path = write_spec(tmp_path / "s.yaml", joints_spec(samples=1))
+    out = tmp_path / "out"
+    from bh_drake.sweep.run import plan_sweep
+    assert plan_sweep(path, out, config="fast").spec.config == "fast"
+    args = cli._parser().parse_args(["sweep", str(path), "--out", str(out), "--fast"])
+    assert args.config == "fast"
+    out.mkdir()
+    write_spec(out / "spec.yaml", parse_spec(joints_spec(samples=1)).to_yaml())
+    code = cli.main(["sweep", str(path), "--out", str(out), "--resume", "--fast", "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and "differs from" in err and "config" in err, err
+
+
 def test_success_bounds():
     spec = parse_spec(joints_spec(success={"final_error_rad": {"max": 1e-3},
                                            "overshoot_rad": {"min": 0.0, "max": 0.1}}))
@@ -132,6 +160,7 @@ BAD = [
     ({"base": {"duration": "long"}}, "duration"),
     ({"success": {"force_ss_error_n": {"max": 0.2}}}, "unknown metric 'force_ss_error_n'"),
     ({"success": {"final_error_rad": {"below": 0.2}}}, "final_error_rad"),
+    ({"config": "turbo"}, "config: 'turbo'"),
     # each value valid alone, one combination refused (ramp_time < duration)
     ({"base": {}, "parameters": {"duration": {"grid": [0.6, 1.0]},
                                  "joints.ramp_time": {"grid": [0.1, 0.8]}}},

@@ -1,9 +1,10 @@
 """The sweep subcommands, registered on bh_drake.cli's parser by one call:
 
-    bh-drake sweep SPEC.yaml --out DIR [--samples N] [--workers W | --scheduler ADDRESS]
-                   [--resume] [--dashboard] [--quiet]
+    bh-drake sweep SPEC.yaml --out DIR [--samples N] [--config NAME | --fast]
+                   [--workers W | --scheduler ADDRESS] [--resume] [--dashboard] [--quiet]
     bh-drake sweep-report DIR
     bh-drake sweep-replay DIR SAMPLE_ID [--controller C] [--meshcat]
+    bh-drake sweep-compare DIR_A DIR_B
 
 A bad spec, argument or folder exits with code 2 and one line on stderr
 before anything runs. Dask and Drake are imported only when a command runs.
@@ -16,7 +17,9 @@ from pathlib import Path
 
 HELP = {"sweep": "Monte Carlo robustness sweep of an experiment on Dask (a YAML spec)",
         "sweep-report": "rebuild a sweep's summary.json and figures from its Parquet rows",
-        "sweep-replay": "rerun one row of a sweep (its figures, optionally in Meshcat)"}
+        "sweep-replay": "rerun one row of a sweep (its figures, optionally in Meshcat)",
+        "sweep-compare": "agreement of two sweeps of the same draws (e.g. --fast beside "
+                         "the default)"}
 SCHEMES = ("tcp://", "tls://", "inproc://", "ucx://")
 
 
@@ -49,6 +52,12 @@ def add_sweep_commands(sub) -> None:
     s.add_argument("--out", type=Path, required=True, help="output folder")
     s.add_argument("--samples", type=_count, help="random draws per grid cell (the spec's "
                    "samples otherwise)")
+    preset = s.add_mutually_exclusive_group()
+    preset.add_argument("--config", metavar="NAME", help="a preset under the spec's base "
+                        "(the spec's config: key otherwise), e.g. fast or paper")
+    preset.add_argument("--fast", dest="config", action="store_const", const="fast",
+                        help="the fast preset (configs/fast.yaml: point contact); "
+                        "README: Performance")
     where = s.add_mutually_exclusive_group()
     where.add_argument("--workers", type=_count, help="local worker processes (default: "
                        "the cores)")
@@ -71,6 +80,10 @@ def add_sweep_commands(sub) -> None:
     p.add_argument("--meshcat", action="store_true",
                    help="show the rerun in Meshcat (localhost only) and write replay.html")
     p.set_defaults(handler=replay_main)
+    c = sub.add_parser("sweep-compare", help=HELP["sweep-compare"])
+    c.add_argument("dir_a", type=Path, metavar="DIR_A")
+    c.add_argument("dir_b", type=Path, metavar="DIR_B")
+    c.set_defaults(handler=compare_main)
 
 
 def _error(message: str, code: int = 2) -> int:
@@ -106,7 +119,8 @@ def sweep_main(args) -> int:
     try:
         outcome = run_sweep(args.spec, args.out, samples=args.samples, workers=args.workers,
                             scheduler=args.scheduler, resume=args.resume,
-                            dashboard=args.dashboard, quiet=args.quiet)
+                            dashboard=args.dashboard, quiet=args.quiet,
+                            config=args.config)
     except SpecError as e:
         return _error(str(e))
     except ClusterUnreachable as e:
@@ -152,3 +166,15 @@ def replay_main(args) -> int:
     print(describe(doc))
     print(f"outputs in {Path(args.dir) / 'replay' / str(args.sample_id)}")
     return 0 if doc["match"] or not doc["stored_row_found"] else 1
+
+
+def compare_main(args) -> int:
+    from .compare import format_comparison, write_comparison
+    from .spec import SpecError
+    try:
+        doc, path = write_comparison(args.dir_a, args.dir_b)
+    except SpecError as e:
+        return _error(str(e))
+    print(format_comparison(doc))
+    print(f"comparison in {path}")
+    return 0

@@ -53,9 +53,11 @@ def _spec_of(spec, source_hint: str) -> tuple[Spec, str]:
     return load_spec(spec), str(spec)
 
 
-def _resolve_spec(spec, out: Path, samples: int | None, resume: bool) -> tuple[Spec, str]:
-    """The spec to run: the given one (checked against DIR/spec.yaml when
-    resuming), or, with ``resume`` and no spec, the stored one."""
+def _resolve_spec(spec, out: Path, samples: int | None, resume: bool,
+                  config: str | None = None) -> tuple[Spec, str]:
+    """The spec to run: the given one (on preset ``config`` if given; checked
+    against DIR/spec.yaml when resuming), or, with ``resume`` and no spec, the
+    stored one."""
     stored_path = out / SPEC_FILE
     stored = load_spec(stored_path) if stored_path.is_file() else None
     if not resume and (stored is not None or part_paths(out)):
@@ -65,24 +67,25 @@ def _resolve_spec(spec, out: Path, samples: int | None, resume: bool) -> tuple[S
         if stored is None:
             raise SpecError(f"{stored_path}: not found (allowed: a SPEC.yaml, or --resume "
                             "of a folder that a sweep wrote)")
-        return stored.with_samples(samples), str(stored_path)
+        return stored.with_samples(samples).with_config(config), str(stored_path)
     given, source = _spec_of(spec, "spec")
-    given = given.with_samples(samples)
+    given = given.with_samples(samples).with_config(config)
     if stored is not None:
         if replace(given, samples=stored.samples) != stored:
             raise SpecError(f"{source}: differs from {stored_path} (allowed: the same spec "
-                            "to resume; only samples may grow)")
+                            "and config to resume; only samples may grow)")
         if given.samples < stored.samples:
             raise SpecError(f"{source}: samples {given.samples} (allowed: >= "
                             f"{stored.samples}, the stored sweep's)")
     return given, source
 
 
-def plan_sweep(spec, out, samples: int | None = None, resume: bool = False) -> SweepPlan:
+def plan_sweep(spec, out, samples: int | None = None, resume: bool = False,
+               config: str | None = None) -> SweepPlan:
     """Everything checked before anything runs or is written (SpecError):
     the spec, its config keys and values, and every sample's config."""
     out = Path(out)
-    spec, source = _resolve_spec(spec, out, samples, resume)
+    spec, source = _resolve_spec(spec, out, samples, resume, config)
     check_spec_config(spec, source)
     drawn = draw_samples(spec)
     configs = sample_configs(spec, drawn, source)
@@ -94,12 +97,13 @@ def plan_sweep(spec, out, samples: int | None = None, resume: bool = False) -> S
 def run_sweep(spec, out, *, samples: int | None = None, workers: int | None = None,
               scheduler: str | None = None, resume: bool = False, dashboard: bool = False,
               quiet: bool = False, report: bool = True, flush_rows: int = 20,
-              flush_s: float = 30.0) -> SweepOutcome:
+              flush_s: float = 30.0, config: str | None = None) -> SweepOutcome:
     """Runs the sweep ``spec`` (a path, plain data or Spec; None with
     ``resume``: DIR/spec.yaml) into ``out``. SpecError before anything runs
-    if anything is wrong. Rows are written every ``flush_rows`` rows or
+    if anything is wrong. ``config``: a preset under the spec's base (the
+    spec's own ``config`` otherwise). Rows are written every ``flush_rows`` rows or
     ``flush_s`` s; a killed driver loses only the unwritten ones."""
-    plan = plan_sweep(spec, out, samples, resume)
+    plan = plan_sweep(spec, out, samples, resume, config)
     plan.out.mkdir(parents=True, exist_ok=True)
     dump_spec(plan.spec, plan.out / SPEC_FILE)
     todo = plan.todo()

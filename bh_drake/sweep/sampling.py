@@ -78,7 +78,7 @@ def sample_overrides(spec: Spec, sample: Sample) -> list[str]:
 def sample_config(spec: Spec, sample: Sample):
     """The checked Config of one sample (ConfigError if the config refuses it)."""
     from ..config import load_config
-    return load_config(None, sample_overrides(spec, sample))
+    return load_config(spec.config, sample_overrides(spec, sample))
 
 
 def config_value(cfg, key: str):
@@ -108,14 +108,14 @@ def check_spec_config(spec: Spec, source: str) -> None:
     from ..config import ConfigError, load_config
     base = base_overrides(spec)
     try:
-        load_config(None, base)
+        load_config(spec.config, base)
     except ConfigError as e:
         if _names(e, spec.base):
             raise SpecError(f"{source}: base {e.key}: {e}") from None
     for p in spec.parameters:
         for value in _probe_values(p):
             try:
-                load_config(None, base + [f"{p.key}={format_value(value)}"])
+                load_config(spec.config, base + [f"{p.key}={format_value(value)}"])
             except ConfigError as e:
                 if _names(e, [p.key]):
                     raise SpecError(f"{source}: parameters {p.key}: {e}") from None
@@ -128,7 +128,7 @@ def check_controllers(spec: Spec, sample: Sample, source: str) -> None:
     from ..experiments.sample import controllers_key
     names = ", ".join(spec.controllers)
     try:
-        load_config(None, sample_overrides(spec, sample)
+        load_config(spec.config, sample_overrides(spec, sample)
                     + [f"{controllers_key(spec.experiment)}=[{names}]"])
     except ConfigError as e:
         raise SpecError(f"{source}: controllers: {e}") from None

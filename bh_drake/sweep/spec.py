@@ -25,7 +25,8 @@ from pathlib import Path
 from typing import Any
 
 KINDS = ("uniform", "loguniform", "normal", "choice", "grid")
-TOP_KEYS = ("experiment", "controllers", "samples", "seed", "base", "parameters", "success")
+TOP_KEYS = ("experiment", "controllers", "samples", "seed", "config", "base", "parameters",
+            "success")
 BOUNDS = ("max", "min", "equals")
 GRID_RANGES = ("geomspace", "linspace")
 
@@ -74,6 +75,7 @@ class Spec:
     base: dict                         # dotted key -> value
     parameters: tuple[Parameter, ...]
     success: dict                      # metric -> {max|min|equals: value}
+    config: str | None = None          # the preset under base (None: the defaults)
 
     @property
     def grid(self) -> tuple[Parameter, ...]:
@@ -89,12 +91,20 @@ class Spec:
         _positive_int("--samples", samples)
         return replace(self, samples=samples)
 
+    def with_config(self, config: str | None) -> "Spec":
+        """The spec on the preset ``config`` (None: unchanged)."""
+        return self if config is None else replace(self, config=_config(config))
+
     def to_yaml(self) -> dict:
         """Plain data that ``parse_spec`` reads back into an equal Spec."""
-        return {"experiment": self.experiment, "controllers": list(self.controllers),
-                "samples": self.samples, "seed": self.seed, "base": dict(self.base),
-                "parameters": {p.key: p.to_yaml() for p in self.parameters},
-                "success": {m: dict(b) for m, b in self.success.items()}}
+        doc = {"experiment": self.experiment, "controllers": list(self.controllers),
+               "samples": self.samples, "seed": self.seed}
+        if self.config is not None:
+            doc["config"] = self.config
+        doc.update({"base": dict(self.base),
+                    "parameters": {p.key: p.to_yaml() for p in self.parameters},
+                    "success": {m: dict(b) for m, b in self.success.items()}})
+        return doc
 
 
 def load_spec(path) -> Spec:
@@ -147,7 +157,16 @@ def _parse(data) -> Spec:
     parameters = _parameters(experiment, data.get("parameters") or {})
     base = _base(experiment, data.get("base") or {}, [p.key for p in parameters])
     success = _success(experiment, data.get("success") or {})
-    return Spec(experiment, controllers, samples, seed, base, parameters, success)
+    config = _config(data["config"]) if data.get("config") is not None else None
+    return Spec(experiment, controllers, samples, seed, base, parameters, success, config)
+
+
+def _config(value) -> str:
+    """A preset name: the layer under ``base`` of every sample's config."""
+    from ..resources import preset_names
+    if not isinstance(value, str) or value not in preset_names():
+        raise SpecError(f"config: {value!r} (allowed: one of the presets {preset_names()})")
+    return value
 
 
 def _experiment(value) -> str:
