@@ -93,6 +93,11 @@ def check_span(shape: str, size) -> None:
                           f"fingers (this {shape} is {across:.3f} m)")
 
 
+# N: a grip on the cone's edge (margin 0 up to rounding, e.g. the pinch at mu =
+# 0.5, whose margin came out 4e-15) is not a grip that holds.
+MIN_FRICTION_MARGIN = 1e-6
+
+
 def _friction_margin(cfg: Config, plan: GraspPlan) -> float:
     """mu F_i - |f_t,i| (N, min over fingers) of the planned grip at its targets."""
     targets = cfg.grasp.desired_force * plan.force_ratio
@@ -132,7 +137,7 @@ def plan_for(cfg: Config) -> tuple[GraspPlan, float]:
         plan, height = _first_height(cfg, size, geometry)
         if plan is None:
             errors.append(height)
-        elif _friction_margin(cfg, plan) > 0:
+        elif _friction_margin(cfg, plan) > MIN_FRICTION_MARGIN:
             found.append((_friction_margin(cfg, plan), plan, height))
         else:
             slippery.append(f"> {plan.friction_needed:.2f} for a {geometry} grasp of this "
