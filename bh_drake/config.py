@@ -42,9 +42,19 @@ def default_plant_config() -> MultibodyPlantConfig:
 
 @dc.dataclass
 class HandConfig:
-    # "paper": the paper's link masses; "bh8_280": Barrett's published masses.
+    # "paper": the paper's hand (models/barrett.sdf), 8 independent joints;
+    # "bh8_280": Barrett's BH8-280 (models/bh8_280.sdf), 4 motors through its
+    # transmission (bh_drake.bh8, systems/bh8_transmission.py).
     model: str = "paper"
     finger_resolution_hint: float = 0.005   # m, rigid hydroelastic meshes of tips and phalanges
+    # bh8_280 only. The clutch breaks when the flexion motor pushes closed harder
+    # than this (N m at the proximal joint) while the proximal is stalled: GraspIt's
+    # Barrett.xml breakAwayTorque 0.5 (its units are not stated; read as N m).
+    breakaway_torque: float = 0.5
+    stall_speed: float = 0.05               # rad/s, the proximal counts as blocked below it
+    stall_time: float = 0.01                # s, blocked this long before the clutch breaks
+    # N m: a motor commanded less than this is idle, and its worm gear holds its joints.
+    idle_torque: float = 1e-4
 
 
 @dc.dataclass
@@ -200,6 +210,23 @@ class ManipulationConfig:
 
 
 @dc.dataclass
+class BreakawayConfig:
+    """The breakaway demonstration (hand.model bh8_280): the three flexion motors
+    close on a cylinder welded across the palm (axis along x, cfg.object's contact
+    material), hold, and reopen, each motor on a PD in motor coordinates."""
+    radius: float = 0.045                   # m
+    length: float = 0.12                    # m, along x
+    gap: float = 0.005                      # m, from the palm top to the cylinder
+    target: float = 2.4                     # rad, the flexion motors' closed angle
+    spread: float = 0.0                     # rad, the spread motor's, on the same schedule
+    close_time: float = 1.0                 # s, quintic close, hold, quintic reopen: 3x this
+    kp: float = 2.0                         # N m/rad, at the proximal-joint-equivalent
+    kd: float = 0.05                        # N m s/rad
+    # N m, the motors' limit: x 3 at the distal after breakaway is the 3 N m effort limit.
+    max_torque: float = 1.0
+
+
+@dc.dataclass
 class Config:
     preset: str = "default"
     duration: float = 3.0                   # s, joints experiment
@@ -215,6 +242,7 @@ class Config:
     impedance: ImpedanceConfig = dc.field(default_factory=ImpedanceConfig)
     afim: AfimConfig = dc.field(default_factory=AfimConfig)
     manipulation: ManipulationConfig = dc.field(default_factory=ManipulationConfig)
+    breakaway: BreakawayConfig = dc.field(default_factory=BreakawayConfig)
 
 
 def preset_yaml(name_or_path: str) -> tuple[str, str]:

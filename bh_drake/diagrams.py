@@ -74,6 +74,20 @@ def AddJointServo(builder, cfg: Config, name: str, controller_plant, state_port,
     return ctrl.GetOutputPort("generalized_force")
 
 
+def AddBh8Transmission(builder, cfg: Config, station: HandStation):
+    """The BH8-280's transmission between 4 motor torques and the station's
+    hand_torque; returns (its motor_torque input port, the system, the
+    simulate() hook that applies its clutch state to the plant)."""
+    from .bh8 import TransmissionSync
+    from .systems.bh8_transmission import Bh8Transmission
+    h = cfg.hand
+    tx = builder.AddNamedSystem("bh8_transmission", Bh8Transmission(
+        h.breakaway_torque, h.stall_speed, h.stall_time, h.idle_torque, cfg.plant.time_step))
+    builder.Connect(station.port("hand_state"), tx.get_input_port_hand_state())
+    builder.Connect(tx.get_output_port_generalized_force(), station.torque_input())
+    return tx.get_input_port_motor_torque(), tx, TransmissionSync(station.plant, tx, station.hand)
+
+
 @dataclass
 class JointDiagram:
     diagram: object

@@ -29,7 +29,39 @@ tests check the parsed plant against this module.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
+
+
+@dataclass(frozen=True)
+class HandGeometry:
+    """One hand's lengths (m), fixed offsets and joint limits (rad), and its
+    actuators' effort limit (N m): what models/generate_barrett_sdf.py writes
+    into an SDF. The analytic functions of this module use the paper's
+    (``PAPER``, the module constants below); the BH8-280's controllers and
+    planner evaluate its kinematics on its MultibodyPlant instead
+    (bh_drake.bh8), so this value is their one source of its numbers too."""
+    name: str
+    l_knuckle: float
+    l_prox: float
+    l_dist: float
+    tip_radius: float
+    link_radius: float
+    q_off_prox: float
+    q_off_dist: float
+    finger_x: float
+    finger_y: float
+    h_base: float
+    lim_spread: tuple
+    lim_prox: tuple
+    lim_dist: tuple
+    effort_limit: float
+
+    @property
+    def l_tip_center(self) -> float:
+        return self.l_dist - self.tip_radius
+
 
 # --- Geometry of the paper's hand (eq. 14-15, Section III). ---
 H_BASE = 0.05                     # palm top height (palm frame z), m
@@ -55,6 +87,18 @@ LIM_PROX = (0.0, 2.44)
 LIM_DIST = (0.0, 0.84)
 # Effort limit of every joint's actuator (N m): > 10 N x 0.19 m, the longest lever.
 EFFORT_LIMIT = 3.0
+
+PAPER = HandGeometry("paper", L_KNUCKLE, L_PROX, L_DIST, TIP_RADIUS, LINK_RADIUS, Q_OFF_PROX,
+                     Q_OFF_DIST, FINGER_X, FINGER_Y, H_BASE, LIM_SPREAD, LIM_PROX, LIM_DIST,
+                     EFFORT_LIMIT)
+# The real BH8-280 (jhu-lcsr barrett_model hand.urdf.xacro, docs/design.md 8): knuckle
+# to proximal joint 50 mm, proximal link 69.94 mm, fingertip 50 mm, the same limits.
+# The fixed offsets are the paper's (its 2.46 deg and 40 deg are the BH8's; GraspIt's
+# Barrett.xml has distal = proximal / 3 + 40 deg); the palm layout is the paper's.
+BH8_280 = HandGeometry("bh8_280", 0.050, 0.06994, 0.050, TIP_RADIUS, LINK_RADIUS, Q_OFF_PROX,
+                       Q_OFF_DIST, FINGER_X, FINGER_Y, H_BASE, LIM_SPREAD, LIM_PROX, LIM_DIST,
+                       EFFORT_LIMIT)
+GEOMETRIES = {g.name: g for g in (PAPER, BH8_280)}
 
 FINGERS = ("f1", "f2", "f3")
 JOINT_NAMES = (

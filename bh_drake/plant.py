@@ -37,41 +37,34 @@ from .resources import model_text
 
 SDF_NS = "{http://drake.mit.edu}"
 
-# Barrett's published BH8-280 masses (kg), by link-name suffix.
-BH8_280_MASSES = {"knuckle_link": 0.141, "proximal_link": 0.062,
-                  "distal_link": 0.042, "palm": 0.61}
+# The SDF of each hand.model (models/generate_barrett_sdf.py writes both).
+MODEL_FILES = {"paper": "barrett.sdf", "bh8_280": "bh8_280.sdf"}
 
 
-def _set_mass(link, hand_model: str, mass_scale: float) -> None:
-    """Replaces (bh8_280) and scales the link's mass; inertias scale with it, the
-    link geometry being unchanged, so a scaled model stays consistent."""
+def _scale_mass(link, mass_scale: float) -> None:
+    """Scales the link's mass; inertias scale with it, the link geometry being
+    unchanged, so a scaled model stays consistent."""
     inertial = link.find("inertial")
     mass_el = inertial.find("mass")
-    m0 = float(mass_el.text)
-    m = m0
-    if hand_model == "bh8_280":
-        for suffix, mass in BH8_280_MASSES.items():
-            if link.get("name").endswith(suffix):
-                m = mass
-    m *= mass_scale
-    mass_el.text = repr(m)
+    mass_el.text = repr(float(mass_el.text) * mass_scale)
     for el in inertial.find("inertia"):
-        el.text = repr(float(el.text) * m / m0)
+        el.text = repr(float(el.text) * mass_scale)
 
 
 def hand_sdf_text(mass_scale: float = 1.0, hand_model: str = "paper",
                   friction: float | None = None,
                   resolution_hint: float | None = None) -> str:
-    """The hand SDF with masses replaced or scaled, and the fingers' friction set.
+    """The SDF of ``hand_model`` (MODEL_FILES) with masses scaled and the fingers'
+    friction set.
 
     ``friction`` replaces every finger geometry's coefficient so that the pair
     value with an object of the same coefficient is that coefficient (Drake
     combines 2 mu1 mu2 / (mu1 + mu2)). ``resolution_hint`` (m) replaces the
     rigid hydroelastic mesh resolution of the fingers' spheres and capsules.
     """
-    root = ET.fromstring(model_text())
+    root = ET.fromstring(model_text(MODEL_FILES[hand_model]))
     for link in root.iter("link"):
-        _set_mass(link, hand_model, mass_scale)
+        _scale_mass(link, mass_scale)
         if friction is not None and link.get("name") != "palm":
             for tag in ("mu_dynamic", "mu_static"):
                 for el in link.iter(SDF_NS + tag):
@@ -104,20 +97,27 @@ def make_controller_plant(cfg: Config) -> MultibodyPlant:
     return plant
 
 
-def add_plant(builder, cfg: Config, object_pose=None):
+def add_plant(builder, cfg: Config, object_pose=None, fixture=None):
     """The simulated plant (discrete, ``cfg.plant``: SAP, hydroelastic) in
-    ``builder``: the hand, and with ``object_pose`` = (size, p_WO, pedestal
-    height or None) the object (and its pedestal). Returns (plant, scene_graph,
+    ``builder``: the hand (the BH8-280 with its coupler constraints,
+    bh_drake.bh8), and with ``object_pose`` = (size, p_WO, pedestal height or
+    None) the object (and its pedestal); with ``fixture`` = (size, X_WF) a
+    ``cfg.object`` welded to the world at X_WF. Returns (plant, scene_graph,
     hand, object body or None), the plant finalized."""
     plant, scene_graph = AddMultibodyPlant(cfg.plant, builder)
     friction = cfg.object.friction if object_pose is not None else None
     hand = add_hand(plant, 1.0, cfg.hand.model, friction, cfg.hand.finger_resolution_hint)
+    if cfg.hand.model == "bh8_280":
+        from .bh8 import add_couplers
+        add_couplers(plant, hand)
     body = None
     if object_pose is not None:
         size, p_WO, pedestal = object_pose
         body = add_object(plant, cfg.object, size, p_WO)
         if pedestal is not None:
             add_pedestal(plant, scene_graph, p_WO, pedestal)
+    if fixture is not None:
+        add_fixture(plant, cfg.object, *fixture)
     plant.Finalize()
     names = [plant.get_joint(j).name() for j in plant.GetJointIndices(hand)
              if plant.get_joint(j).num_velocities() == 1]
@@ -156,6 +156,23 @@ def add_object(plant: MultibodyPlant, o: ObjectConfig, size, p_WO):
     the known stiffness of the paper's compliance model); fingers are rigid."""
     model = plant.AddModelInstance("object")
     body = plant.AddRigidBody("object", model, object_inertia(o, size))
+    _register_object_geometry(plant, body, o, size)
+    plant.SetDefaultFloatingBaseBodyPose(body, RigidTransform(np.asarray(p_WO, float)))
+    return body
+
+
+def add_fixture(plant: MultibodyPlant, o: ObjectConfig, size, X_WF: RigidTransform):
+    """The object of ``o`` (its shape, contact material) welded to the world at
+    X_WF: something the fingers can close on that does not move (the breakaway
+    demonstration's cylinder)."""
+    model = plant.AddModelInstance("fixture")
+    body = plant.AddRigidBody("fixture", model, object_inertia(o, size))
+    _register_object_geometry(plant, body, o, size)
+    plant.WeldFrames(plant.world_frame(), body.body_frame(), X_WF)
+    return body
+
+
+def _register_object_geometry(plant: MultibodyPlant, body, o: ObjectConfig, size) -> None:
     props = ProximityProperties()
     AddContactMaterial(dissipation=o.hunt_crossley_dissipation,
                        friction=CoulombFriction(o.friction, o.friction),
@@ -168,8 +185,6 @@ def add_object(plant: MultibodyPlant, o: ObjectConfig, size, p_WO):
     plant.RegisterCollisionGeometry(body, RigidTransform(), shape, "object_collision", props)
     plant.RegisterVisualGeometry(body, RigidTransform(), shape, "object_visual",
                                  np.array([0.9, 0.7, 0.2, 1.0]))
-    plant.SetDefaultFloatingBaseBodyPose(body, RigidTransform(np.asarray(p_WO, float)))
-    return body
 
 
 # The pedestal's drive: a PD-controlled actuator on its prismatic joint (SAP

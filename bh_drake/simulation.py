@@ -42,10 +42,12 @@ class SimResult:
         return self.simulator.get_context()
 
 
-def _monitor(plant, checks, check_every: int, bar):
+def _monitor(plant, checks, check_every: int, bar, hooks=()):
     count = [0]
 
     def monitor(root_context):
+        for hook in hooks:
+            hook(root_context)
         pc = plant.GetMyContextFromRoot(root_context)
         x = plant.GetPositionsAndVelocities(pc)
         t = root_context.get_time()
@@ -66,7 +68,8 @@ def _monitor(plant, checks, check_every: int, bar):
 
 def simulate(diagram, duration: float, plant, checks: list[Callable] = (),
              context=None, check_every: int = 10,
-             config: SimulatorConfig | None = None, label: str = "") -> SimResult:
+             config: SimulatorConfig | None = None, label: str = "",
+             hooks: list[Callable] = ()) -> SimResult:
     """Advances ``diagram`` to ``duration`` s.
 
     Every step the plant state must be finite, and every ``check_every`` steps
@@ -75,13 +78,16 @@ def simulate(diagram, duration: float, plant, checks: list[Callable] = (),
     that time with ``ok=False`` and the message; loggers keep what they
     recorded up to it. ``config`` (Drake's SimulatorConfig) is applied to the
     simulator; ``label`` names the progress bar (experiment and controller).
+    ``hooks``, each called as ``hook(root_context)`` after every step (and at
+    initialization) before the checks, may change the context's parameters and
+    locks for the next step (bh8.TransmissionSync switches the BH8-280's clutches).
     """
     simulator = Simulator(diagram, context) if context is not None else Simulator(diagram)
     if config is not None:
         ApplySimulatorConfig(config, simulator)
     root = simulator.get_mutable_context()
     bar = progress_bar(duration, label)
-    simulator.set_monitor(_monitor(plant, checks, check_every, bar))
+    simulator.set_monitor(_monitor(plant, checks, check_every, bar, hooks))
     simulator.Initialize()
     start = time.perf_counter()
     try:

@@ -61,13 +61,14 @@ class HandStation:
 
 
 def AddHandStation(builder, cfg: Config, placement: ObjectPlacement | None = None,
-                   meshcat=None) -> HandStation:
+                   meshcat=None, fixture=None) -> HandStation:
     """Builds the station Diagram and adds it to ``builder`` as ``hand_station``.
-    With a Meshcat the visualizers are inside it; without, nothing visual is built."""
+    With a Meshcat the visualizers are inside it; without, nothing visual is built.
+    ``fixture`` = (size, X_WF): cfg.object welded to the world there (no sensor)."""
     b = DiagramBuilder()
     pose = None if placement is None else (placement.size, placement.p_WO,
                                            placement.pedestal_height)
-    plant, scene_graph, hand, body = add_plant(b, cfg, pose)
+    plant, scene_graph, hand, body = add_plant(b, cfg, pose, fixture)
     plant.set_name("plant")
     _add_actuation(b, cfg, plant, hand)
     b.ExportOutput(plant.get_state_output_port(hand), "hand_state")

@@ -38,3 +38,20 @@ def quintic_rise(q0, q1, rise_time: float, hold_until: float,
         before[i, 0] = Polynomial([q0[i]])
     return PiecewisePolynomial([before, rise, hold],
                                [0.0, start_time, start_time + T, end])
+
+
+def quintic_there_and_back(q1, rise_time: float, hold_time: float,
+                           hold_until: float) -> PiecewisePolynomial:
+    """q(t) from 0 to q1 in ``rise_time`` s (minimum jerk), held ``hold_time`` s,
+    back to 0 in ``rise_time`` s, then 0 until ``hold_until`` s."""
+    q1 = np.asarray(q1, float)
+    T = rise_time
+    segments = []
+    for q_start, q_end in ((np.zeros_like(q1), q1), (q1, q1), (q1, np.zeros_like(q1)),
+                           (np.zeros_like(q1), np.zeros_like(q1))):
+        seg = np.empty((q1.size, 1), dtype=object)
+        for i, (a, c) in enumerate(zip(q_start, q_end - q_start)):
+            seg[i, 0] = Polynomial([a, 0.0, 0.0, 10 * c / T**3, -15 * c / T**4, 6 * c / T**5])
+        segments.append(seg)
+    t1, t2 = T + hold_time, 2 * T + hold_time
+    return PiecewisePolynomial(segments, [0.0, T, t1, t2, max(hold_until, t2 + T)])

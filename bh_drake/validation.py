@@ -37,8 +37,7 @@ def validate(cfg: Config) -> None:
     dotted path is imported and its system's ports checked)."""
     positive("duration", cfg.duration)
     _check_plant(cfg)
-    choice("hand.model", cfg.hand.model, HAND_MODELS)
-    positive("hand.finger_resolution_hint", cfg.hand.finger_resolution_hint)
+    _check_hand(cfg)
     _check_object(cfg)
     positive("uncertainty.mass_scale", cfg.uncertainty.mass_scale)
     positive("disturbance.amplitude", cfg.disturbance.amplitude, True)
@@ -58,6 +57,24 @@ def _check_plant(cfg: Config) -> None:
     choice("plant.contact_model", p.contact_model, CONTACT_MODELS)
     choice("plant.discrete_contact_approximation", p.discrete_contact_approximation,
            APPROXIMATIONS)
+
+
+def _check_hand(cfg: Config) -> None:
+    h = cfg.hand
+    choice("hand.model", h.model, HAND_MODELS)
+    positive("hand.finger_resolution_hint", h.finger_resolution_hint)
+    for name in ("breakaway_torque", "stall_speed", "stall_time", "idle_torque"):
+        positive(f"hand.{name}", getattr(h, name))
+    if h.model == "bh8_280" and cfg.plant.discrete_contact_approximation != "sap":
+        # Its couplings are SAP coupler constraints and its worm gears joint locks.
+        raise ConfigError("plant.discrete_contact_approximation",
+                          cfg.plant.discrete_contact_approximation,
+                          "sap with hand.model=bh8_280 (its transmission is SAP constraints)")
+    b = cfg.breakaway
+    for name in ("radius", "length", "target", "close_time", "kp", "max_torque"):
+        positive(f"breakaway.{name}", getattr(b, name))
+    for name in ("gap", "kd", "spread"):
+        positive(f"breakaway.{name}", getattr(b, name), True)
 
 
 def _check_object(cfg: Config) -> None:

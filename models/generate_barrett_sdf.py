@@ -1,45 +1,47 @@
-"""Writes models/barrett.sdf from the paper's hand parameters.
+"""Writes models/barrett.sdf (the paper's hand) and models/bh8_280.sdf (Barrett's
+BH8-280) from their parameter tables.
 
 The SDF is the artifact users read and Drake parses; this script exists so the
 poses (offsets of eq. 14) and inertias (solid boxes of the link geometry) are
 computed, not typed. Run it after changing a number below:
 
     python -m bh_drake.models.generate_barrett_sdf     (or python models/generate_barrett_sdf.py)
+    ... --model bh8_280                                 (one model only; default: both)
 """
+import argparse
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-# The paper's geometry (Section III, eq. 14-15) has one home, bh_drake.kinematics,
-# which the analytic model uses too; the masses are the paper's.
-from bh_drake.kinematics import (
-    EFFORT_LIMIT,
-    FINGER_X,
-    FINGER_Y,
-    H_BASE,
-    L_DIST,
-    L_KNUCKLE,
-    L_PROX,
-    LIM_DIST,
-    LIM_PROX,
-    LIM_SPREAD,
-    LINK_RADIUS,
-    Q_OFF_DIST,
-    Q_OFF_PROX,
-    TIP_RADIUS,
-)
+# The geometry (lengths, offsets, limits) has one home, bh_drake.kinematics, which
+# the analytic model uses too.
+from bh_drake.kinematics import BH8_280, PAPER, HandGeometry
 
-M_KNUCKLE, M_PROX, M_DIST = 0.03, 0.05, 0.03      # m1, m2, m3, kg
+
+@dataclass(frozen=True)
+class HandModel:
+    geometry: HandGeometry
+    masses: tuple             # (palm, knuckle, proximal, distal), kg
+    file: str
+    title: str                # the SDF's first comment line
+
+
+MODELS = {
+    # The paper's m1, m2, m3; the palm is the BH8-280's (welded: never in the dynamics).
+    "paper": HandModel(PAPER, (0.61, 0.03, 0.05, 0.03), "barrett.sdf",
+                       "Barrett Hand of Hasan, Vepa, Shaheed (eq. 14-15, Section III)."),
+    # Barrett's published masses (jhu-lcsr barrett_model, hand.urdf.xacro). Its
+    # inertias are not used: its proximal inertia equals its knuckle's (a copy);
+    # every inertia here is the solid box of the link, as for the paper's hand.
+    "bh8_280": HandModel(BH8_280, (0.50573, 0.14109, 0.062139, 0.041377), "bh8_280.sdf",
+                         "Barrett BH8-280 (jhu-lcsr barrett_model masses and lengths)."),
+}
+
 LINK_W, LINK_T = 0.02, 0.02      # link cross-section (width along x, thickness), m
-PALM_SIZE = (0.12, 0.12, H_BASE)
-PALM_MASS = 0.61          # BH8-280 palm; welded, so it never enters the dynamics
+PALM_XY = (0.12, 0.12)    # m; the palm's height is the geometry's h_base
 DAMPING = 1e-3            # N m s / rad, every joint
 TIP_FRICTION = 1.0        # rewritten by the plant builder to the object's friction
-# The distal capsule ends where the tip sphere begins (m along the link): a
-# fingertip then touches with one contact patch, not two overlapping ones (the
-# capsule's end inside the sphere doubled the patches, the SAP constraints and
-# the moment the merged patches left out).
-DISTAL_CAPSULE_END = L_DIST - 2 * TIP_RADIUS
 RESOLUTION_HINT = 0.005   # m, rigid hydroelastic meshes of spheres and capsules
 
 
@@ -99,21 +101,21 @@ def rigid_props(mu):
           </drake:proximity_properties>"""
 
 
-def capsule(name, length):
-    """A capsule of radius LINK_RADIUS along the link's y from 0 to ``length``."""
+def capsule(g: HandGeometry, name, length):
+    """A capsule of radius g.link_radius along the link's y from 0 to ``length``."""
     # Capsule axis is the geometry's z; turn it onto the link's y (its length).
     return f"""      <collision name="{name}_collision">
         <pose>0 {length / 2:.12g} 0 {np.pi / 2:.12g} 0 0</pose>
-        <geometry><capsule><radius>{LINK_RADIUS}</radius>
-          <length>{length - 2 * LINK_RADIUS:.12g}</length></capsule></geometry>
+        <geometry><capsule><radius>{g.link_radius}</radius>
+          <length>{length - 2 * g.link_radius:.12g}</length></capsule></geometry>
 {rigid_props(TIP_FRICTION)}
       </collision>"""
 
 
-def tip_sphere(name):
+def tip_sphere(g: HandGeometry, name):
     return f"""      <collision name="{name}_tip_collision">
-        <pose>0 {L_DIST - TIP_RADIUS:.12g} 0 0 0 0</pose>
-        <geometry><sphere><radius>{TIP_RADIUS}</radius></sphere></geometry>
+        <pose>0 {g.l_dist - g.tip_radius:.12g} 0 0 0 0</pose>
+        <geometry><sphere><radius>{g.tip_radius}</radius></sphere></geometry>
 {rigid_props(TIP_FRICTION)}
       </collision>"""
 
@@ -128,7 +130,7 @@ def link(name, X, m, length, color, collisions=""):
     </link>"""
 
 
-def joint(name, kind, parent, child, axis=None, limits=None):
+def joint(name, kind, parent, child, axis=None, limits=None, effort=None):
     if kind == "fixed":
         return f"""    <joint name="{name}" type="fixed">
       <parent>{parent}</parent><child>{child}</child>
@@ -139,7 +141,7 @@ def joint(name, kind, parent, child, axis=None, limits=None):
       <axis>
         <xyz>{axis}</xyz>
         <limit><lower>{lo:.12g}</lower><upper>{hi:.12g}</upper>
-          <effort>{EFFORT_LIMIT}</effort><velocity>10</velocity></limit>
+          <effort>{effort}</effort><velocity>10</velocity></limit>
         <dynamics><damping>{DAMPING}</damping></dynamics>
       </axis>
     </joint>"""
@@ -150,35 +152,43 @@ def compose(X1, p, R):
     return (p1 + R1 @ np.asarray(p, float), R1 @ R)
 
 
-def finger(tag, base_xy, yaw, spread_axis, color):
+def finger(model: HandModel, tag, base_xy, yaw, spread_axis, color):
+    g, (_, m_knuckle, m_prox, m_dist) = model.geometry, model.masses
     out = []
-    X_knuckle = (np.array([base_xy[0], base_xy[1], H_BASE]), rot_z(yaw))
-    X_prox = compose(X_knuckle, [0, L_KNUCKLE, 0], rot_x(Q_OFF_PROX))
-    X_dist = compose(X_prox, [0, L_PROX, 0], rot_x(Q_OFF_DIST))
-    out.append(link(f"{tag}_knuckle_link", X_knuckle, M_KNUCKLE, L_KNUCKLE, color))
-    out.append(link(f"{tag}_proximal_link", X_prox, M_PROX, L_PROX, color,
-                    capsule(f"{tag}_proximal", L_PROX)))
-    out.append(link(f"{tag}_distal_link", X_dist, M_DIST, L_DIST, color,
-                    capsule(f"{tag}_distal", DISTAL_CAPSULE_END) + "\n" + tip_sphere(tag)))
+    X_knuckle = (np.array([base_xy[0], base_xy[1], g.h_base]), rot_z(yaw))
+    X_prox = compose(X_knuckle, [0, g.l_knuckle, 0], rot_x(g.q_off_prox))
+    X_dist = compose(X_prox, [0, g.l_prox, 0], rot_x(g.q_off_dist))
+    # The distal capsule ends where the tip sphere begins: a fingertip then touches
+    # with one contact patch, not two overlapping ones (the capsule's end inside
+    # the sphere doubled the patches, the SAP constraints and the moment the
+    # merged patches left out).
+    distal_capsule_end = g.l_dist - 2 * g.tip_radius
+    out.append(link(f"{tag}_knuckle_link", X_knuckle, m_knuckle, g.l_knuckle, color))
+    out.append(link(f"{tag}_proximal_link", X_prox, m_prox, g.l_prox, color,
+                    capsule(g, f"{tag}_proximal", g.l_prox)))
+    out.append(link(f"{tag}_distal_link", X_dist, m_dist, g.l_dist, color,
+                    capsule(g, f"{tag}_distal", distal_capsule_end) + "\n"
+                    + tip_sphere(g, tag)))
     if spread_axis is None:
         out.append(joint(f"{tag}_knuckle_weld", "fixed", "palm", f"{tag}_knuckle_link"))
     else:
         out.append(joint(f"{tag}_spread", "revolute", "palm", f"{tag}_knuckle_link",
-                         spread_axis, LIM_SPREAD))
+                         spread_axis, g.lim_spread, g.effort_limit))
     out.append(joint(f"{tag}_proximal", "revolute", f"{tag}_knuckle_link",
-                     f"{tag}_proximal_link", "1 0 0", LIM_PROX))
+                     f"{tag}_proximal_link", "1 0 0", g.lim_prox, g.effort_limit))
     out.append(joint(f"{tag}_distal", "revolute", f"{tag}_proximal_link",
-                     f"{tag}_distal_link", "1 0 0", LIM_DIST))
+                     f"{tag}_distal_link", "1 0 0", g.lim_dist, g.effort_limit))
     return "\n".join(out)
 
 
-def palm():
-    sx, sy, sz = PALM_SIZE
-    ixx, iyy, izz = box_inertia(PALM_MASS, sx, sy, sz)
+def palm(model: HandModel):
+    sx, sy, sz = (*PALM_XY, model.geometry.h_base)
+    mass = model.masses[0]
+    ixx, iyy, izz = box_inertia(mass, sx, sy, sz)
     return f"""    <link name="palm">
       <inertial>
         <pose>0 0 {sz / 2} 0 0 0</pose>
-        <mass>{PALM_MASS}</mass>
+        <mass>{mass}</mass>
         <inertia><ixx>{ixx:.12g}</ixx><iyy>{iyy:.12g}</iyy><izz>{izz:.12g}</izz>
           <ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia>
       </inertial>
@@ -199,25 +209,26 @@ def palm():
     </link>"""
 
 
-def main():
+def sdf_text(model: HandModel) -> str:
+    g = model.geometry
     fingers = [
-        finger("f1", (-FINGER_X, FINGER_Y), 0.0, "0 0 1", "0.75 0.2 0.2 1"),
-        finger("f2", (FINGER_X, FINGER_Y), 0.0, "0 0 -1", "0.2 0.6 0.2 1"),
-        finger("f3", (0.0, -FINGER_Y), np.pi, None, "0.2 0.3 0.8 1"),
+        finger(model, "f1", (-g.finger_x, g.finger_y), 0.0, "0 0 1", "0.75 0.2 0.2 1"),
+        finger(model, "f2", (g.finger_x, g.finger_y), 0.0, "0 0 -1", "0.2 0.6 0.2 1"),
+        finger(model, "f3", (0.0, -g.finger_y), np.pi, None, "0.2 0.3 0.8 1"),
     ]
     members = "\n".join(
         f"      <drake:member>{t}_{l}_link</drake:member>"
         for t in ("f1", "f2", "f3") for l in ("knuckle", "proximal", "distal"))
-    text = f"""<?xml version="1.0"?>
-<!-- Barrett Hand of Hasan, Vepa, Shaheed (eq. 14-15, Section III).
+    return f"""<?xml version="1.0"?>
+<!-- {model.title}
      Generated by models/generate_barrett_sdf.py; edit that script, not this file.
      Frames: the palm frame is the model frame, z along the palm normal, palm top
-     at z = {H_BASE} m. F1/F2 bases at (-/+{FINGER_X}, +{FINGER_Y}) m, F3 at (0, -{FINGER_Y}) m.
+     at z = {g.h_base} m. F1/F2 bases at (-/+{g.finger_x}, +{g.finger_y}) m, F3 at (0, -{g.finger_y}) m.
      Each link's y axis runs along its length (outward at zero angles), x is
      its flexion axis. Units: SI. -->
 <sdf version="1.9" xmlns:drake="http://drake.mit.edu">
   <model name="barrett_hand">
-{palm()}
+{palm(model)}
 {fingers[0]}
 {fingers[1]}
 {fingers[2]}
@@ -229,9 +240,16 @@ def main():
   </model>
 </sdf>
 """
-    out = Path(__file__).with_name("barrett.sdf")
-    out.write_text(text)
-    print(f"wrote {out}")
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--model", choices=tuple(MODELS), action="append",
+                        help="write only this model (repeatable; default: all)")
+    for name in parser.parse_args(argv).model or MODELS:
+        out = Path(__file__).with_name(MODELS[name].file)
+        out.write_text(sdf_text(MODELS[name]))
+        print(f"wrote {out}")
 
 
 if __name__ == "__main__":

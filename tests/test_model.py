@@ -94,8 +94,8 @@ def _ctx(plant, q):
 
 def test_bh8_280_preset_uses_barretts_masses():
     plant = _strict_plant(hand_sdf_text(hand_model="bh8_280"))
-    assert plant.GetBodyByName("f1_knuckle_link").default_mass() == pytest.approx(0.141)
-    assert plant.GetBodyByName("f2_distal_link").default_mass() == pytest.approx(0.042)
+    assert plant.GetBodyByName("f1_knuckle_link").default_mass() == pytest.approx(0.14109)
+    assert plant.GetBodyByName("f2_distal_link").default_mass() == pytest.approx(0.041377)
 
 
 def test_hydroelastic_fingers_and_hand_hand_filtered():

@@ -1,0 +1,122 @@
+"""The BH8-280's breakaway (hand.model bh8_280): a power grasp that wraps a cylinder.
+
+The flexion motors close on a cylinder welded across the palm: the proximal
+links are stopped by it, their clutches break away, the proximal joints hold
+and the distal links keep closing around it; then the motors reopen the
+fingers and the clutches reset. The spread motor holds the spread at 0.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.systems.controllers import PidController
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain, Saturation
+
+from .. import bh8
+from ..config import Config, ConfigError
+from ..diagrams import AddBh8Transmission, AddJointReference
+from ..kinematics import H_BASE
+from ..simulation import simulate
+from ..station import AddHandStation
+from ..trajectories import quintic_there_and_back
+from ..visualization import start_recording, write_replay
+from .common import RunStatus, raise_if_failed, write_metrics
+
+
+@dataclass
+class BreakawayRun:
+    """Logs every plant step: t (s), q (N, 8) rad, engaged (N, 3) clutch state,
+    u (N, 4) motor torques (N m)."""
+    t: np.ndarray
+    q: np.ndarray
+    engaged: np.ndarray
+    u: np.ndarray
+    status: RunStatus
+    metrics: dict
+
+
+def build_breakaway_diagram(cfg: Config, cylinder: bool = True, meshcat=None):
+    """Motor-space PD (PidController on w = P q, bh8.motor_projection) -> motor
+    limit -> Bh8Transmission -> station, with the cylinder welded across the
+    palm (``cylinder`` False: free closing). Returns (diagram, station, logs, hook)."""
+    if cfg.hand.model != "bh8_280":
+        raise ConfigError("hand.model", cfg.hand.model, "bh8_280 (breakaway is the real hand's)")
+    b_cfg = cfg.breakaway
+    builder = DiagramBuilder()
+    size = (b_cfg.radius, b_cfg.length)
+    X_WF = RigidTransform(RotationMatrix.MakeYRotation(np.pi / 2),
+                          [0.0, 0.0, H_BASE + b_cfg.gap + b_cfg.radius])
+    fixture_cfg = cfg if cfg.object.shape == "cylinder" else _as_cylinder(cfg)
+    station = AddHandStation(builder, fixture_cfg, meshcat=meshcat,
+                             fixture=(size, X_WF) if cylinder else None)
+    P = bh8.motor_projection()
+    to_motor = builder.AddNamedSystem("motor_state", MatrixGain(np.kron(np.eye(2), P)))
+    builder.Connect(station.port("hand_state"), to_motor.get_input_port())
+    closed = np.array([b_cfg.spread, b_cfg.target, b_cfg.target, b_cfg.target])
+    T = b_cfg.close_time
+    ref, _ = AddJointReference(builder, "motor_reference",
+                               quintic_there_and_back(closed, T, T, 3 * T + 1.0))
+    pd = builder.AddNamedSystem("motor_pd", PidController(
+        np.full(4, b_cfg.kp), np.zeros(4), np.full(4, b_cfg.kd)))
+    builder.Connect(to_motor.get_output_port(), pd.get_input_port_estimated_state())
+    builder.Connect(ref, pd.get_input_port_desired_state())
+    limit = builder.AddNamedSystem("motor_limit", Saturation(
+        np.full(4, -b_cfg.max_torque), np.full(4, b_cfg.max_torque)))
+    builder.Connect(pd.get_output_port_control(), limit.get_input_port())
+    motor_in, tx, hook = AddBh8Transmission(builder, cfg, station)
+    builder.Connect(limit.get_output_port(), motor_in)
+    dt = cfg.plant.time_step
+    logs = {"state": LogVectorOutput(station.port("hand_state"), builder, dt),
+            "engaged": LogVectorOutput(tx.get_output_port_clutch_engaged(), builder, dt),
+            "u": LogVectorOutput(limit.get_output_port(), builder, dt)}
+    return builder.Build(), station, logs, hook
+
+
+def _as_cylinder(cfg: Config) -> Config:
+    import copy
+    c = copy.deepcopy(cfg)
+    c.object.shape = "cylinder"
+    return c
+
+
+def simulate_breakaway(cfg: Config, cylinder: bool = True, meshcat=None,
+                       replay_path=None) -> BreakawayRun:
+    """Close, hold, reopen (3 x breakaway.close_time s); logs and metrics."""
+    diagram, station, logs, hook = build_breakaway_diagram(cfg, cylinder, meshcat)
+    start_recording(meshcat)
+    res = simulate(diagram, 3 * cfg.breakaway.close_time, station.plant, hooks=[hook],
+                   config=cfg.simulator, label="breakaway")
+    if replay_path is not None:
+        write_replay(meshcat, replay_path)
+    x = logs["state"].FindLog(res.context)
+    t, q = x.sample_times().copy(), x.data().T[:, :8].copy()
+    engaged = logs["engaged"].FindLog(res.context).data().T.copy()
+    u = logs["u"].FindLog(res.context).data().T.copy()
+    return BreakawayRun(t, q, engaged, u, RunStatus.of(res), breakaway_metrics(t, q, engaged))
+
+
+def breakaway_metrics(t, q, engaged) -> dict:
+    """Per finger: when its clutch first broke (s, nan if never), the proximal
+    angle then (rad), how far the proximal moved while broken (rad), how far the
+    distal closed while broken (rad), the largest |distal / proximal - 1/3|
+    x 3 while engaged with the proximal past 0.1 rad (the coupling's relative
+    error), and whether the clutch is engaged at the end."""
+    out = {}
+    for k, (finger, (p, d)) in enumerate(zip(("f1", "f2", "f3"), bh8.FLEX_JOINTS)):
+        broken = engaged[:, k] < 0.5
+        coupled = ~broken & (q[:, p] > 0.1)
+        ratio = (np.max(np.abs(q[coupled, d] / q[coupled, p] / bh8.COUPLING - 1.0))
+                 if coupled.any() else np.nan)
+        first = int(np.argmax(broken)) if broken.any() else None
+        out[finger] = {
+            "breakaway_time_s": float(t[first]) if first is not None else np.nan,
+            "breakaway_proximal_rad": float(q[first, p]) if first is not None else np.nan,
+            "proximal_motion_broken_rad": float(np.ptp(q[broken, p])) if first else 0.0,
+            "distal_closing_broken_rad": float(q[broken, d].max() - q[first, d])
+            if first is not None else 0.0,
+            "coupling_error": float(ratio), "engaged_at_end": bool(engaged[-1, k] > 0.5)}
+    return out

@@ -1,0 +1,151 @@
+"""The real BH8-280 (hand.model bh8_280): its generated model, its transmission
+(1/3 coupling, symmetric spread, breakaway, worm gears) measured on the plant,
+and the paper's controllers through its 4 motors."""
+import numpy as np
+import pytest
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+
+from bh_drake import bh8
+from bh_drake import kinematics as kin
+from bh_drake.config import load_config
+from bh_drake.diagrams import AddBh8Transmission
+from bh_drake.experiments.breakaway import simulate_breakaway
+from bh_drake.resources import model_text
+from bh_drake.simulation import simulate
+from bh_drake.station import AddHandStation
+
+BH8 = ["hand.model=bh8_280"]
+
+
+def _plant(name):
+    plant = MultibodyPlant(1e-3)
+    parser = Parser(plant)
+    parser.SetStrictParsing()
+    parser.AddModelsFromString(model_text(name), "sdf")
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("palm"))
+    plant.Finalize()
+    return plant
+
+
+def test_the_generator_writes_both_shipped_models():
+    """models/*.sdf are what the generator writes today (barrett.sdf unchanged)."""
+    from bh_drake.models import generate_barrett_sdf as gen
+    for name, model in gen.MODELS.items():
+        assert gen.sdf_text(model) == model_text(model.file), name
+
+
+def test_bh8_280_has_barretts_masses_lengths_and_limits():
+    plant = _plant("bh8_280.sdf")
+    masses = {link: plant.GetBodyByName(f"f2_{link}_link").default_mass()
+              for link in ("knuckle", "proximal", "distal")}
+    assert masses == pytest.approx({"knuckle": 0.14109, "proximal": 0.062139,
+                                    "distal": 0.041377}, rel=1e-9)
+    assert plant.GetBodyByName("palm").default_mass() == pytest.approx(0.50573)
+    ctx = plant.CreateDefaultContext()
+    p = {n: plant.GetFrameByName(f"f1_{n}_link").CalcPoseInWorld(ctx).translation()
+         for n in ("knuckle", "proximal", "distal")}
+    assert p["knuckle"][0] == pytest.approx(-0.025)
+    assert np.linalg.norm(p["proximal"] - p["knuckle"]) == pytest.approx(0.050)
+    assert np.linalg.norm(p["distal"] - p["proximal"]) == pytest.approx(0.06994)
+    # The fingertip is 50 mm out along the distal link: its tip sphere's centre at 40 mm.
+    assert '<collision name="f1_tip_collision">\n        <pose>0 0.04 0' in \
+        model_text("bh8_280.sdf")
+    hi = plant.GetPositionUpperLimits()
+    assert hi == pytest.approx([np.pi, 2.44, 0.84, np.pi, 2.44, 0.84, 2.44, 0.84])
+    # Inertias are the solid box of each link, not the jhu-lcsr copy.
+    I_p = plant.GetBodyByName("f1_proximal_link").default_rotational_inertia()
+    I_k = plant.GetBodyByName("f1_knuckle_link").default_rotational_inertia()
+    assert not np.allclose(I_p.get_moments() / 0.062139, I_k.get_moments() / 0.14109)
+
+
+@pytest.fixture(scope="module")
+def free_run():
+    """Free closing with the spread moving too (no object)."""
+    cfg = load_config(overrides=BH8 + ["breakaway.spread=0.6"])
+    return simulate_breakaway(cfg, cylinder=False)
+
+
+@pytest.fixture(scope="module")
+def blocked_run():
+    return simulate_breakaway(load_config(overrides=BH8), cylinder=True)
+
+
+def test_distal_follows_the_proximal_at_one_third_in_free_motion(free_run):
+    assert free_run.status.ok, free_run.status.message
+    for finger, m in free_run.metrics.items():
+        assert m["coupling_error"] < 0.01, (finger, m)
+    # ... over a real stroke, not a twitch.
+    assert free_run.q[:, 1].max() > 2.0
+
+
+def test_the_spread_is_symmetric(free_run):
+    q = free_run.q
+    assert q[:, 0].max() > 0.5
+    assert np.max(np.abs(q[:, 0] - q[:, 3])) < 1e-4
+    # Mirrored: F1 turns about +z, F2 about -z; their knuckles stay mirror images in x.
+    assert np.all(np.abs(q[:, 0] - q[:, 3]) < 1e-3 * np.maximum(q[:, 0], 1e-3) + 1e-6)
+
+
+def test_no_breakaway_in_free_closing(free_run):
+    assert np.all(free_run.engaged == 1.0)
+    assert all(np.isnan(m["breakaway_time_s"]) for m in free_run.metrics.values())
+
+
+def test_breakaway_when_the_proximal_link_is_blocked(blocked_run):
+    """The cylinder stops the proximal links: each clutch breaks, its proximal
+    holds (the worm) while its distal closes on, and reopening resets it."""
+    assert blocked_run.status.ok, blocked_run.status.message
+    for finger, m in blocked_run.metrics.items():
+        assert np.isfinite(m["breakaway_time_s"]), (finger, m)
+        assert m["proximal_motion_broken_rad"] < 1e-3, (finger, m)
+        assert m["distal_closing_broken_rad"] > 0.1, (finger, m)
+        assert m["engaged_at_end"], (finger, m)
+        # It broke where the cylinder is, well short of the free finger's 2.4 rad.
+        assert m["breakaway_proximal_rad"] < 2.0, (finger, m)
+    # Before breakaway the coupling held there too.
+    assert max(m["coupling_error"] for m in blocked_run.metrics.values()) < 0.01
+
+
+def _idle_hand(cfg, bh8_hand: bool, t_end=1.0):
+    """Motors idle (zero command); the station's disturbance sine is an external
+    joint torque (the plant's applied generalized force)."""
+    builder = DiagramBuilder()
+    station = AddHandStation(builder, cfg)
+    hooks = []
+    if bh8_hand:
+        motor_in, _, hook = AddBh8Transmission(builder, cfg, station)
+        hooks.append(hook)
+        zero = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
+    else:
+        motor_in = station.torque_input()
+        zero = builder.AddSystem(ConstantVectorSource(np.zeros(8)))
+    builder.Connect(zero.get_output_port(), motor_in)
+    log = LogVectorOutput(station.port("hand_state"), builder, cfg.plant.time_step)
+    diagram = builder.Build()
+    res = simulate(diagram, t_end, station.plant, hooks=hooks)
+    assert res.ok, res.message
+    return log.FindLog(res.context).data().T[:, :8]
+
+
+def test_an_external_torque_does_not_backdrive_an_idle_motor():
+    """0.05 N m at 2 Hz on every joint (and gravity): the idle BH8-280 moves
+    less than 1 mrad; the paper's hand, with no worm, is swung around."""
+    over = ["disturbance.amplitude=0.05", "disturbance.frequency=2"]
+    q_bh8 = _idle_hand(load_config(overrides=BH8 + over), True)
+    assert np.max(np.abs(q_bh8)) < 1e-3
+    q_paper = _idle_hand(load_config(overrides=over), False)
+    assert np.max(np.abs(q_paper)) > 0.1
+
+
+def test_motor_maps_are_consistent():
+    """P T = I engaged and broken; T^T of joint_torques(u) is u (power balance)."""
+    P = bh8.motor_projection()
+    rng = np.random.default_rng(0)
+    for engaged in ((True, True, True), (False, True, False)):
+        T = bh8.motor_map(engaged)
+        np.testing.assert_allclose(P @ T, np.eye(4), atol=1e-15)
+        u = rng.normal(size=4)
+        np.testing.assert_allclose(T.T @ bh8.joint_torques(u, engaged), u, atol=1e-12)
