@@ -41,8 +41,20 @@ from .trajectories import quintic_rise
 PHASES = ("approach", "grasp", "manipulate")
 
 
+def motor_target(cfg: Config) -> np.ndarray:
+    """The BH8-280's motor angles (4, rad) for joints.target [sp, q2, q3]: the
+    spread and each flexion motor at the proximal target q2 (the distal then
+    sits at q2 / 3; the paper's own q3 is out of the coupled finger's reach)."""
+    sp, q2, _ = cfg.joints.target
+    return np.array([sp, q2, q2, q2])
+
+
 def joint_target(cfg: Config) -> np.ndarray:
-    """The paper's [sp, q2, q3] per finger -> the 8-vector in plant order (rad)."""
+    """The paper's [sp, q2, q3] per finger -> the 8-vector in plant order (rad);
+    on the BH8-280 the joint angles of motor_target."""
+    if cfg.hand.model == "bh8_280":
+        from .bh8 import joint_positions
+        return joint_positions(motor_target(cfg))
     sp, q2, q3 = cfg.joints.target
     q = np.zeros(8)
     q[list(FINGER_JOINTS["f1"])] = [sp, q2, q3]
@@ -95,6 +107,7 @@ class JointDiagram:
     controller_plant: object
     loggers: dict = field(default_factory=dict)
     q_target: np.ndarray = None
+    hooks: list = field(default_factory=list)     # simulate(hooks=): the BH8-280's clutches
 
 
 def build_joint_tracking_diagram(cfg: Config, controller: str | None,
@@ -113,21 +126,39 @@ def build_joint_tracking_diagram(cfg: Config, controller: str | None,
     station = AddHandStation(builder, cfg, meshcat=meshcat)
     n = station.plant.num_velocities()
     q_target = joint_target(cfg)
-    traj = quintic_rise(np.zeros(n), q_target, cfg.joints.ramp_time, cfg.duration + 1.0)
+    motors = cfg.hand.model == "bh8_280"
+    target = motor_target(cfg) if motors else q_target
+    traj = quintic_rise(np.zeros(target.size), target, cfg.joints.ramp_time,
+                        cfg.duration + 1.0)
     ref, acc = AddJointReference(builder, "joint_reference", traj)
     ports = {"state": station.port("hand_state"), "desired_state": ref,
              "torque": station.port("actuator_torque")}
+    torque_in, hooks = station.torque_input(), []
+    if motors:
+        torque_in, _, hook = AddBh8Transmission(builder, cfg, station)
+        hooks.append(hook)
+        ports["desired_state"] = _joint_reference_of_motors(builder, ref)
     controller_plant = None
     if controller is None:
-        torque = _open_loop_torque(builder, n, replay)
+        torque = _open_loop_torque(builder, torque_in.size(), replay)
     else:
         controller_plant = make_controller_plant(cfg)
         torque = AddJointServo(builder, cfg, controller, controller_plant,
                                station.port("hand_state"), ref, acc)
         ports["controller_torque"] = torque
-    builder.Connect(torque, station.torque_input())
+    builder.Connect(torque, torque_in)
     loggers = add_loggers(builder, ports, log, cfg.plant.time_step)
-    return JointDiagram(builder.Build(), station, controller_plant, loggers, q_target)
+    return JointDiagram(builder.Build(), station, controller_plant, loggers, q_target, hooks)
+
+
+def _joint_reference_of_motors(builder, motor_reference):
+    """[q_d; v_d] (16) = [T w_d; T w_d'] of the BH8-280's motor reference (8)."""
+    from pydrake.systems.primitives import MatrixGain
+    from .bh8 import motor_map
+    gain = builder.AddNamedSystem("joint_reference_of_motors",
+                                  MatrixGain(np.kron(np.eye(2), motor_map())))
+    builder.Connect(motor_reference, gain.get_input_port())
+    return gain.get_output_port()
 
 
 def _open_loop_torque(builder, n: int, replay):

@@ -60,21 +60,35 @@ class ControllerEntry:
     linestyle: str = "-"
 
 
-def _sliding(law: str | None):
+def _motor_maps(cfg: Config) -> dict:
+    """The BH8-280's motor coordinates (bh_drake.bh8) for a joint controller; {}
+    for the paper's hand (8 independent joints)."""
+    if cfg.hand.model != "bh8_280":
+        return {}
+    from . import bh8
+    return {"motor_map": bh8.motor_map(), "projection": bh8.motor_projection()}
+
+
+def _sliding(law: str | None, alpha: float | None = None):
     def factory(controller_plant, cfg: Config):
         from .systems.sliding_mode_joint_controller import SlidingModeJointController
         h = cfg.joint_hosm
         return SlidingModeJointController(
-            controller_plant, h.lam, h.k, h.alpha, law or h.variant, cfg.plant.time_step,
+            controller_plant, h.lam, h.k, h.alpha if alpha is None else alpha,
+            law or h.variant, cfg.plant.time_step,
             adapt_boundary=h.adapt_boundary, adapt_rate=h.adapt_rate,
-            adapt_decay=h.adapt_decay, alpha_max=h.alpha_max)
+            adapt_decay=h.adapt_decay, alpha_max=h.alpha_max, **_motor_maps(cfg))
     return factory
 
 
 def _computed_torque(controller_plant, cfg: Config):
     """Drake's InverseDynamicsController (computed torque, no integral) with
     kp = lam k and kd = lam + k: the poles -lam, -k of the sliding-mode
-    controllers' nominal error dynamics, so the only difference is the robust term."""
+    controllers' nominal error dynamics, so the only difference is the robust term.
+    On the BH8-280's motors (which Drake's controller cannot express) it is the
+    sliding-mode controller's nominal law, the same poles, alpha = 0."""
+    if cfg.hand.model == "bh8_280":
+        return _sliding("first_order", alpha=0.0)(controller_plant, cfg)
     from pydrake.systems.controllers import InverseDynamicsController
     h = cfg.joint_hosm
     n = controller_plant.num_velocities()
@@ -198,9 +212,19 @@ def style(space: str, name: str) -> tuple[str, str]:
     return (e.color, e.linestyle) if e else ("tab:green", "-.")
 
 
-def port_problem(system, space: str) -> str:
+def ports(space: str, hand_model: str = "paper"):
+    """PORTS[space]; on the BH8-280 a joint controller's references and torque
+    are in its 4 motor coordinates ([w_d; w_d'] 8, a_d 4 -> 4 motor torques, N m)."""
+    if space != "joint" or hand_model != "bh8_280":
+        return PORTS[space]
+    from .bh8 import NUM_MOTORS as m
+    return ({"estimated_state": 16, "desired_state": 2 * m, "desired_acceleration": m}, {},
+            ("generalized_force", m))
+
+
+def port_problem(system, space: str, hand_model: str = "paper") -> str:
     """Why ``system`` lacks the ports of ``space`` ('' if it has them)."""
-    required, optional, (out, out_size) = PORTS[space]
+    required, optional, (out, out_size) = ports(space, hand_model)
     inputs = {system.get_input_port(i).get_name(): system.get_input_port(i).size()
               for i in range(system.num_input_ports())}
     outputs = {system.get_output_port(i).get_name(): system.get_output_port(i).size()
@@ -227,7 +251,7 @@ def make(space: str, name: str, controller_plant, cfg: Config):
             raise
         raise ConfigError(SPACES[space], name,
                           f"a factory that builds ({type(err).__name__}: {err})") from None
-    problem = port_problem(system, space)
+    problem = port_problem(system, space, cfg.hand.model)
     if problem:
         raise ConfigError(SPACES[space], name, f"a System with the {space} ports: {problem}")
     return system

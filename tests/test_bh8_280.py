@@ -149,3 +149,33 @@ def test_motor_maps_are_consistent():
         np.testing.assert_allclose(P @ T, np.eye(4), atol=1e-15)
         u = rng.normal(size=4)
         np.testing.assert_allclose(T.T @ bh8.joint_torques(u, engaged), u, atol=1e-12)
+
+
+def test_joint_hosm_on_the_motors_tracks_and_beats_ctc():
+    """HOSM, SMC and CTC in motor coordinates (M_m = T^T M T), with the model
+    error and disturbance of the default config: HOSM ends under 1 mrad (joint
+    space, against the motors' target), below CTC, without SMC's chattering."""
+    from bh_drake.experiments.joints import simulate_joint_controller
+    cfg = load_config(overrides=BH8 + ["duration=1.5"])
+    runs = {c: simulate_joint_controller(cfg, c) for c in ("hosm", "smc", "ctc")}
+    for name, run in runs.items():
+        assert run.status.ok, (name, run.status.message)
+    hosm, ctc, smc = (runs[c].metrics for c in ("hosm", "ctc", "smc"))
+    assert hosm["final_error_rad"] < 1e-3 < ctc["final_error_rad"], (hosm, ctc)
+    assert hosm["torque_tv"] < 0.05 * smc["torque_tv"]
+    # The distal follows at 1/3 of the proximal throughout.
+    q = runs["hosm"].q
+    late = q[:, 1] > 0.1
+    np.testing.assert_allclose(q[late, 2], q[late, 1] / 3, rtol=0.01)
+
+
+def test_the_joint_controllers_have_the_motor_ports():
+    from bh_drake import registry
+    from bh_drake.plant import make_controller_plant
+    cfg = load_config(overrides=BH8)
+    plant = make_controller_plant(cfg)
+    for name in registry.REGISTRY["joint"]:
+        system = registry.make("joint", name, plant, cfg)
+        assert system.GetOutputPort("generalized_force").size() == 4, name
+    assert registry.port_problem(registry.make("joint", "ctc", plant, load_config()),
+                                 "joint", "bh8_280") != ""

@@ -45,7 +45,7 @@ def simulate_joint_controller(cfg: Config, controller: str | None, meshcat=None,
     jd = build_joint_tracking_diagram(cfg, controller, meshcat=meshcat)
     start_recording(meshcat)
     res = simulate(jd.diagram, cfg.duration, jd.station.plant, config=cfg.simulator,
-                   label=f"joints {controller}")
+                   label=f"joints {controller}", hooks=jd.hooks)
     if replay_path is not None:
         write_replay(meshcat, replay_path)
     n = jd.station.plant.num_velocities()

@@ -64,6 +64,15 @@ class SlidingModeJointController(LeafSystem):
       (|de| + |e|^(1/2)).
     - ``first_order`` (SMC baseline): w = -alpha sign(s).
 
+    **Motor coordinates** (``motor_map`` T, n x m, and ``projection`` P, m x n,
+    with P T = I; the BH8-280's 4 motors, bh_drake.bh8): the errors, s and the
+    robust term live in the m motor coordinates w = P q, the references are
+    motor-sized ([w_d; w_d'] 2m, a_d m), and the output is the m motor torques
+
+        u = T^T tau(q, v, T a_cmd),  i.e.  u = M_m a_cmd + T^T (C v + G),  M_m = T^T M T,
+
+    the motor-space model of joints that move as q' = T w'. Without a map, T = I.
+
     The same alpha is the amplitude of the discontinuous term in every law, so a
     comparison of chattering is at equal robust-term amplitude. The integral z
     is a discrete state updated every ``time_step`` (explicit Euler), on the
@@ -76,19 +85,23 @@ class SlidingModeJointController(LeafSystem):
                  adapt_boundary: float = ADAPTIVE_DEFAULTS["adapt_boundary"],
                  adapt_rate: float = ADAPTIVE_DEFAULTS["adapt_rate"],
                  adapt_decay: float = ADAPTIVE_DEFAULTS["adapt_decay"],
-                 alpha_max: float = ADAPTIVE_DEFAULTS["alpha_max"]):
+                 alpha_max: float = ADAPTIVE_DEFAULTS["alpha_max"],
+                 motor_map=None, projection=None):
         super().__init__()
         if law not in LAWS:
             raise ValueError(f"law={law!r}: allowed {LAWS}")
         self._plant = plant
         self._context = plant.CreateDefaultContext()
         self._forces = MultibodyForces(plant)
-        self._n = n = plant.num_velocities()
+        nq = plant.num_velocities()
+        self._T = np.eye(nq) if motor_map is None else np.asarray(motor_map, float)
+        self._P = np.eye(nq) if projection is None else np.asarray(projection, float)
+        self._n = n = self._T.shape[1]
         self._lam, self._k, self._alpha = float(lam), float(k), float(alpha)
         self._k1 = 1.5 * np.sqrt(self._alpha)
         self._law = law
         self._dt = float(time_step)
-        self._x = self.DeclareVectorInputPort("estimated_state", 2 * n)
+        self._x = self.DeclareVectorInputPort("estimated_state", 2 * nq)
         self._xd = self.DeclareVectorInputPort("desired_state", 2 * n)
         self._ad = self.DeclareVectorInputPort("desired_acceleration", n)
         self._mu, self._rate_up = float(adapt_boundary), float(adapt_rate)
@@ -130,9 +143,9 @@ class SlidingModeJointController(LeafSystem):
     def _errors(self, context):
         x = self._x.Eval(context)
         xd = self._xd.Eval(context)
-        n = self._n
-        e = x[:n] - xd[:n]
-        de = x[n:] - xd[n:]
+        n, nq = self._n, self._T.shape[0]
+        e = self._P @ x[:nq] - xd[:n]
+        de = self._P @ x[nq:] - xd[n:]
         return x, e, de, de + self._lam * e
 
     def _update_integral(self, context, discrete_state):
@@ -169,5 +182,5 @@ class SlidingModeJointController(LeafSystem):
                  + self.robust_term(e, de, s, z, L))
         self._plant.SetPositionsAndVelocities(self._context, x)
         self._plant.CalcForceElementsContribution(self._context, self._forces)
-        output.SetFromVector(
-            self._plant.CalcInverseDynamics(self._context, a_cmd, self._forces))
+        output.SetFromVector(self._T.T @ self._plant.CalcInverseDynamics(
+            self._context, self._T @ a_cmd, self._forces))
