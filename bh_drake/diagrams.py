@@ -77,12 +77,15 @@ def AddJointReference(builder, name: str, traj):
 
 
 def AddJointServo(builder, cfg: Config, name: str, controller_plant, state_port,
-                  desired_state, desired_acceleration):
-    """The registry's joint controller ``name`` on ``state_port``; its torque port."""
+                  desired_state, desired_acceleration, clutch_engaged=None):
+    """The registry's joint controller ``name`` on ``state_port``; its torque port.
+    ``clutch_engaged`` (the BH8-280's transmission) goes to a controller that has it."""
     ctrl = builder.AddNamedSystem(name, registry.make("joint", name, controller_plant, cfg))
     builder.Connect(state_port, ctrl.GetInputPort("estimated_state"))
     builder.Connect(desired_state, ctrl.GetInputPort("desired_state"))
     builder.Connect(desired_acceleration, ctrl.GetInputPort("desired_acceleration"))
+    if clutch_engaged is not None and ctrl.HasInputPort("clutch_engaged"):
+        builder.Connect(clutch_engaged, ctrl.GetInputPort("clutch_engaged"))
     return ctrl.GetOutputPort("generalized_force")
 
 
@@ -133,10 +136,11 @@ def build_joint_tracking_diagram(cfg: Config, controller: str | None,
     ref, acc = AddJointReference(builder, "joint_reference", traj)
     ports = {"state": station.port("hand_state"), "desired_state": ref,
              "torque": station.port("actuator_torque")}
-    torque_in, hooks = station.torque_input(), []
+    torque_in, hooks, clutch = station.torque_input(), [], None
     if motors:
-        torque_in, _, hook = AddBh8Transmission(builder, cfg, station)
+        torque_in, tx, hook = AddBh8Transmission(builder, cfg, station)
         hooks.append(hook)
+        clutch = tx.get_output_port_clutch_engaged()
         ports["desired_state"] = _joint_reference_of_motors(builder, ref)
     controller_plant = None
     if controller is None:
@@ -144,7 +148,7 @@ def build_joint_tracking_diagram(cfg: Config, controller: str | None,
     else:
         controller_plant = make_controller_plant(cfg)
         torque = AddJointServo(builder, cfg, controller, controller_plant,
-                               station.port("hand_state"), ref, acc)
+                               station.port("hand_state"), ref, acc, clutch)
         ports["controller_torque"] = torque
     builder.Connect(torque, torque_in)
     loggers = add_loggers(builder, ports, log, cfg.plant.time_step)
@@ -325,6 +329,7 @@ class GraspDiagram:
     setup: GraspSetup
     loggers: dict
     manipulation: str | None = None
+    hooks: list = field(default_factory=list)     # simulate(hooks=): the BH8-280's clutches
 
     @property
     def t_end(self) -> float:
@@ -353,6 +358,9 @@ def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", mes
     PhaseSupervisor (discrete state) picks every switch. Disturbance and
     ``uncertainty.mass_scale`` apply throughout.
     """
+    if cfg.hand.model == "bh8_280":
+        from .bh8_diagrams import build_bh8_grasp_diagram
+        return build_bh8_grasp_diagram(cfg, setup, grasp, meshcat, log)
     from .systems.phase_supervisor import PhaseSupervisor
     builder = DiagramBuilder()
     plan = setup.plan

@@ -100,3 +100,18 @@ def internal_forces(G, normals, magnitudes) -> np.ndarray:
     # cutoff kept it on some steps and returned 6e15 N; drop it explicitly.
     c = np.linalg.lstsq(N @ Z, np.asarray(magnitudes, float), rcond=1e-3)[0]
     return Z @ c
+
+
+def coupled_manipulable_subspace(G, JT, tol: float = 1e-8):
+    """The object twists V (6, [v_WO; w_WO] at the COM) that actuators moving the
+    contacts as JT (9 x m) can produce without breaking hard-finger contact:
+    G^T V in range(JT). Returns (basis (6 x k), blocked (6 x (6-k))), both
+    orthonormal; k is the subspace's dimension. With JT = J_h it is
+    analyze_grasp's subspace; the BH8-280 passes J_h T of its 4 motors."""
+    G, JT = np.asarray(G, float), np.asarray(JT, float)
+    P_perp = np.eye(JT.shape[0]) - JT @ np.linalg.pinv(JT)
+    _, sv, Vt = np.linalg.svd(P_perp @ G.T)
+    order = np.argsort(sv)
+    sv, Vt = sv[order], Vt[order]
+    k = int(np.sum(sv < tol * max(1.0, np.linalg.norm(G))))
+    return Vt[:k].T, Vt[k:].T

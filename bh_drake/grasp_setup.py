@@ -122,10 +122,14 @@ def _first_height(cfg: Config, size, geometry: str):
 def plan_for(cfg: Config) -> tuple[GraspPlan, float]:
     """(plan, pedestal height) for cfg's object and grasp geometry; with
     ``grasp.geometry`` auto, the shape's geometry with the largest friction
-    margin. ConfigError if it cannot be grasped."""
+    margin (the BH8-280: bh8_grasp.plan_bh8_grasp). ConfigError if it cannot be
+    grasped."""
     o = cfg.object
     size = object_size(o.shape, o.size)
     check_span(o.shape, size)
+    if cfg.hand.model == "bh8_280":
+        from .bh8_grasp import plan_bh8_grasp
+        return plan_bh8_grasp(cfg)
     geometries = GEOMETRIES[o.shape] if cfg.grasp.geometry == "auto" else (cfg.grasp.geometry,)
     found, errors, slippery = [], [], []
     for geometry in geometries:
@@ -147,7 +151,11 @@ def plan_for(cfg: Config) -> tuple[GraspPlan, float]:
 
 def _check_effort(cfg: Config, plan: GraspPlan, targets) -> None:
     """The grip's joint torques J^T f at the touch pose within EFFORT_SHARE of
-    the effort limits (ConfigError naming the largest F_d that is)."""
+    the effort limits (ConfigError naming the largest F_d that is); the
+    BH8-280's motor torques (bh8_grasp.check_effort)."""
+    if cfg.hand.model == "bh8_280":
+        from .bh8_grasp import check_effort
+        return check_effort(cfg, plan, targets)
     G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
     f = internal_forces(G, plan.n_W, targets)
     J = kin.hand_jacobian(plan.q_touch, offset=kin.L_TIP_CENTER)
@@ -215,8 +223,17 @@ def _compute_setup(cfg: Config) -> GraspSetup:
         force_basis=basis, imc_setpoint=np.sqrt(targets / c_est),
         grip_projection=grip_projection(plan, g.rigid_mode_gain),
         carried_load=_carried_load(cfg, G),
-        manipulable=analyze_grasp(plan.q_touch, plan.p_WC, plan.p_WO).manipulable,
+        manipulable=_manipulable(cfg, plan),
         **_timeline(cfg))
+
+
+def _manipulable(cfg: Config, plan: GraspPlan) -> np.ndarray:
+    """(6, k) orthonormal basis of the object twists the grasp can produce: of
+    the 8 joints (analyze_grasp), or of the BH8-280's 4 motors."""
+    if cfg.hand.model == "bh8_280":
+        from .bh8_grasp import manipulable
+        return manipulable(plan)[0]
+    return analyze_grasp(plan.q_touch, plan.p_WC, plan.p_WO).manipulable
 
 
 def grip_projection(plan: GraspPlan, rigid_gain: float) -> np.ndarray:

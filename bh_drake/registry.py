@@ -66,7 +66,7 @@ def _motor_maps(cfg: Config) -> dict:
     if cfg.hand.model != "bh8_280":
         return {}
     from . import bh8
-    return {"motor_map": bh8.motor_map(), "projection": bh8.motor_projection()}
+    return {"motor_map_of": bh8.motor_map, "projection": bh8.motor_projection()}
 
 
 def _sliding(law: str | None, alpha: float | None = None):
@@ -218,8 +218,8 @@ def ports(space: str, hand_model: str = "paper"):
     if space != "joint" or hand_model != "bh8_280":
         return PORTS[space]
     from .bh8 import NUM_MOTORS as m
-    return ({"estimated_state": 16, "desired_state": 2 * m, "desired_acceleration": m}, {},
-            ("generalized_force", m))
+    return ({"estimated_state": 16, "desired_state": 2 * m, "desired_acceleration": m},
+            {"clutch_engaged": 3}, ("generalized_force", m))
 
 
 def port_problem(system, space: str, hand_model: str = "paper") -> str:

@@ -71,9 +71,9 @@ def _check_hand(cfg: Config) -> None:
                           cfg.plant.discrete_contact_approximation,
                           "sap with hand.model=bh8_280 (its transmission is SAP constraints)")
     b = cfg.breakaway
-    for name in ("radius", "length", "target", "close_time", "kp", "max_torque"):
+    for name in ("radius", "length", "target", "close_time", "max_torque", "kp", "time_step"):
         positive(f"breakaway.{name}", getattr(b, name))
-    for name in ("gap", "kd", "spread"):
+    for name in ("gap", "spread", "kd"):
         positive(f"breakaway.{name}", getattr(b, name), True)
 
 

@@ -18,6 +18,7 @@ from bh_drake.simulation import simulate
 from bh_drake.station import AddHandStation
 
 BH8 = ["hand.model=bh8_280"]
+FAST = ["breakaway.close_time=0.5"]      # close, hold, reopen in 1.5 s
 
 
 def _plant(name):
@@ -64,13 +65,13 @@ def test_bh8_280_has_barretts_masses_lengths_and_limits():
 @pytest.fixture(scope="module")
 def free_run():
     """Free closing with the spread moving too (no object)."""
-    cfg = load_config(overrides=BH8 + ["breakaway.spread=0.6"])
+    cfg = load_config(overrides=BH8 + FAST + ["breakaway.spread=0.6"])
     return simulate_breakaway(cfg, cylinder=False)
 
 
 @pytest.fixture(scope="module")
 def blocked_run():
-    return simulate_breakaway(load_config(overrides=BH8), cylinder=True)
+    return simulate_breakaway(load_config(overrides=BH8 + FAST), cylinder=True)
 
 
 def test_distal_follows_the_proximal_at_one_third_in_free_motion(free_run):
@@ -179,3 +180,30 @@ def test_the_joint_controllers_have_the_motor_ports():
         assert system.GetOutputPort("generalized_force").size() == 4, name
     assert registry.port_problem(registry.make("joint", "ctc", plant, load_config()),
                                  "joint", "bh8_280") != ""
+
+
+def _clutch_safe_force(overrides):
+    """0.6 x the largest F_d whose grip the default clutches carry (bh8_grasp)."""
+    from bh_drake.bh8_grasp import clutch_force_limit
+    from bh_drake.grasp_setup import make_grasp_setup
+    cfg = load_config(overrides=BH8 + overrides)
+    return round(0.6 * clutch_force_limit(cfg, make_grasp_setup(cfg).plan), 2)
+
+
+@pytest.mark.parametrize("shape", ["box", "sphere"])
+def test_afim_holds_fd_within_2_percent_through_the_flexion_motors(shape):
+    """AFIM through one flexion motor per finger (the normal force through J T),
+    the object held on its pedestal and after its withdrawal, clutches engaged."""
+    from bh_drake.experiments.grasp import simulate_grasp
+    over = [f"object.shape={shape}", "grasp.controllers=[afim]"]
+    force = _clutch_safe_force(over)
+    cfg = load_config(overrides=BH8 + over + [f"grasp.desired_force={force}"])
+    run = simulate_grasp(cfg, "afim")
+    assert run.status.ok, run.status.message
+    m = run.metrics
+    assert m["force_ss_error_n"] < 0.02 * force, (force, m)
+    assert not m["object_dropped"] and m["support_removed_drift_mm"] < 1.0, m
+    assert np.all(run.clutch_engaged == 1.0)
+    # The distal stayed at 1/3 of the proximal: the fingers moved as the motors say.
+    q = run.hand_state[-1, :8]
+    np.testing.assert_allclose(q[[2, 5, 7]], q[[1, 4, 6]] / 3, rtol=0.01)

@@ -7,13 +7,14 @@ fingers and the clutches reset. The spread motor holds the spread at 0.
 """
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.systems.controllers import PidController
 from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.controllers import PidController
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain, Saturation
 
 from .. import bh8
@@ -40,9 +41,10 @@ class BreakawayRun:
 
 
 def build_breakaway_diagram(cfg: Config, cylinder: bool = True, meshcat=None):
-    """Motor-space PD (PidController on w = P q, bh8.motor_projection) -> motor
-    limit -> Bh8Transmission -> station, with the cylinder welded across the
-    palm (``cylinder`` False: free closing). Returns (diagram, station, logs, hook)."""
+    """The motors' PD (breakaway.kp, kd, on w = P q) on a close-hold-reopen motor
+    reference -> the motor limit -> Bh8Transmission -> station (at
+    breakaway.time_step), with the cylinder welded across the palm (``cylinder``
+    False: free closing). Returns (diagram, station, logs, hook)."""
     if cfg.hand.model != "bh8_280":
         raise ConfigError("hand.model", cfg.hand.model, "bh8_280 (breakaway is the real hand's)")
     b_cfg = cfg.breakaway
@@ -50,24 +52,26 @@ def build_breakaway_diagram(cfg: Config, cylinder: bool = True, meshcat=None):
     size = (b_cfg.radius, b_cfg.length)
     X_WF = RigidTransform(RotationMatrix.MakeYRotation(np.pi / 2),
                           [0.0, 0.0, H_BASE + b_cfg.gap + b_cfg.radius])
-    fixture_cfg = cfg if cfg.object.shape == "cylinder" else _as_cylinder(cfg)
-    station = AddHandStation(builder, fixture_cfg, meshcat=meshcat,
+    cfg = _demo_config(cfg)
+    station = AddHandStation(builder, cfg, meshcat=meshcat,
                              fixture=(size, X_WF) if cylinder else None)
-    P = bh8.motor_projection()
-    to_motor = builder.AddNamedSystem("motor_state", MatrixGain(np.kron(np.eye(2), P)))
-    builder.Connect(station.port("hand_state"), to_motor.get_input_port())
     closed = np.array([b_cfg.spread, b_cfg.target, b_cfg.target, b_cfg.target])
     T = b_cfg.close_time
     ref, _ = AddJointReference(builder, "motor_reference",
-                               quintic_there_and_back(closed, T, T, 3 * T + 1.0))
+                                 quintic_there_and_back(closed, T, T, 3 * T + 1.0))
+    motor_in, tx, hook = AddBh8Transmission(builder, cfg, station)
+    # The hand's own motor servo: a PD in motor angles (w = P q, bh8.motor_projection).
+    to_motor = builder.AddNamedSystem("motor_state", MatrixGain(
+        np.kron(np.eye(2), bh8.motor_projection())))
+    builder.Connect(station.port("hand_state"), to_motor.get_input_port())
     pd = builder.AddNamedSystem("motor_pd", PidController(
         np.full(4, b_cfg.kp), np.zeros(4), np.full(4, b_cfg.kd)))
     builder.Connect(to_motor.get_output_port(), pd.get_input_port_estimated_state())
     builder.Connect(ref, pd.get_input_port_desired_state())
+    servo = pd.get_output_port_control()
     limit = builder.AddNamedSystem("motor_limit", Saturation(
         np.full(4, -b_cfg.max_torque), np.full(4, b_cfg.max_torque)))
-    builder.Connect(pd.get_output_port_control(), limit.get_input_port())
-    motor_in, tx, hook = AddBh8Transmission(builder, cfg, station)
+    builder.Connect(servo, limit.get_input_port())
     builder.Connect(limit.get_output_port(), motor_in)
     dt = cfg.plant.time_step
     logs = {"state": LogVectorOutput(station.port("hand_state"), builder, dt),
@@ -76,10 +80,11 @@ def build_breakaway_diagram(cfg: Config, cylinder: bool = True, meshcat=None):
     return builder.Build(), station, logs, hook
 
 
-def _as_cylinder(cfg: Config) -> Config:
-    import copy
+def _demo_config(cfg: Config) -> Config:
+    """cfg with the demonstration's plant step, and a cylinder for its fixture."""
     c = copy.deepcopy(cfg)
     c.object.shape = "cylinder"
+    c.plant.time_step = cfg.breakaway.time_step
     return c
 
 

@@ -49,14 +49,19 @@ class GraspRun:
     desired_motion: np.ndarray | None   # (N, 18), manipulate runs only
     effort_limits: np.ndarray      # (8,) N m, the actuators'
     metrics: dict                  # the grasp's metrics (force over the supported hold)
+    clutch_engaged: np.ndarray | None = None   # (N, 3), the BH8-280's clutches (1 engaged)
+    motor_torque: np.ndarray | None = None     # (N, 4) N m, the BH8-280's motor commands
 
 
-def object_drop_check(plan, drop_distance: float, t_held: float):
+def object_drop_check(plan, drop_distance: float, t_held: float, tip_centers=None):
     """A simulate() check: the object has left its place. Before ``t_held`` (s)
     its COM must stay within ``drop_distance`` of where it rests; after, within
     ``drop_distance`` of where the grasp holds it relative to the centroid of the
-    three tip-sphere centres (this follows the hand as it moves the object)."""
+    three tip-sphere centres (this follows the hand as it moves the object).
+    ``tip_centers`` (q -> 3 x 3; default the paper hand's analytic kinematics)."""
     def centroid(q):
+        if tip_centers is not None:
+            return np.mean(tip_centers(q), axis=0)
         return np.mean([kin.fingertip_position(q, f, kin.L_TIP_CENTER)
                         for f in kin.FINGERS], axis=0)
     offset0 = np.asarray(plan.p_WO) - centroid(plan.q_touch)
@@ -85,9 +90,13 @@ def simulate_grasp(cfg: Config, mode: str, meshcat=None, replay_path=None,
     gd = build_grasp_diagram(cfg, setup, mode, meshcat, manipulation)
     start_recording(meshcat)
     label = f"grasp {mode}" if manipulation is None else f"manipulate {manipulation}"
+    tips = None
+    if cfg.hand.model == "bh8_280":
+        from ..bh8_grasp import kinematics
+        tips = kinematics().tip_centers
     res = simulate(gd.diagram, gd.t_end, gd.station.plant, config=cfg.simulator, label=label,
                    checks=[object_drop_check(setup.plan, cfg.grasp.drop_distance,
-                                             setup.t_grasp + 0.5)])
+                                             setup.t_grasp + 0.5, tips)], hooks=gd.hooks)
     if replay_path is not None:
         write_replay(meshcat, replay_path)
     logs = {name: lg.FindLog(res.context) for name, lg in gd.loggers.items()}
@@ -104,7 +113,8 @@ def simulate_grasp(cfg: Config, mode: str, meshcat=None, replay_path=None,
     return GraspRun(mode, setup, RunStatus.of(res), dropped, t, fn, f, n, ft,
                     data["desired_position"], data["regulated_position"], data["state"],
                     data["object_state"], data["torque"], data["phase"].ravel(),
-                    data["pedestal_state"], data.get("desired_motion"), limits, metrics)
+                    data["pedestal_state"], data.get("desired_motion"), limits, metrics,
+                    data.get("clutch_engaged"), data.get("motor_torque"))
 
 
 def _grasp_run_metrics(cfg, setup, t, fn, ft, data, limits, manipulation: bool,

@@ -5,6 +5,11 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from .. import bh8
 
+# rad: the distal must reopen this far below its angle at breakaway before the
+# clutch engages again (without it a finger still pressing at that angle would
+# re-engage at once and break again every few steps).
+RESET_HYSTERESIS = 0.002
+
 
 class Bh8Transmission(LeafSystem):
     r"""Spread and flexion motors, TorqueSwitch clutches and worm gears.
@@ -35,7 +40,8 @@ class Bh8Transmission(LeafSystem):
     so it never breaks. The proximal and distal angles are latched; the
     proximal is then held and the motor's torque goes to the distal (x 3). The
     clutch resets (engages again) once the motor has reopened the distal to
-    the angle it had at breakaway, where the 1/3 coupling holds again.
+    the angle it had at breakaway (less RESET_HYSTERESIS), where the 1/3
+    coupling holds again.
     """
 
     def __init__(self, breakaway_torque: float, stall_speed: float, stall_time: float,
@@ -98,6 +104,6 @@ class Bh8Transmission(LeafSystem):
                 s[3 + k] = s[3 + k] + self._dt if pushing else 0.0
                 if s[3 + k] >= self._t_stall - 1e-12:
                     s[k], s[6 + k], s[9 + k] = 0.0, x[p], x[d]
-            elif x[d] <= s[9 + k]:
+            elif x[d] < s[9 + k] - RESET_HYSTERESIS:
                 s[k], s[3 + k] = 1.0, 0.0
         discrete_state.set_value(self._state, s)

@@ -50,10 +50,19 @@ class ExpectedContactTorque(LeafSystem):
     fed forward as it goes. Without it the weak joint servo lets the object sink
     ~4 mm when the support is withdrawn, until the sliding-mode integral has
     caught up; fed forward all along, the integral cancels it on the support.
+
+    The BH8-280 (``tip_jacobians``, a function q -> the three tip-centre
+    Jacobians (3 x 3 x 8) on its plant, and ``motor_map_of``, clutch states ->
+    T): an input ``clutch_engaged`` (3) appears and the output is its 4 motor
+    torques T^T tau_ff: the normal force through the coupled Jacobian J T.
     """
 
-    def __init__(self, force_basis, coefficient, max_force=np.inf, load=None):
+    def __init__(self, force_basis, coefficient, max_force=np.inf, load=None,
+                 tip_jacobians=None, motor_map_of=None):
         super().__init__()
+        self._jacobians, self._map_of = tip_jacobians, motor_map_of
+        self._clutch = (self.DeclareVectorInputPort("clutch_engaged", 3)
+                        if motor_map_of is not None else None)
         self._load = np.zeros(9) if load is None else np.asarray(load, float).reshape(9)
         self._fmax = np.broadcast_to(np.asarray(max_force, float), (3,)).copy()
         self._B = np.asarray(force_basis, float).reshape(9, 3)
@@ -61,7 +70,8 @@ class ExpectedContactTorque(LeafSystem):
         self._x = self.DeclareVectorInputPort("estimated_state", 16)
         self._xr = self.DeclareVectorInputPort("regulated_position", 3)
         self._share = self.DeclareVectorInputPort("load_share", 1)
-        self.DeclareVectorOutputPort("generalized_force", 8, self._calc,
+        size = 8 if motor_map_of is None else motor_map_of((True, True, True)).shape[1]
+        self.DeclareVectorOutputPort("generalized_force", size, self._calc,
                                      prerequisites_of_calc={self.all_input_ports_ticket()})
         self.DeclareVectorOutputPort(
             "expected_forces", 3,
@@ -79,8 +89,12 @@ class ExpectedContactTorque(LeafSystem):
             q = self._x.Eval(context)[:8]
             share = float(np.clip(self._share.Eval(context)[0], 0.0, 1.0))
             f = (self._B @ forces + share * self._load).reshape(3, 3)
+            J = None if self._jacobians is None else self._jacobians(q)
             for i, finger in enumerate(kin.FINGERS):
                 if np.any(f[i]):
-                    J = kin.fingertip_jacobian(q, finger, offset=kin.L_TIP_CENTER)
-                    tau += J.T @ f[i]
+                    J_i = kin.fingertip_jacobian(q, finger, offset=kin.L_TIP_CENTER) \
+                        if J is None else J[i]
+                    tau += J_i.T @ f[i]
+        if self._map_of is not None:
+            tau = self._map_of(self._clutch.Eval(context) > 0.5).T @ tau
         output.SetFromVector(tau)

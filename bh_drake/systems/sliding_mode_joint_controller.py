@@ -72,6 +72,9 @@ class SlidingModeJointController(LeafSystem):
         u = T^T tau(q, v, T a_cmd),  i.e.  u = M_m a_cmd + T^T (C v + G),  M_m = T^T M T,
 
     the motor-space model of joints that move as q' = T w'. Without a map, T = I.
+    With ``motor_map_of`` (a function of the 3 clutch states -> T) instead of a
+    fixed map, an input ``clutch_engaged`` (3) selects T every step: a broken
+    clutch's motor moves the distal alone, whose inertia is far smaller.
 
     The same alpha is the amplitude of the discontinuous term in every law, so a
     comparison of chattering is at equal robust-term amplitude. The integral z
@@ -86,7 +89,7 @@ class SlidingModeJointController(LeafSystem):
                  adapt_rate: float = ADAPTIVE_DEFAULTS["adapt_rate"],
                  adapt_decay: float = ADAPTIVE_DEFAULTS["adapt_decay"],
                  alpha_max: float = ADAPTIVE_DEFAULTS["alpha_max"],
-                 motor_map=None, projection=None):
+                 motor_map=None, projection=None, motor_map_of=None):
         super().__init__()
         if law not in LAWS:
             raise ValueError(f"law={law!r}: allowed {LAWS}")
@@ -94,6 +97,9 @@ class SlidingModeJointController(LeafSystem):
         self._context = plant.CreateDefaultContext()
         self._forces = MultibodyForces(plant)
         nq = plant.num_velocities()
+        self._map_of = motor_map_of
+        if motor_map_of is not None:
+            motor_map = motor_map_of((True, True, True))
         self._T = np.eye(nq) if motor_map is None else np.asarray(motor_map, float)
         self._P = np.eye(nq) if projection is None else np.asarray(projection, float)
         self._n = n = self._T.shape[1]
@@ -104,6 +110,8 @@ class SlidingModeJointController(LeafSystem):
         self._x = self.DeclareVectorInputPort("estimated_state", 2 * nq)
         self._xd = self.DeclareVectorInputPort("desired_state", 2 * n)
         self._ad = self.DeclareVectorInputPort("desired_acceleration", n)
+        self._clutch = (self.DeclareVectorInputPort("clutch_engaged", 3)
+                        if motor_map_of is not None else None)
         self._mu, self._rate_up = float(adapt_boundary), float(adapt_rate)
         # The ceiling is never below the floor: alpha_max < alpha fixes the gain at alpha.
         self._rate_down, self._alpha_max = float(adapt_decay), max(float(alpha_max), alpha)
@@ -182,5 +190,6 @@ class SlidingModeJointController(LeafSystem):
                  + self.robust_term(e, de, s, z, L))
         self._plant.SetPositionsAndVelocities(self._context, x)
         self._plant.CalcForceElementsContribution(self._context, self._forces)
-        output.SetFromVector(self._T.T @ self._plant.CalcInverseDynamics(
-            self._context, self._T @ a_cmd, self._forces))
+        T = self._T if self._clutch is None else self._map_of(self._clutch.Eval(context) > 0.5)
+        output.SetFromVector(T.T @ self._plant.CalcInverseDynamics(
+            self._context, T @ a_cmd, self._forces))

@@ -1,0 +1,209 @@
+"""Grasping with the BH8-280's coupled fingers: its kinematics on its own
+MultibodyPlant, the grasp planner for 1-DOF fingers, and the grasp's
+manipulable subspace through 4 motors.
+
+The analytic kinematics (bh_drake.kinematics) has the paper's lengths as module
+constants, used by the paper hand's planner and systems; the BH8-280's
+fingertip positions and Jacobians are evaluated here on a MultibodyPlant of
+bh8_280.sdf (CalcPointsPositions, CalcJacobianTranslationalVelocity), which the
+generator wrote from kinematics.BH8_280.
+
+A coupled finger closes along a curve: the tip-sphere centre of q(theta) =
+(proximal theta, distal theta / 3) in the finger's vertical plane. The planner
+puts the object where every finger's curve meets its surface at one height
+(its horizontal push directions then balance without friction); the object's
+height, and so the pedestal's, follows.
+"""
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from . import bh8
+from . import kinematics as kin
+from .config import Config, ConfigError
+from .grasp_analysis import coupled_manipulable_subspace
+from .grasp_planning import (GraspPlan, balanced_force_ratio, object_half_height,
+                             object_size, pressure_depth)
+
+GEOMETRY = kin.BH8_280
+THETA_GRID = np.linspace(0.0, GEOMETRY.lim_prox[1], 2441)     # rad, ~1 mrad apart
+MIN_PEDESTAL = 0.01        # m: a shorter post would put the object on the palm
+EDGE_MARGIN = 0.005        # m, tip-sphere centres inside a box face's edges (the patch radius)
+
+
+class Bh8Kinematics:
+    """Tip-sphere centres p_WT (3 x 3, m, W) and their Jacobians (3 x 3 x 8,
+    m/rad) of the BH8-280 at joint angles q (8, rad), on its plant."""
+
+    def __init__(self):
+        from .plant import add_hand
+        plant = MultibodyPlant(0.0)
+        add_hand(plant, 1.0, "bh8_280")
+        plant.Finalize()
+        self._plant, self._ctx = plant, plant.CreateDefaultContext()
+        self._frames = [plant.GetFrameByName(f"{f}_distal_link") for f in kin.FINGERS]
+        self._p = np.array([0.0, GEOMETRY.l_tip_center, 0.0])
+
+    def tip_centers(self, q) -> np.ndarray:
+        self._plant.SetPositions(self._ctx, np.asarray(q, float))
+        world = self._plant.world_frame()
+        return np.array([self._plant.CalcPointsPositions(self._ctx, f, self._p, world)[:, 0]
+                         for f in self._frames])
+
+    def tip_jacobians(self, q) -> np.ndarray:
+        self._plant.SetPositions(self._ctx, np.asarray(q, float))
+        world = self._plant.world_frame()
+        return np.array([self._plant.CalcJacobianTranslationalVelocity(
+            self._ctx, JacobianWrtVariable.kQDot, f, self._p, world, world)
+            for f in self._frames])
+
+
+@functools.lru_cache(maxsize=1)
+def kinematics() -> Bh8Kinematics:
+    return Bh8Kinematics()
+
+
+def finger_angles(w, engaged=(True, True, True), latched=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """q (8, rad) of motor angles w (4): spread w_0 on both spread joints, each
+    distal at w_k / 3, each proximal at w_k or, its clutch broken, at the
+    ``latched`` proximal angle."""
+    q = bh8.joint_positions(w)
+    for k, (p, _) in enumerate(bh8.FLEX_JOINTS):
+        if not engaged[k]:
+            q[p] = latched[k]
+    return q
+
+
+def spread_for(shape: str) -> float:
+    """The spread (rad): 0 for a box (F1, F2 side by side, pushing -y); for a
+    sphere or cylinder the one whose finger planes all pass through the object's
+    axis at equal distances from the proximal joints, cot(s / 2) = 2 y_f / x_f."""
+    g = GEOMETRY
+    return 0.0 if shape == "box" else 2.0 * np.arctan(g.finger_x / (2.0 * g.finger_y))
+
+
+def _layout(shape: str, size, spread: float):
+    """(y of the object's axis (m), push directions n_W (3 x 3), distance from the
+    axis to each finger's surface along its push (3,), m)."""
+    g = GEOMETRY
+    if shape == "box":
+        y_o = 0.0
+        n_W = np.array([[0.0, -1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 1.0, 0.0]])
+        return y_o, n_W, np.full(3, size[1] / 2)
+    y_o = g.finger_y - g.finger_x / np.tan(spread)
+    s, c = np.sin(spread), np.cos(spread)
+    n_W = np.array([[s, -c, 0.0], [-s, -c, 0.0], [0.0, 1.0, 0.0]])   # -u(spread)
+    return y_o, n_W, np.full(3, size[0])
+
+
+def _proximal_joints(spread: float) -> np.ndarray:
+    g = GEOMETRY
+    u = np.array([[-np.sin(spread), np.cos(spread)], [np.sin(spread), np.cos(spread)],
+                  [0.0, -1.0]])
+    bases = np.array([[-g.finger_x, g.finger_y], [g.finger_x, g.finger_y], [0.0, -g.finger_y]])
+    return np.column_stack([bases + g.l_knuckle * u, np.full(3, g.h_base)])
+
+
+def _closing_thetas(kin8: Bh8Kinematics, spread: float, n_W, targets) -> np.ndarray:
+    """Per finger the first flexion angle (rad) at which its tip-sphere centre has
+    advanced ``targets`` (3, m) along n_W from its proximal joint; nan if never."""
+    joints = _proximal_joints(spread)
+    along = np.array([[np.dot(p - joints[i], n_W[i]) for i, p in
+                       enumerate(kin8.tip_centers(bh8.joint_positions([spread, t, t, t])))]
+                      for t in THETA_GRID])                           # (grid, 3)
+    out = np.full(3, np.nan)
+    for i in range(3):
+        k = np.nonzero(along[:, i] >= targets[i])[0]
+        if k.size and k[0] > 0:
+            a, b = along[k[0] - 1, i], along[k[0], i]
+            out[i] = np.interp(targets[i], [a, b], THETA_GRID[k[0] - 1:k[0] + 1])
+    return out
+
+
+def plan_bh8_grasp(cfg: Config) -> tuple[GraspPlan, float]:
+    """(plan, pedestal height) of the BH8-280's grasp of cfg's object: box
+    two-against-one at spread 0, sphere and cylinder radial at spread_for();
+    ConfigError (object.size) if the coupled fingers cannot close on it."""
+    o, g = cfg.object, cfg.grasp
+    size = object_size(o.shape, o.size)
+    geometry = "two_against_one" if o.shape == "box" else "radial"
+    spread = spread_for(o.shape)
+    y_o, n_W, reach = _layout(o.shape, size, spread)
+    joints = _proximal_joints(spread)
+    axis = np.array([0.0, y_o, 0.0])
+    # How far each tip-sphere centre must advance along its push from its
+    # proximal joint to touch: to the object's axis, less its surface and the tip.
+    depth = np.array([np.dot(axis - joints[i], n_W[i]) for i in range(3)]) \
+        - reach - GEOMETRY.tip_radius
+    kin8 = kinematics()
+    theta = _closing_thetas(kin8, spread, n_W, depth)
+    theta_pre = _closing_thetas(kin8, spread, n_W, depth - g.pregrasp_gap)
+    if not np.all(np.isfinite(theta) & np.isfinite(theta_pre)):
+        raise ConfigError("object.size", list(size), "an object the BH8-280's coupled "
+                          "fingers close on (a finger's curve misses this one)")
+    q_touch = bh8.joint_positions([spread, *theta])
+    q_pre = bh8.joint_positions([spread, *theta_pre])
+    p_touch = kin8.tip_centers(q_touch)
+    z_o = float(np.mean(p_touch[:, 2]))
+    height = z_o - object_half_height(o.shape, size) - GEOMETRY.h_base
+    _check_placement(o.shape, size, p_touch, z_o, height)
+    p_WO = np.array([0.0, y_o, z_o])
+    p_WC = p_touch + GEOMETRY.tip_radius * n_W
+    ratio, friction = balanced_force_ratio(p_WC, p_WO, n_W)
+    plan = GraspPlan(p_WO, p_WC, n_W, p_touch, kin8.tip_centers(q_pre), q_pre, q_touch,
+                     pressure_depth(o.shape, size), geometry, ratio, friction)
+    return plan, height
+
+
+def _check_placement(shape, size, p_touch, z_o, height) -> None:
+    """The contacts at one height (their pushes balance), on the object's faces
+    (a box's: within its x extent), and a pedestal of at least MIN_PEDESTAL."""
+    why = ""
+    if np.ptp(p_touch[:, 2]) > 1e-3:
+        why = f"the fingers touch at heights {np.round(p_touch[:, 2], 4).tolist()} m"
+    elif shape == "box" and np.max(np.abs(p_touch[:, 0])) > size[0] / 2 - EDGE_MARGIN:
+        why = "the F1/F2 tips miss the box's +y face (it is too short along x)"
+    elif height < MIN_PEDESTAL:
+        why = f"a pedestal of {height:.3f} m (the object would sit on the palm)"
+    if why:
+        raise ConfigError("object.size", list(size), f"an object the BH8-280 can grasp: {why}")
+
+
+def coupled_jacobian(q, engaged=(True, True, True)) -> np.ndarray:
+    """J T (9 x 4, m/rad): the tip-sphere centres' velocities of the motor rates."""
+    J = kinematics().tip_jacobians(q).reshape(9, 8)
+    return J @ bh8.motor_map(engaged)
+
+
+def check_effort(cfg: Config, plan: GraspPlan, forces) -> None:
+    """The motor torques (J T)^T f of the grip at the touch pose within the 3 N m
+    the motors give (ConfigError naming the largest F_d that fits)."""
+    from .grasp_analysis import internal_forces
+    f = internal_forces(kin.grasp_matrix(plan.p_WC, plan.p_WO), plan.n_W, forces)
+    worst = float(np.max(np.abs(coupled_jacobian(plan.q_touch).T @ f)))
+    allowed = 0.8 * GEOMETRY.effort_limit
+    if worst > allowed:
+        raise ConfigError("grasp.desired_force", cfg.grasp.desired_force,
+                          f"at most {cfg.grasp.desired_force * allowed / worst:.1f} N for the "
+                          f"BH8-280's grasp (its motor torques reach {worst:.2f} N m)")
+
+
+def clutch_force_limit(cfg: Config, plan: GraspPlan) -> float:
+    """The largest grasp.desired_force (N) whose grip keeps every flexion motor's
+    torque (J T)^T f at the touch pose below hand.breakaway_torque: above it the
+    stalled fingers' clutches break away (the proximals stop, the distals curl)."""
+    from .grasp_analysis import internal_forces
+    f = internal_forces(kin.grasp_matrix(plan.p_WC, plan.p_WO), plan.n_W, plan.force_ratio)
+    per_newton = float(np.max(coupled_jacobian(plan.q_touch).T[1:] @ f))
+    return cfg.hand.breakaway_torque / per_newton
+
+
+def manipulable(plan: GraspPlan):
+    """(basis (6 x k), blocked (6 x (6-k))) of the object twists [v; w] the 4
+    motors can produce at the planned grasp (hard-finger contacts)."""
+    G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
+    return coupled_manipulable_subspace(G, coupled_jacobian(plan.q_touch))
