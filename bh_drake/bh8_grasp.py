@@ -192,6 +192,13 @@ def check_effort(cfg: Config, plan: GraspPlan, forces) -> None:
                           f"BH8-280's grasp (its motor torques reach {worst:.2f} N m)")
 
 
+# Of the clutch's breakaway torque, the share the grip's feed-forward may take; the
+# rest is the controllers' while the force rises. Measured: at 0.8 of the limit the
+# sphere's F3 clutch broke away in the rise; at 0.6 no clutch did (box, sphere).
+CLUTCH_SHARE = 0.6
+TWIST_NAMES = ("vx", "vy", "vz", "wx", "wy", "wz")
+
+
 def clutch_force_limit(cfg: Config, plan: GraspPlan) -> float:
     """The largest grasp.desired_force (N) whose grip keeps every flexion motor's
     torque (J T)^T f at the touch pose below hand.breakaway_torque: above it the
@@ -207,3 +214,61 @@ def manipulable(plan: GraspPlan):
     motors can produce at the planned grasp (hard-finger contacts)."""
     G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
     return coupled_manipulable_subspace(G, coupled_jacobian(plan.q_touch))
+
+
+def max_clutch_force(cfg: Config, plan: GraspPlan) -> float:
+    """The largest grasp.desired_force (N) allowed on the BH8-280: CLUTCH_SHARE x
+    clutch_force_limit."""
+    return CLUTCH_SHARE * clutch_force_limit(cfg, plan)
+
+
+def check_clutch(cfg: Config, plan: GraspPlan) -> None:
+    """ConfigError (grasp.desired_force) if the grip would break the clutches away."""
+    f_max = max_clutch_force(cfg, plan)
+    if cfg.grasp.desired_force > f_max:
+        raise ConfigError(
+            "grasp.desired_force", cfg.grasp.desired_force,
+            f"at most {f_max:.2f} N for this {cfg.object.shape} on the BH8-280: its grip's "
+            f"flexion torques must stay within {CLUTCH_SHARE:.0%} of "
+            f"hand.breakaway_torque={cfg.hand.breakaway_torque} N m, or the stalled "
+            "fingers' clutches break away")
+
+
+def describe_twists(basis) -> str:
+    """'[wx -1, vy -0.029]; ...': each basis twist's components above 0.01."""
+    out = []
+    for b in np.asarray(basis).T:
+        b = b * np.sign(b[np.argmax(np.abs(b))])
+        terms = [f"{TWIST_NAMES[i]} {b[i]:.3g}" for i in np.argsort(-np.abs(b))
+                 if abs(b[i]) > 0.01]
+        out.append("[" + ", ".join(terms) + "]")
+    return "; ".join(out) or "none"
+
+
+def check_motion(cfg: Config, setup) -> None:
+    """The manipulate experiment on the BH8-280: ConfigError naming the desired
+    motion's parts (manipulation.lift, .roll) outside the manipulable subspace of
+    its 4 motors; with none outside, the object-space controllers it does not
+    have (manipulation.controllers)."""
+    from .grasp_setup import object_motion
+    basis = setup.manipulable
+    where = (f"its 4 motors leave this {setup.plan.geometry} grasp a "
+             f"{basis.shape[1]}-D manipulable subspace {describe_twists(basis)} "
+             "(m/s, rad/s at the object's centre)")
+    dp, dr = object_motion(cfg)
+    missing = []
+    for key, value, twist, name in (
+            ("manipulation.lift", cfg.manipulation.lift, np.r_[dp, 0, 0, 0], "lift along z"),
+            ("manipulation.roll", cfg.manipulation.roll, np.r_[0, 0, 0, dr],
+             f"roll about {list(cfg.manipulation.roll_axis)}")):
+        v = twist / max(np.linalg.norm(twist), 1e-15)
+        if np.linalg.norm(v - basis @ (basis.T @ v)) > 1e-6:
+            missing.append((key, value, name))
+    if missing:
+        key, value, _ = missing[0]
+        names = " and ".join(m[2] for m in missing)
+        raise ConfigError(key, value, f"0 on the BH8-280: {where}; {names} "
+                          f"{'are' if len(missing) > 1 else 'is'} not reachable in it")
+    raise ConfigError("manipulation.controllers", cfg.manipulation.controllers,
+                      f"none on the BH8-280 yet: {where}, and no object-space "
+                      "controller is built for its motors")

@@ -16,7 +16,8 @@ HELP = {"joints": "free-space joint tracking, HOSM vs SMC vs CTC (Figs 3-5)",
         "grasp": "grasp force control, AFIM vs IMC (Fig 8)",
         "manipulate": "object manipulation, object-space HOSM vs CTC (Figs 6-7)",
         "run": "all experiments and the approach-grasp-manipulate pipeline",
-        "bench": "real-time factors of the experiments (JSON)"}
+        "bench": "real-time factors of the experiments (JSON)",
+        "breakaway": "the BH8-280 closing on a cylinder: breakaway clutches and their reset"}
 SUBCOMMANDS = tuple(HELP)
 NEEDS_GRASP = ("grasp", "manipulate", "run")
 
@@ -56,13 +57,21 @@ def _parser() -> argparse.ArgumentParser:
 def _load(args):
     """The checked config (and, for the grasp experiments, a grasp plan); for
     ``run`` also the paper preset with the same overrides (None if it is the config)."""
-    cfg = load_config(args.config, args.overrides)
+    # The breakaway demonstration is the real hand's: hand.model=bh8_280 comes
+    # first, so a user's --set can only change it to something refused.
+    overrides = (["hand.model=bh8_280"] if args.command == "breakaway" else []) + args.overrides
+    cfg = load_config(args.config, overrides)
+    if args.command == "breakaway" and cfg.hand.model != "bh8_280":
+        raise ConfigError("hand.model", cfg.hand.model, "bh8_280 (breakaway is the real hand's)")
     paper = None
     if args.command == "run" and args.config != "paper":
         paper = load_config("paper", args.overrides)
     if args.command in NEEDS_GRASP:
         from .grasp_setup import make_grasp_setup
-        make_grasp_setup(cfg)         # an ungraspable object is bad input, found now
+        setup = make_grasp_setup(cfg)     # an ungraspable object is bad input, found now
+        if cfg.hand.model == "bh8_280" and args.command in ("manipulate", "run"):
+            from .bh8_grasp import check_motion
+            check_motion(cfg, setup)      # what its 4 motors cannot move, refused now
     return cfg, paper
 
 
@@ -84,6 +93,9 @@ def _run(command: str, cfg, out: Path, meshcat, paper=None) -> None:
     elif command == "bench":
         from .bench import run_bench
         run_bench(cfg, out)
+    elif command == "breakaway":
+        from .experiments.breakaway import run_breakaway
+        report.print_breakaway_table(run_breakaway(cfg, out, meshcat).metrics)
 
 
 def main(argv=None) -> int:

@@ -9,9 +9,9 @@ contact model, the internal-force basis, IMC's set-point and the phase times.
 It reads ``cfg`` and never writes into it; the diagram builders take the value.
 
 It also refuses, fast and with one line, what no simulation could do: an
-object the hand cannot span, targets beyond the actuators' effort limits, and
-contact so stiff for the object's mass that its time constant is below the
-plant's step.
+object the hand cannot span, targets beyond the actuators' effort limits (on
+the BH8-280: beyond what its breakaway clutches carry), and contact so stiff
+for the object's mass that its time constant is below the plant's step.
 """
 from __future__ import annotations
 
@@ -207,6 +207,9 @@ def _compute_setup(cfg: Config) -> GraspSetup:
     plan, height = plan_for(cfg)
     targets = g.desired_force * plan.force_ratio
     _check_effort(cfg, plan, targets)
+    if cfg.hand.model == "bh8_280":
+        from .bh8_grasp import check_clutch
+        check_clutch(cfg, plan)
     k_true = effective_normal_stiffness(o.hydroelastic_modulus, plan.pressure_depth, targets)
     _check_time_constant(cfg, k_true)
     # The controller's contact model F = c delta^2, c scaled so that its stiffness

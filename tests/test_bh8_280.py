@@ -183,11 +183,10 @@ def test_the_joint_controllers_have_the_motor_ports():
 
 
 def _clutch_safe_force(overrides):
-    """0.6 x the largest F_d whose grip the default clutches carry (bh8_grasp)."""
-    from bh_drake.bh8_grasp import clutch_force_limit
-    from bh_drake.grasp_setup import make_grasp_setup
-    cfg = load_config(overrides=BH8 + overrides)
-    return round(0.6 * clutch_force_limit(cfg, make_grasp_setup(cfg).plan), 2)
+    """The largest F_d the setup allows with the default clutches (bh8_grasp)."""
+    from bh_drake.bh8_grasp import max_clutch_force, plan_bh8_grasp
+    cfg = load_config(overrides=BH8 + overrides + ["grasp.desired_force=1"])
+    return np.floor(100 * max_clutch_force(cfg, plan_bh8_grasp(cfg)[0])) / 100
 
 
 @pytest.mark.parametrize("shape", ["box", "sphere"])
@@ -207,3 +206,45 @@ def test_afim_holds_fd_within_2_percent_through_the_flexion_motors(shape):
     # The distal stayed at 1/3 of the proximal: the fingers moved as the motors say.
     q = run.hand_state[-1, :8]
     np.testing.assert_allclose(q[[2, 5, 7]], q[[1, 4, 6]] / 3, rtol=0.01)
+
+
+def test_the_coupled_subspace_is_the_joint_one_with_independent_joints():
+    """coupled_manipulable_subspace with J T = J_h (T = I) is analyze_grasp's
+    (the paper's hand: 5-D); with the BH8-280's 4 motors it is 1-D, and lift
+    along the palm normal is not in it."""
+    from bh_drake.bh8_grasp import manipulable, plan_bh8_grasp
+    from bh_drake.grasp_analysis import analyze_grasp, coupled_manipulable_subspace
+    from bh_drake.grasp_setup import make_grasp_setup
+    plan = make_grasp_setup(load_config()).plan
+    a = analyze_grasp(plan.q_touch, plan.p_WC, plan.p_WO)
+    basis, blocked = coupled_manipulable_subspace(a.G, a.J_h)
+    assert basis.shape == (6, 5) and blocked.shape == (6, 1)
+    np.testing.assert_allclose(basis @ basis.T, a.manipulable @ a.manipulable.T, atol=1e-8)
+    for shape in ("box", "sphere"):
+        plan8, _ = plan_bh8_grasp(load_config(overrides=BH8 + [f"object.shape={shape}"]))
+        basis8, _ = manipulable(plan8)
+        assert basis8.shape[1] == 1, shape
+        lift = np.r_[0, 0, 1.0, 0, 0, 0]
+        assert np.linalg.norm(lift - basis8 @ (basis8.T @ lift)) > 0.99, shape
+
+
+REFUSED = [
+    (["grasp", "--set", "hand.model=bh8_280"], "grasp.desired_force", "breakaway"),
+    (["grasp", "--config", "bh8_280", "--set", "object.shape=sphere", "--set",
+      "grasp.desired_force=3"], "grasp.desired_force", "at most 2.7"),
+    (["manipulate", "--config", "bh8_280"], "manipulation.lift", "lift along z"),
+    (["joints", "--set", "hand.model=bh8_280", "--set",
+      "plant.discrete_contact_approximation=tamsi"], "plant.discrete_contact_approximation",
+     "sap"),
+    (["breakaway", "--set", "hand.breakaway_torque=0"], "hand.breakaway_torque", "> 0"),
+    (["breakaway", "--set", "hand.model=paper"], "hand.model", "bh8_280"),
+]
+
+
+@pytest.mark.parametrize("args,key,why", REFUSED, ids=[r[1] + "-" + r[0][0] for r in REFUSED])
+def test_bad_bh8_input_is_refused_with_one_line(cli, tmp_path, args, key, why):
+    p = cli(*args, "--out", str(tmp_path / "out"), timeout=120)
+    assert p.returncode == 2, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and key in lines[0] and why in lines[0], p.stderr
+    assert "allowed" in lines[0] and not (tmp_path / "out").exists()

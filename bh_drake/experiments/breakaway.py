@@ -125,3 +125,22 @@ def breakaway_metrics(t, q, engaged) -> dict:
             if first is not None else 0.0,
             "coupling_error": float(ratio), "engaged_at_end": bool(engaged[-1, k] > 0.5)}
     return out
+
+
+def run_breakaway(cfg: Config, out: Path | str | None = None, meshcat=None) -> BreakawayRun:
+    """The demonstration; writes metrics.json, breakaway_joint_angles.png, log.npz
+    and, with a Meshcat, replay.html into ``out``. Raises ExperimentFailed (after
+    writing) if the run stopped early."""
+    from .. import plots
+    replay = None if meshcat is None or out is None else Path(out) / "replay.html"
+    run = simulate_breakaway(cfg, True, meshcat, replay)
+    if out is None:
+        return run
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_metrics(out, "breakaway", cfg, {"motor_pd": run.metrics},
+                  {"status": {"motor_pd": "ok" if run.status.ok else run.status.message}})
+    np.savez_compressed(out / "log.npz", t=run.t, q=run.q, engaged=run.engaged, u=run.u)
+    plots.breakaway_figure(run, out)
+    raise_if_failed({"motor_pd": run})
+    return run

@@ -68,6 +68,9 @@ def run_manipulate(cfg: Config, out: Path | str | None = None, meshcat=None,
     fig6_object_position_error.png, fig7_object_orientation_error.png, log.npz
     (``runs``, {name: ManipulationRun} simulated elsewhere, are written instead)."""
     setup = make_grasp_setup(cfg)
+    if cfg.hand.model == "bh8_280":
+        from ..bh8_grasp import check_motion
+        check_motion(cfg, setup)
     names = cfg.manipulation.controllers
     runs = runs or {n: simulate_manipulation(cfg, n, meshcat, replay_path(out, meshcat, n),
                                              setup) for n in names}
