@@ -5,7 +5,11 @@ Three spaces, each with its own ports (checked on every factory's system):
 
 - ``joint`` (``joints.controllers``): Drake's InverseDynamicsController ports,
   inputs ``estimated_state`` [q; v] (16), ``desired_state`` [q_d; v_d] (16),
-  ``desired_acceleration`` (8) -> output ``generalized_force`` (8, N m).
+  ``desired_acceleration`` (8) -> output ``generalized_force`` (8, N m). With
+  ``hand.model`` bh8_280 the references and the torque are the 4 motors'
+  (``desired_state`` 8, ``desired_acceleration`` 4 -> 4 motor torques, N m at
+  the proximal-joint-equivalent), with an optional ``clutch_engaged`` (3) input
+  (``ports``; bh_drake.bh8).
 - ``grasp`` (``grasp.controllers``): the X_d generator in front of the
   impedance filter (eq. 32): input ``normal_forces`` (3, N) -> output
   ``desired_position`` (3, m along each push direction, 0 = the surface).
