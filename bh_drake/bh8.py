@@ -95,15 +95,16 @@ class Couplers:
     distal: tuple
 
 
-def add_couplers(plant, hand) -> Couplers:
+def add_couplers(plant, hand) -> None:
     """Adds the BH8-280's coupler constraints to ``plant`` (discrete SAP, not yet
-    finalized). They are its only constraints (``couplers`` finds them by that)."""
-    joint = lambda name: plant.GetJointByName(name, hand)          # noqa: E731
+    finalized): F2's spread = F1's, then each distal = proximal / 3. They are its
+    only constraints; ``couplers`` finds them by that, in this order."""
+    def joint(name):
+        return plant.GetJointByName(name, hand)
     assert plant.num_constraints() == 0
-    spread = plant.AddCouplerConstraint(joint("f2_spread"), joint("f1_spread"), 1.0, 0.0)
-    distal = tuple(plant.AddCouplerConstraint(joint(f"{f}_distal"), joint(f"{f}_proximal"),
-                                              COUPLING, 0.0) for f in ("f1", "f2", "f3"))
-    return Couplers(spread, distal)
+    plant.AddCouplerConstraint(joint("f2_spread"), joint("f1_spread"), 1.0, 0.0)
+    for f in ("f1", "f2", "f3"):
+        plant.AddCouplerConstraint(joint(f"{f}_distal"), joint(f"{f}_proximal"), COUPLING, 0.0)
 
 
 def couplers(plant) -> Couplers:

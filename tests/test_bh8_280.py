@@ -83,11 +83,15 @@ def test_distal_follows_the_proximal_at_one_third_in_free_motion(free_run):
 
 
 def test_the_spread_is_symmetric(free_run):
+    """Equal spread angles on the mirrored axes (F1 +z, F2 -z): the F1 and F2
+    fingertips stay mirror images across the plane x = 0."""
+    from bh_drake.bh8_grasp import kinematics
     q = free_run.q
     assert q[:, 0].max() > 0.5
     assert np.max(np.abs(q[:, 0] - q[:, 3])) < 1e-4
-    # Mirrored: F1 turns about +z, F2 about -z; their knuckles stay mirror images in x.
-    assert np.all(np.abs(q[:, 0] - q[:, 3]) < 1e-3 * np.maximum(q[:, 0], 1e-3) + 1e-6)
+    for k in range(0, len(q), 500):
+        tips = kinematics().tip_centers(q[k])
+        np.testing.assert_allclose(tips[1] * [-1, 1, 1], tips[0], atol=1e-4)
 
 
 def test_no_breakaway_in_free_closing(free_run):

@@ -64,17 +64,17 @@ class SlidingModeJointController(LeafSystem):
       (|de| + |e|^(1/2)).
     - ``first_order`` (SMC baseline): w = -alpha sign(s).
 
-    **Motor coordinates** (``motor_map`` T, n x m, and ``projection`` P, m x n,
-    with P T = I; the BH8-280's 4 motors, bh_drake.bh8): the errors, s and the
+    **Motor coordinates** (``motor_map_of``, a function of the 3 clutch states
+    -> T (n x m), and ``projection`` P (m x n) with P T = I; the BH8-280's 4
+    motors, bh_drake.bh8): an input ``clutch_engaged`` (3) selects T every step
+    (a broken clutch's motor moves the distal alone, whose inertia is far
+    smaller), and the errors, s and the
     robust term live in the m motor coordinates w = P q, the references are
     motor-sized ([w_d; w_d'] 2m, a_d m), and the output is the m motor torques
 
         u = T^T tau(q, v, T a_cmd),  i.e.  u = M_m a_cmd + T^T (C v + G),  M_m = T^T M T,
 
     the motor-space model of joints that move as q' = T w'. Without a map, T = I.
-    With ``motor_map_of`` (a function of the 3 clutch states -> T) instead of a
-    fixed map, an input ``clutch_engaged`` (3) selects T every step: a broken
-    clutch's motor moves the distal alone, whose inertia is far smaller.
 
     The same alpha is the amplitude of the discontinuous term in every law, so a
     comparison of chattering is at equal robust-term amplitude. The integral z
@@ -89,7 +89,7 @@ class SlidingModeJointController(LeafSystem):
                  adapt_rate: float = ADAPTIVE_DEFAULTS["adapt_rate"],
                  adapt_decay: float = ADAPTIVE_DEFAULTS["adapt_decay"],
                  alpha_max: float = ADAPTIVE_DEFAULTS["alpha_max"],
-                 motor_map=None, projection=None, motor_map_of=None):
+                 projection=None, motor_map_of=None):
         super().__init__()
         if law not in LAWS:
             raise ValueError(f"law={law!r}: allowed {LAWS}")
@@ -98,9 +98,7 @@ class SlidingModeJointController(LeafSystem):
         self._forces = MultibodyForces(plant)
         nq = plant.num_velocities()
         self._map_of = motor_map_of
-        if motor_map_of is not None:
-            motor_map = motor_map_of((True, True, True))
-        self._T = np.eye(nq) if motor_map is None else np.asarray(motor_map, float)
+        self._T = np.eye(nq) if motor_map_of is None else motor_map_of((True, True, True))
         self._P = np.eye(nq) if projection is None else np.asarray(projection, float)
         self._n = n = self._T.shape[1]
         self._lam, self._k, self._alpha = float(lam), float(k), float(alpha)
