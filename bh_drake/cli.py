@@ -63,6 +63,9 @@ def _load(args):
     cfg = load_config(args.config, overrides)
     if args.command == "breakaway" and cfg.hand.model != "bh8_280":
         raise ConfigError("hand.model", cfg.hand.model, "bh8_280 (breakaway is the real hand's)")
+    if args.command == "bench" and cfg.hand.model != "paper":
+        raise ConfigError("hand.model", cfg.hand.model,
+                          "paper for bench (its torque-replay floor drives the 8 joints)")
     paper = None
     if args.command == "run" and args.config != "paper":
         paper = load_config("paper", args.overrides)

@@ -9,7 +9,6 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from bh_drake import bh8
-from bh_drake import kinematics as kin
 from bh_drake.config import load_config
 from bh_drake.diagrams import AddBh8Transmission
 from bh_drake.experiments.breakaway import simulate_breakaway
@@ -112,6 +111,16 @@ def test_breakaway_when_the_proximal_link_is_blocked(blocked_run):
         assert m["breakaway_proximal_rad"] < 2.0, (finger, m)
     # Before breakaway the coupling held there too.
     assert max(m["coupling_error"] for m in blocked_run.metrics.values()) < 0.01
+
+
+def test_the_breakaway_figure_marks_the_breakaways(blocked_run, tmp_path):
+    from matplotlib.image import imread
+    from bh_drake import plots
+    path = plots.breakaway_figure(blocked_run, tmp_path)
+    assert path.name == "breakaway_joint_angles.png" and imread(path).shape[0] > 500
+    # One breakaway and one reset per finger in the run the figure shows.
+    changes = np.abs(np.diff(blocked_run.engaged, axis=0)).sum(axis=0)
+    np.testing.assert_array_equal(changes, [2, 2, 2])
 
 
 def _idle_hand(cfg, bh8_hand: bool, t_end=1.0):
@@ -242,6 +251,7 @@ REFUSED = [
      "sap"),
     (["breakaway", "--set", "hand.breakaway_torque=0"], "hand.breakaway_torque", "> 0"),
     (["breakaway", "--set", "hand.model=paper"], "hand.model", "bh8_280"),
+    (["bench", "--set", "hand.model=bh8_280"], "hand.model", "paper"),
 ]
 
 
