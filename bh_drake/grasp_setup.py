@@ -9,9 +9,9 @@ contact model, the internal-force basis, IMC's set-point and the phase times.
 It reads ``cfg`` and never writes into it; the diagram builders take the value.
 
 It also refuses, fast and with one line, what no simulation could do: an
-object the hand cannot span, targets beyond the actuators' effort limits, and
-contact so stiff for the object's mass that its time constant is below the
-plant's step.
+object the hand cannot span, targets beyond the actuators' effort limits (on
+the BH8-280: beyond what its breakaway clutches carry), and contact so stiff
+for the object's mass that its time constant is below the plant's step.
 """
 from __future__ import annotations
 
@@ -127,10 +127,14 @@ def _first_height(cfg: Config, size, geometry: str):
 def plan_for(cfg: Config) -> tuple[GraspPlan, float]:
     """(plan, pedestal height) for cfg's object and grasp geometry; with
     ``grasp.geometry`` auto, the shape's geometry with the largest friction
-    margin. ConfigError if it cannot be grasped."""
+    margin (the BH8-280: bh8_grasp.plan_bh8_grasp). ConfigError if it cannot be
+    grasped."""
     o = cfg.object
     size = object_size(o.shape, o.size)
     check_span(o.shape, size)
+    if cfg.hand.model == "bh8_280":
+        from .bh8_grasp import plan_bh8_grasp
+        return plan_bh8_grasp(cfg)
     geometries = GEOMETRIES[o.shape] if cfg.grasp.geometry == "auto" else (cfg.grasp.geometry,)
     found, errors, slippery = [], [], []
     for geometry in geometries:
@@ -152,7 +156,11 @@ def plan_for(cfg: Config) -> tuple[GraspPlan, float]:
 
 def _check_effort(cfg: Config, plan: GraspPlan, targets) -> None:
     """The grip's joint torques J^T f at the touch pose within EFFORT_SHARE of
-    the effort limits (ConfigError naming the largest F_d that is)."""
+    the effort limits (ConfigError naming the largest F_d that is); the
+    BH8-280's motor torques (bh8_grasp.check_effort)."""
+    if cfg.hand.model == "bh8_280":
+        from .bh8_grasp import check_effort
+        return check_effort(cfg, plan, targets)
     G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
     f = internal_forces(G, plan.n_W, targets)
     J = kin.hand_jacobian(plan.q_touch, offset=kin.L_TIP_CENTER)
@@ -204,6 +212,9 @@ def _compute_setup(cfg: Config) -> GraspSetup:
     plan, height = plan_for(cfg)
     targets = g.desired_force * plan.force_ratio
     _check_effort(cfg, plan, targets)
+    if cfg.hand.model == "bh8_280":
+        from .bh8_grasp import check_clutch
+        check_clutch(cfg, plan)
     k_true = effective_normal_stiffness(o.hydroelastic_modulus, plan.pressure_depth, targets)
     _check_time_constant(cfg, k_true)
     # The controller's contact model F = c delta^2, c scaled so that its stiffness
@@ -220,8 +231,17 @@ def _compute_setup(cfg: Config) -> GraspSetup:
         force_basis=basis, imc_setpoint=np.sqrt(targets / c_est),
         grip_projection=grip_projection(plan, g.rigid_mode_gain),
         carried_load=_carried_load(cfg, G),
-        manipulable=analyze_grasp(plan.q_touch, plan.p_WC, plan.p_WO).manipulable,
+        manipulable=_manipulable(cfg, plan),
         **_timeline(cfg))
+
+
+def _manipulable(cfg: Config, plan: GraspPlan) -> np.ndarray:
+    """(6, k) orthonormal basis of the object twists the grasp can produce: of
+    the 8 joints (analyze_grasp), or of the BH8-280's 4 motors."""
+    if cfg.hand.model == "bh8_280":
+        from .bh8_grasp import manipulable
+        return manipulable(plan)[0]
+    return analyze_grasp(plan.q_touch, plan.p_WC, plan.p_WO).manipulable
 
 
 def grip_projection(plan: GraspPlan, rigid_gain: float) -> np.ndarray:
