@@ -127,7 +127,6 @@ def build_joint_tracking_diagram(cfg: Config, controller: str | None,
     """
     builder = DiagramBuilder()
     station = AddHandStation(builder, cfg, meshcat=meshcat)
-    n = station.plant.num_velocities()
     q_target = joint_target(cfg)
     motors = cfg.hand.model == "bh8_280"
     target = motor_target(cfg) if motors else q_target
