@@ -5,6 +5,7 @@ eq. 12's inverse does not exist, so the object twists the fingers can produce
 without breaking contact are those whose contact velocities G^T V lie in the
 range of J_h. Frames: W (palm); twists V = [v_WO; w_WO] at the object's COM.
 """
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,35 +28,34 @@ def contact_jacobian(q, p_WC, angular: bool = False):
     """(9, 8) Jacobian of the contact points p_WC (3 x 3, rows f1..f3), each
     taken as fixed on its distal link: J_WTc + the shift from the tip-sphere
     centre to the contact point (p_WC - p_WTc). With ``angular`` also the three
-    distal links' angular-velocity Jacobians (3, 8) it was built from."""
-    J = np.zeros((9, 8))
-    J_ws = []
-    for i, f in enumerate(kin.FINGERS):
-        # A point on the distal link off its axis: v = v_Tc + w_distal x (p - p_Tc).
-        J_c = kin.fingertip_jacobian(q, f, offset=kin.L_TIP_CENTER)
-        J_w = distal_angular_jacobian(q, f)
-        r = np.asarray(p_WC[i]) - kin.fingertip_position(q, f, offset=kin.L_TIP_CENTER)
-        J[3 * i:3 * i + 3] = J_c - kin.skew(r) @ J_w
-        J_ws.append(J_w)
-    return (J, J_ws) if angular else J
+    distal links' angular-velocity Jacobians (3, 3, 8) it was built from."""
+    p_Tc, J = kin.tip_kinematics(q, offset=kin.L_TIP_CENTER)
+    J_w = distal_angular_jacobians(q)
+    r = np.asarray(p_WC, float).reshape(3, 3) - p_Tc
+    for i in range(3):
+        # A point on the distal link off its axis: v = v_Tc + w_distal x r.
+        J[i] -= kin.skew(r[i]) @ J_w[i]
+    J = J.reshape(9, 8)
+    return (J, J_w) if angular else J
+
+
+def distal_angular_jacobians(q) -> np.ndarray:
+    """(3, 3, 8): distal_angular_jacobian of f1, f2, f3 at once."""
+    q = np.asarray(q, float).tolist()
+    J = np.zeros((3, 3, 8))
+    for i, (sign, spread) in enumerate(((1.0, 0), (-1.0, 3))):
+        J[i, 2, spread] = sign
+        # Both flexion axes are the knuckle's x axis, turned by the spread.
+        axis = (math.cos(sign * q[spread]), math.sin(sign * q[spread]))
+        for col in kin.FINGER_JOINTS[kin.FINGERS[i]][1:]:
+            J[i, :2, col] = axis
+    J[2, 0, list(kin.FINGER_JOINTS["f3"])] = -1.0     # F3's knuckle is yawed by pi
+    return J
 
 
 def distal_angular_jacobian(q, finger: str) -> np.ndarray:
     """(3, 8) angular-velocity Jacobian of ``finger``'s distal link in W."""
-    q = np.asarray(q, float)
-    idx = kin.FINGER_JOINTS[finger]
-    J = np.zeros((3, 8))
-    if finger == "f3":
-        phi, flex_axis_dir = None, np.array([-1.0, 0.0, 0.0])   # knuckle yawed by pi
-    else:
-        phi = q[idx[0]]
-        sign = 1.0 if finger == "f1" else -1.0
-        J[:, idx[0]] = [0.0, 0.0, sign]
-        c, s = np.cos(sign * phi), np.sin(sign * phi)
-        flex_axis_dir = np.array([c, s, 0.0])          # the knuckle's x axis, turned
-    J[:, idx[-2]] = flex_axis_dir
-    J[:, idx[-1]] = flex_axis_dir
-    return J
+    return distal_angular_jacobians(q)[kin.FINGERS.index(finger)]
 
 
 def analyze_grasp(q, p_WC, p_WO, tol: float = 1e-8) -> GraspAnalysis:

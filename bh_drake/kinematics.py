@@ -29,6 +29,7 @@ tests check the parsed plant against this module.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -153,21 +154,6 @@ def _u(finger: str, phi: float) -> np.ndarray:
     return np.array([-s * np.sin(phi), np.cos(phi), 0.0])
 
 
-def _du_dphi(finger: str, phi: float) -> np.ndarray:
-    s = _SPREAD_SIGN[finger]
-    return np.array([-s * np.cos(phi), -np.sin(phi), 0.0])
-
-
-def _planar(q2: float, q3: float, offset: float):
-    """Eq. 14-15: (r, height) of the point from the proximal joint, and the
-    absolute link angles theta1 = q2 + qi1, theta2 = theta1 + q3 + qi2."""
-    t1 = q2 + Q_OFF_PROX
-    t2 = t1 + q3 + Q_OFF_DIST
-    r = L_PROX * np.cos(t1) + offset * np.cos(t2)
-    h = L_PROX * np.sin(t1) + offset * np.sin(t2)
-    return r, h, t1, t2
-
-
 def fingertip_position(q, finger: str, offset: float = L_DIST) -> np.ndarray:
     """p_WF: position (m, palm = world frame) of the point F at distance
     `offset` (m) along finger `finger`'s distal link axis (eq. 14-15 plus the
@@ -176,11 +162,7 @@ def fingertip_position(q, finger: str, offset: float = L_DIST) -> np.ndarray:
     offset = L_DIST gives the fingertip, L_TIP_CENTER the tip-sphere centre.
     """
     _check_finger(finger)
-    q = _check_q(q)
-    phi, q2, q3 = _finger_angles(q, finger)
-    r, h, _, _ = _planar(q2, q3, offset)
-    base = np.array([*FINGER_BASES[finger], H_BASE])
-    return base + (L_KNUCKLE + r) * _u(finger, phi) + h * _Z
+    return tip_kinematics(q, offset)[0][FINGERS.index(finger)]
 
 
 def distal_axis_points(q, finger: str, offsets) -> np.ndarray:
@@ -214,22 +196,39 @@ def fingertip_jacobian(q, finger: str, offset: float = L_DIST) -> np.ndarray:
     (palm) frame. Columns of the other fingers' joints are zero. Since all
     joints are revolute, v_WF = J_WF qdot."""
     _check_finger(finger)
-    q = _check_q(q)
-    phi, q2, q3 = _finger_angles(q, finger)
-    r, _, t1, t2 = _planar(q2, q3, offset)
-    u = _u(finger, phi)
-    # d(r, height)/d q2 and /d q3 from eq. 14-15.
-    dr2 = -L_PROX * np.sin(t1) - offset * np.sin(t2)
-    dh2 = L_PROX * np.cos(t1) + offset * np.cos(t2)
-    dr3 = -offset * np.sin(t2)
-    dh3 = offset * np.cos(t2)
-    J = np.zeros((3, NUM_JOINTS))
-    idx = FINGER_JOINTS[finger]
-    if finger != "f3":
-        J[:, idx[0]] = (L_KNUCKLE + r) * _du_dphi(finger, phi)
-    J[:, idx[-2]] = dr2 * u + dh2 * _Z
-    J[:, idx[-1]] = dr3 * u + dh3 * _Z
-    return J
+    return tip_kinematics(q, offset)[1][FINGERS.index(finger)]
+
+
+_SPREAD_COLS = (FINGER_JOINTS["f1"][0], FINGER_JOINTS["f2"][0], None)
+_FLEX_COLS = tuple(FINGER_JOINTS[f][-2:] for f in FINGERS)
+_PLANE = ((_SPREAD_SIGN["f1"], 1.0), (_SPREAD_SIGN["f2"], 1.0), (0.0, -1.0))
+
+
+def tip_kinematics(q, offset: float = L_DIST):
+    """(p (3, 3), J (3, 3, 8)): eq. 14-15's position p_WF (m, W) of the point
+    at ``offset`` (m) along each distal link's axis and its translational
+    Jacobian d p_WF / d q (m/rad, W), every finger at once (row i:
+    FINGERS[i]). Scalar arithmetic: the controllers need them every step, and
+    numpy's per-call cost dominates on arrays this small."""
+    q = _check_q(q).tolist()
+    p = np.empty((3, 3))
+    J = np.zeros((3, 3, NUM_JOINTS))
+    for i, ((s, c), spread, (j2, j3)) in enumerate(zip(_PLANE, _SPREAD_COLS, _FLEX_COLS)):
+        phi = 0.0 if spread is None else q[spread]
+        t1 = q[j2] + Q_OFF_PROX
+        t2 = t1 + q[j3] + Q_OFF_DIST
+        c1, s1, c2, s2 = math.cos(t1), math.sin(t1), math.cos(t2), math.sin(t2)
+        sp, cp = math.sin(phi), math.cos(phi)
+        ux, uy = -s * sp, c * cp            # u = (-s sin phi, c cos phi, 0)
+        reach = L_KNUCKLE + L_PROX * c1 + offset * c2
+        bx, by = FINGER_BASES[FINGERS[i]]
+        p[i] = (bx + reach * ux, by + reach * uy, H_BASE + L_PROX * s1 + offset * s2)
+        dr2, dr3 = -L_PROX * s1 - offset * s2, -offset * s2
+        J[i, :, j2] = (dr2 * ux, dr2 * uy, L_PROX * c1 + offset * c2)
+        J[i, :, j3] = (dr3 * ux, dr3 * uy, offset * c2)
+        if spread is not None:             # d u / d phi = (-s cos phi, -sin phi, 0)
+            J[i, :2, spread] = (-s * cp * reach, -sp * reach)
+    return p, J
 
 
 def hand_jacobian(q, offset: float = L_DIST) -> np.ndarray:
@@ -286,7 +285,7 @@ def inverse_kinematics(p_target, finger: str, offset: float = L_DIST,
     def what():      # formatted only when an error is raised: IK runs every step
         return f"target [{p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}] m for finger {finger!r}"
     candidates = _spread_candidates(p, finger, check_limits, plane_tol, limit_tol, what)
-    b = p[2] - H_BASE
+    b = float(p[2]) - H_BASE
     reasons = []
     for phi, s in candidates:
         sol, why = _planar_ik(s - L_KNUCKLE, b, offset, _ELBOWS[elbow], phi)
@@ -303,24 +302,26 @@ def inverse_kinematics(p_target, finger: str, offset: float = L_DIST,
         if bad:
             reasons.append("joint limits violated: " + ", ".join(bad))
             continue
-        return np.array([np.clip(v, lo, hi) for v, (_, (lo, hi)) in zip(sol, lims)])
+        return np.array([min(max(v, lo), hi) for v, (_, (lo, hi)) in zip(sol, lims)])
     raise ValueError(f"{what()} is unreachable: " + "; ".join(reasons))
 
 
 def _spread_candidates(p, finger, check_limits, plane_tol, limit_tol, what):
     """(phi, signed horizontal distance s along u(phi)) to try: F3's plane, or
     F1/F2's two spread branches (the target in front of the knuckle, then behind)."""
-    d = p[:2] - FINGER_BASES[finger]
+    # Python floats and math: IK runs every step, numpy's scalar calls cost more.
+    bx, by = FINGER_BASES[finger].tolist()
+    dx, dy = float(p[0]) - bx, float(p[1]) - by
     if finger == "f3":
-        if abs(d[0]) > plane_tol:
+        if abs(dx) > plane_tol:
             raise ValueError(
-                f"{what()} is not in f3's plane x = 0 (|x| = {abs(d[0]):.3g} m "
+                f"{what()} is not in f3's plane x = 0 (|x| = {abs(dx):.3g} m "
                 f"> {plane_tol:.3g} m); f3 has no spread joint")
-        return [(None, -d[1])]
-    rho = np.hypot(d[0], d[1])
+        return [(None, -dy)]
+    rho = math.hypot(dx, dy)
     if rho < 1e-12:      # on the spread axis: any phi; take 0.
         return [(0.0, rho)]
-    phi0 = np.arctan2(-_SPREAD_SIGN[finger] * d[0], d[1])
+    phi0 = math.atan2(-_SPREAD_SIGN[finger] * dx, dy)
     candidates = [(_wrap(phi0), rho), (_wrap(phi0 + np.pi), -rho)]
     if check_limits:
         # The boundary phi = -pi / 0 are the in-limit pi / 0; map them.
@@ -338,8 +339,8 @@ def _planar_ik(a, b, offset, sgn, phi):
         return None, (f"distance {np.sqrt(D2):.6g} m from the proximal joint is outside the "
                       f"reach [{abs(L_PROX - offset):.6g}, {L_PROX + offset:.6g}] m"
                       + ("" if phi is None else f" (spread {phi:.6g} rad)"))
-    beta = sgn * np.arccos(np.clip(c, -1.0, 1.0))   # q3 + q_i2
-    t1 = np.arctan2(b, a) - np.arctan2(offset * np.sin(beta), L_PROX + offset * np.cos(beta))
+    beta = sgn * math.acos(min(max(c, -1.0), 1.0))   # q3 + q_i2
+    t1 = math.atan2(b, a) - math.atan2(offset * math.sin(beta), L_PROX + offset * math.cos(beta))
     q2 = _wrap(t1 - Q_OFF_PROX)
     q3 = _wrap(beta - Q_OFF_DIST)
     return ([q2, q3] if phi is None else [phi, q2, q3]), ""
@@ -349,6 +350,9 @@ def cross(a, b) -> np.ndarray:
     """a x b of 3-vectors, or row by row of (N, 3) arrays (numpy's cross costs
     ~30x more on a few vectors)."""
     a, b = np.asarray(a, float), np.asarray(b, float)
+    if a.shape == (3,) and b.shape == (3,):
+        (a0, a1, a2), (b0, b1, b2) = a.tolist(), b.tolist()
+        return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
     return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
                      a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
                      a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)

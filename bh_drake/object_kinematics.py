@@ -1,8 +1,8 @@
-"""Object orientation: Z-Y-Z Euler angles (eq. 6-8) and SO(3) errors (numpy and
-Drake's rotation types)."""
+"""Object orientation: Z-Y-Z Euler angles (eq. 6-8) and SO(3) errors, in numpy
+and scalars (tests/test_kinematics.py checks them against Drake's rotation types)."""
+import math
+
 import numpy as np
-from pydrake.common.eigen_geometry import AngleAxis, Quaternion
-from pydrake.math import RotationMatrix
 
 
 def rot_z(a):
@@ -48,18 +48,48 @@ def T_o(xi) -> np.ndarray:
 
 
 def rotation_log(R) -> np.ndarray:
-    """Rotation vector (axis x angle, rad) of R (Drake's AngleAxis)."""
-    aa = RotationMatrix(np.asarray(R, float)).ToAngleAxis()
-    return aa.angle() * aa.axis()
+    """Rotation vector (axis x angle, rad, angle in [0, pi]) of R: through its
+    unit quaternion (Shepperd's branch on the largest of w, x, y, z), then
+    angle = 2 atan2(|v|, w), which stays accurate at small angles where
+    acos((tr R - 1) / 2) loses half the digits. Drake's ToAngleAxis to
+    rounding, in scalars (the object controller needs it every step)."""
+    (a, b, c), (d, e, f), (g, h, i) = np.asarray(R, float).tolist()
+    tr = a + e + i
+    if tr >= max(a, e, i):
+        w = 0.5 * math.sqrt(1.0 + tr)
+        x, y, z = (h - f) / (4 * w), (c - g) / (4 * w), (d - b) / (4 * w)
+    elif a >= e and a >= i:
+        x = 0.5 * math.sqrt(1.0 + a - e - i)
+        w, y, z = (h - f) / (4 * x), (b + d) / (4 * x), (c + g) / (4 * x)
+    elif e >= i:
+        y = 0.5 * math.sqrt(1.0 - a + e - i)
+        w, x, z = (c - g) / (4 * y), (b + d) / (4 * y), (f + h) / (4 * y)
+    else:
+        z = 0.5 * math.sqrt(1.0 - a - e + i)
+        w, x, y = (d - b) / (4 * z), (c + g) / (4 * z), (f + h) / (4 * z)
+    if w < 0:                       # the same rotation, with the angle in [0, pi]
+        w, x, y, z = -w, -x, -y, -z
+    norm_v = math.sqrt(x * x + y * y + z * z)
+    if norm_v == 0.0:
+        return np.zeros(3)
+    scale = 2.0 * math.atan2(norm_v, w) / norm_v
+    return np.array([scale * x, scale * y, scale * z])
 
 
 def rotation_exp(r) -> np.ndarray:
-    """R = exp([r x]) of a rotation vector r (rad), through Drake's AngleAxis."""
-    r = np.asarray(r, float)
-    angle = float(np.linalg.norm(r))
+    """R = exp([r x]) of a rotation vector r (rad)."""
+    x, y, z = np.asarray(r, float).tolist()
+    angle = math.sqrt(x * x + y * y + z * z)
     if angle < 1e-12:
         return np.eye(3)
-    return RotationMatrix(AngleAxis(angle, r / angle)).matrix()
+    # Rodrigues' formula in scalars (AngleAxis's matrix to rounding): the object
+    # controller needs it every step.
+    x, y, z = x / angle, y / angle, z / angle
+    s, c = math.sin(angle), math.cos(angle)
+    t = 1.0 - c
+    return np.array([[c + t * x * x, t * x * y - s * z, t * x * z + s * y],
+                     [t * x * y + s * z, c + t * y * y, t * y * z - s * x],
+                     [t * x * z - s * y, t * y * z + s * x, c + t * z * z]])
 
 
 def orientation_error(R, R_d) -> np.ndarray:
@@ -69,5 +99,12 @@ def orientation_error(R, R_d) -> np.ndarray:
 
 def quaternion_to_rotation(wxyz) -> np.ndarray:
     """R of a (not necessarily unit) quaternion [w, x, y, z], Drake's order."""
-    q = np.asarray(wxyz, float)
-    return RotationMatrix(Quaternion(q / np.linalg.norm(q))).matrix()
+    # Closed form (Drake's RotationMatrix(Quaternion) to rounding): the sensor
+    # and the object controller need it every step.
+    w, x, y, z = np.asarray(wxyz, float).tolist()
+    s = 2.0 / (w * w + x * x + y * y + z * z)
+    wx, wy, wz, xx, xy, xz = s * w * x, s * w * y, s * w * z, s * x * x, s * x * y, s * x * z
+    yy, yz, zz = s * y * y, s * y * z, s * z * z
+    return np.array([[1.0 - yy - zz, xy - wz, xz + wy],
+                     [xy + wz, 1.0 - xx - zz, yz - wx],
+                     [xz - wy, yz + wx, 1.0 - xx - yy]])

@@ -12,6 +12,7 @@ from bh_drake.grasp_analysis import (
     analyze_grasp,
     contact_jacobian,
     distal_angular_jacobian,
+    distal_angular_jacobians,
     in_subspace_residual,
     internal_forces,
 )
@@ -55,6 +56,8 @@ def test_distal_angular_jacobian_matches_plant(plant):
                 ctx, JacobianWrtVariable.kV, plant.GetFrameByName(f"{f}_distal_link"),
                 np.zeros(3), plant.world_frame(), plant.world_frame())[:3]
             np.testing.assert_allclose(distal_angular_jacobian(q, f), J, atol=1e-12)
+            np.testing.assert_allclose(distal_angular_jacobians(q)[kin.FINGERS.index(f)], J,
+                                       atol=1e-12)
 
 
 def test_contact_jacobian_matches_plant_points(plant):

@@ -61,6 +61,11 @@ def test_fk_and_jacobian_match_plant(hand, offset):
                 ctx, JacobianWrtVariable.kV, frame, p_B, W, W)
             err_p = max(err_p, np.abs(kin.fingertip_position(q, f, offset) - p_drake).max())
             err_J = max(err_J, np.abs(kin.fingertip_jacobian(q, f, offset) - J_drake).max())
+            # The controllers' all-fingers-at-once form, against the plant too.
+            p_all, J_all = kin.tip_kinematics(q, offset)
+            i = kin.FINGERS.index(f)
+            err_p = max(err_p, np.abs(p_all[i] - p_drake).max())
+            err_J = max(err_J, np.abs(J_all[i] - J_drake).max())
         Jh = kin.hand_jacobian(q, offset)
         assert Jh.shape == (9, 8)
         np.testing.assert_allclose(kin.fingertip_positions(q, offset).ravel(),
@@ -174,3 +179,30 @@ def test_distal_axis_points_match_fingertip_position():
             P = kin.distal_axis_points(q, f, offsets)
             for p, off in zip(P[1:], offsets[1:]):
                 np.testing.assert_allclose(p, kin.fingertip_position(q, f, off), atol=1e-12)
+
+
+def test_small_vector_helpers_match_numpy_and_drake():
+    """The per-step scalar forms: cross against numpy's, the quaternion's and the
+    rotation vector's matrices and the rotation log against Drake's."""
+    from pydrake.common.eigen_geometry import AngleAxis
+
+    from bh_drake.object_kinematics import quaternion_to_rotation, rotation_exp, rotation_log
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        a, b = rng.normal(size=3), rng.normal(size=3)
+        np.testing.assert_allclose(kin.cross(a, b), np.cross(a, b), atol=1e-14)
+        np.testing.assert_allclose(kin.cross(a[None], b[None]), np.cross(a, b)[None], atol=1e-14)
+        wxyz = rng.normal(size=4) * rng.uniform(0.1, 3.0)     # not unit: it normalises
+        R = RotationMatrix(Quaternion(wxyz / np.linalg.norm(wxyz))).matrix()
+        np.testing.assert_allclose(quaternion_to_rotation(wxyz), R, atol=1e-14)
+        r = rng.normal(size=3) * 10.0 ** rng.uniform(-9, 0.5)
+        angle = np.linalg.norm(r)
+        R = RotationMatrix(AngleAxis(angle, r / angle)).matrix()
+        np.testing.assert_allclose(rotation_exp(r), R, atol=1e-14)
+        aa = RotationMatrix(R).ToAngleAxis()
+        np.testing.assert_allclose(rotation_log(R), aa.angle() * aa.axis(), atol=1e-14)
+    for angle in (1e-10, 1.0, np.pi - 1e-3):       # Shepperd's branches, near 0 and pi
+        for axis in np.eye(3):
+            R = RotationMatrix(AngleAxis(angle, axis)).matrix()
+            np.testing.assert_allclose(rotation_log(R), angle * axis, atol=1e-14)
+    np.testing.assert_array_equal(rotation_exp(np.zeros(3)), np.eye(3))

@@ -34,7 +34,8 @@ def wheel(tmp_path_factory):
 
 def test_wheel_carries_the_model_and_the_presets(wheel):
     names = set(zipfile.ZipFile(wheel).namelist())
-    for f in ("bh_drake/models/barrett.sdf", "bh_drake/models/bh8_280.sdf", "bh_drake/configs/default.yaml",
+    for f in ("bh_drake/models/barrett.sdf", "bh_drake/models/bh8_280.sdf",
+              "bh_drake/configs/default.yaml",
               "bh_drake/configs/paper.yaml", "bh_drake/cli.py", "bh_drake/registry.py",
               "bh_drake/systems/sliding_mode_joint_controller.py",
               "bh_drake/experiments/joints.py"):

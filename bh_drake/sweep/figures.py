@@ -86,7 +86,8 @@ def success_rate_figure(spec, df, path: Path) -> Path:
         if n:
             rate = k / n
             ax.bar(i, rate, color="tab:blue", alpha=0.7)
-            ax.errorbar(i, rate, yerr=[[max(0.0, rate - lo)], [max(0.0, hi - rate)]], color="k", capsize=5)
+            ax.errorbar(i, rate, yerr=[[max(0.0, rate - lo)], [max(0.0, hi - rate)]],
+                        color="k", capsize=5)
         ax.annotate(f"{k}/{n}", (i, hi), textcoords="offset points", xytext=(0, 4),
                     ha="center", fontsize=8)
     ax.set_xticks(range(len(spec.controllers)), spec.controllers, rotation=15)

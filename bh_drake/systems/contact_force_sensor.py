@@ -1,14 +1,20 @@
 """Per-finger contact force on the object, from the plant's contact results."""
+import math
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from ..kinematics import FINGERS, cross
+from ..kinematics import FINGERS
 from ..object_kinematics import quaternion_to_rotation
 
 # forces (9), points (9), normals (9), normal forces (3), moments (9), external wrench (6)
 SUMMARY_SIZE = 45
+
+
+def _sign(x: float) -> float:
+    return (x > 0) - (x < 0)
 
 
 class ContactForceSensor(LeafSystem):
@@ -64,6 +70,8 @@ class ContactForceSensor(LeafSystem):
     def __init__(self, plant, object_body, shape: str, size):
         super().__init__()
         self._shape, self._size = shape, np.asarray(size, float)
+        self._half = (self._size / 2).tolist() if shape != "cylinder" else \
+            [self._size[0], self._size[1] / 2]   # cylinder: (radius, half length)
         self._object_geoms = set(plant.GetCollisionGeometriesForBody(object_body))
         self._geom = {}     # geometry id -> (finger index, finger, link)
         for i, finger in enumerate(FINGERS):
@@ -95,27 +103,29 @@ class ContactForceSensor(LeafSystem):
     def get_input_port_object_state(self):
         return self.get_input_port(1)
 
-    def _normals(self, R_WO, p_WO, P, fallback) -> np.ndarray:
-        """(N, 3) inward unit normals of the object's surface nearest each
-        centroid P (N, 3), W frame; ``fallback`` (N, 3) where that is undefined."""
-        p = (P - p_WO) @ R_WO                           # centroids in the object frame
-        n_O = np.zeros_like(p)
-        rows = np.arange(len(p))
+    def _normal(self, R, p_WO, P, fallback):
+        """Inward unit normal (W, a 3-tuple) of the object's surface nearest the
+        centroid P; ``fallback`` where that is undefined. R: R_WO as nested
+        lists. Scalar arithmetic: a step has a handful of contacts, and
+        numpy's per-call cost dominates on arrays that small."""
+        d = [P[k] - p_WO[k] for k in range(3)]
+        p = [R[0][j] * d[0] + R[1][j] * d[1] + R[2][j] * d[2] for j in range(3)]  # O frame
+        n_O = [0.0, 0.0, 0.0]
         if self._shape == "box":
-            k = np.argmax(np.abs(p) / (self._size / 2), axis=1)
-            n_O[rows, k] = -np.sign(p[rows, k])
+            ratios = [abs(p[j]) / self._half[j] for j in range(3)]
+            k = ratios.index(max(ratios))
+            n_O[k] = -_sign(p[k])
         elif self._shape == "sphere":
-            n_O = -p
+            n_O = [-p[0], -p[1], -p[2]]
+        elif math.hypot(p[0], p[1]) / self._half[0] >= abs(p[2]) / self._half[1]:
+            n_O = [-p[0], -p[1], 0.0]              # the cylinder's side
         else:
-            radial = np.hypot(p[:, 0], p[:, 1]) / self._size[0]
-            side = radial >= np.abs(p[:, 2]) / (self._size[1] / 2)
-            n_O[side, :2] = -p[side, :2]
-            n_O[~side, 2] = -np.sign(p[~side, 2])
-        n = n_O @ R_WO.T
-        norm = np.linalg.norm(n, axis=1)
-        bad = norm < 1e-12
-        n[bad], norm[bad] = fallback[bad], np.linalg.norm(fallback[bad], axis=1)
-        return np.divide(n, norm[:, None], out=np.zeros_like(n), where=norm[:, None] > 1e-12)
+            n_O[2] = -_sign(p[2])                  # a cap
+        n = [R[i][0] * n_O[0] + R[i][1] * n_O[1] + R[i][2] * n_O[2] for i in range(3)]
+        norm = math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+        if norm < 1e-12:
+            n, norm = list(fallback), math.sqrt(sum(v * v for v in fallback))
+        return [v / norm for v in n] if norm > 1e-12 else [0.0, 0.0, 0.0]
 
     def _contacts(self, results):
         """(finger index or -1, force on the object, point, moment about it,
@@ -125,12 +135,14 @@ class ContactForceSensor(LeafSystem):
             info = results.hydroelastic_contact_info(k)
             surface = info.contact_surface()
             gM, gN = surface.id_M(), surface.id_N()
-            F = info.F_Ac_W()
-            f_M, m_M = F.translational(), F.rotational()
             if gM in self._object_geoms:
-                out.append((self._finger(gN), f_M, surface.centroid(), m_M, f_M))
+                sign, finger = 1.0, self._finger(gN)
             elif gN in self._object_geoms:
-                out.append((self._finger(gM), -f_M, surface.centroid(), -m_M, -f_M))
+                sign, finger = -1.0, self._finger(gM)
+            else:
+                continue
+            F = sign * info.F_Ac_W().get_coeffs()       # [moment; force] on M
+            out.append((finger, F[3:], surface.centroid(), F[:3], F[3:]))
         for k in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(k)
             pair = info.point_pair()
@@ -158,28 +170,51 @@ class ContactForceSensor(LeafSystem):
     def _summarize(self, contacts, R_WO, p_WO) -> np.ndarray:
         """Per finger: force, force-weighted centroid, normal, normal force and
         moment about the centroid; the non-finger contacts' wrench about p_WO."""
-        idx = np.array([c[0] for c in contacts])
-        F, P, M, fb = (np.array([c[k] for c in contacts]) for k in range(1, 5))
-        moment = cross(P - p_WO, F) + M                          # about p_WO
-        ext = idx < 0
-        external = np.concatenate([F[ext].sum(axis=0), moment[ext].sum(axis=0)])
-        if ext.all():                   # only the pedestal touches the object
-            return np.concatenate([np.zeros(SUMMARY_SIZE - 6), external])
-        w = np.linalg.norm(F, axis=1)
-        nw = w[:, None] * self._normals(R_WO, p_WO, P, fb)
-        f, pw, n_sum, M_O, wsum = (np.zeros((3, 3)), np.zeros((3, 3)), np.zeros((3, 3)),
-                                   np.zeros((3, 3)), np.zeros(3))
-        fingers = idx[~ext]
-        for acc, val in ((f, F), (pw, w[:, None] * P), (n_sum, nw), (M_O, moment)):
-            np.add.at(acc, fingers, val[~ext])
-        np.add.at(wsum, fingers, w[~ext])
-        held = wsum > 0
-        points = np.zeros((3, 3))
-        points[held] = pw[held] / wsum[held, None]
-        norm = np.linalg.norm(n_sum, axis=1)
-        normals = np.divide(n_sum, norm[:, None], out=np.zeros((3, 3)),
-                            where=(norm[:, None] > 0) & held[:, None])
-        fn = np.sum(f * normals, axis=1)
-        moments = np.where(held[:, None], M_O - cross(points - p_WO, f), 0.0)
-        return np.concatenate([f.ravel(), points.ravel(), normals.ravel(), fn,
-                               moments.ravel(), external])
+        R, p_o = R_WO.tolist(), p_WO.tolist()
+        # Per finger (rows 0-2) and the rest (row 3): force, w p, w n, moment
+        # about p_o, with w = |force|.
+        f, pw, nw, mom = ([[0.0] * 3 for _ in range(4)] for _ in range(4))
+        wsum = [0.0] * 3
+        for i, F, P, M, fallback in contacts:
+            F, P, M = F.tolist(), P.tolist(), M.tolist()
+            r = [P[0] - p_o[0], P[1] - p_o[1], P[2] - p_o[2]]
+            _add(f[i], F)
+            _add(mom[i], [r[1] * F[2] - r[2] * F[1] + M[0], r[2] * F[0] - r[0] * F[2] + M[1],
+                          r[0] * F[1] - r[1] * F[0] + M[2]])
+            if i < 0:
+                continue
+            w = math.sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2])
+            wsum[i] += w
+            _add(pw[i], [w * v for v in P])
+            _add(nw[i], [w * v for v in self._normal(R, p_o, P, fallback.tolist())])
+        out = np.zeros(SUMMARY_SIZE)
+        out[39:] = f[3] + mom[3]                    # row 3 is index -1: not a finger
+        for i in range(3):
+            if wsum[i] > 0:
+                out[_FIELDS[:, i]] = _finger_summary(f[i], pw[i], nw[i], mom[i], wsum[i], p_o)
+        return out
+
+
+# Where finger i's values sit in the summary: force, point, normal, normal
+# force, moment (13 entries).
+_FIELDS = np.array([[*range(3 * i, 3 * i + 3), *range(9 + 3 * i, 12 + 3 * i),
+                     *range(18 + 3 * i, 21 + 3 * i), 27 + i, *range(30 + 3 * i, 33 + 3 * i)]
+                    for i in range(3)]).T
+
+
+def _add(acc, v):
+    acc[0] += v[0]
+    acc[1] += v[1]
+    acc[2] += v[2]
+
+
+def _finger_summary(f, pw, nw, m_O, wsum, p_o):
+    """One held finger's force, centroid, unit normal, normal force and its
+    moment about the centroid (from the moment about p_o), as 13 floats."""
+    pt = [v / wsum for v in pw]
+    norm = math.sqrt(nw[0] * nw[0] + nw[1] * nw[1] + nw[2] * nw[2])
+    n = [v / norm for v in nw] if norm > 0 else [0.0, 0.0, 0.0]
+    r = [pt[0] - p_o[0], pt[1] - p_o[1], pt[2] - p_o[2]]
+    m = [m_O[0] - (r[1] * f[2] - r[2] * f[1]), m_O[1] - (r[2] * f[0] - r[0] * f[2]),
+         m_O[2] - (r[0] * f[1] - r[1] * f[0])]
+    return f + pt + n + [f[0] * n[0] + f[1] * n[1] + f[2] * n[2]] + m

@@ -87,14 +87,11 @@ class ExpectedContactTorque(LeafSystem):
         tau = np.zeros(8)
         if np.any(forces):
             q = self._x.Eval(context)[:8]
-            share = float(np.clip(self._share.Eval(context)[0], 0.0, 1.0))
+            share = min(max(float(self._share.Eval(context)[0]), 0.0), 1.0)
             f = (self._B @ forces + share * self._load).reshape(3, 3)
-            J = None if self._jacobians is None else self._jacobians(q)
-            for i, finger in enumerate(kin.FINGERS):
-                if np.any(f[i]):
-                    J_i = kin.fingertip_jacobian(q, finger, offset=kin.L_TIP_CENTER) \
-                        if J is None else J[i]
-                    tau += J_i.T @ f[i]
+            J = kin.tip_kinematics(q, offset=kin.L_TIP_CENTER)[1] \
+                if self._jacobians is None else self._jacobians(q)
+            tau = np.reshape(J, (9, 8)).T @ f.ravel()
         if self._map_of is not None:
             tau = self._map_of(self._clutch.Eval(context) > 0.5).T @ tau
         output.SetFromVector(tau)

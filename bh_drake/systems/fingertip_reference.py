@@ -4,6 +4,9 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from .. import kinematics as kin
 
+# The finger each joint belongs to (plant order).
+_FINGER_OF = np.array([i for i, f in enumerate(kin.FINGERS) for _ in kin.FINGER_JOINTS[f]])
+
 
 class FingertipReference(LeafSystem):
     r"""X_r per finger -> (q_r, v_r, a_r) for the joint-space controller.
@@ -32,6 +35,7 @@ class FingertipReference(LeafSystem):
         self._lo, self._hi = stroke
         self._p = np.asarray(p_touch, float).reshape(3, 3)
         self._n = np.asarray(normals, float).reshape(3, 3)
+        self._joints = tuple((f, np.array(kin.FINGER_JOINTS[f])) for f in kin.FINGERS)
         self._x = self.DeclareVectorInputPort("regulated_position", 3)
         self._v = self.DeclareVectorInputPort("regulated_rate", 3)
         self._a = self.DeclareVectorInputPort("regulated_acceleration", 3)
@@ -52,23 +56,20 @@ class FingertipReference(LeafSystem):
     def _calc(self, context, output: BasicVector):
         xr, vr, ar = self._x.Eval(context), self._v.Eval(context), self._a.Eval(context)
         inside = (xr > self._lo) & (xr < self._hi)
-        xr = np.clip(xr, self._lo, self._hi)
-        vr, ar = vr * inside, ar * inside
+        xr = np.minimum(np.maximum(xr, self._lo), self._hi)
+        P = self._p + xr[:, None] * self._n
         q = np.zeros(8)
-        v = np.zeros(8)
-        a = np.zeros(8)
-        for i, f in enumerate(kin.FINGERS):
-            idx = list(kin.FINGER_JOINTS[f])
-            p = self._p[i] + xr[i] * self._n[i]
+        for i, (f, idx) in enumerate(self._joints):
             # Within the planned stroke the in-limit branch exists (the plan
             # checked it); check_limits also picks that branch of the spread.
-            q[idx] = kin.inverse_kinematics(p, f, offset=kin.L_TIP_CENTER)
-        for i, f in enumerate(kin.FINGERS):
-            idx = list(kin.FINGER_JOINTS[f])
-            J = kin.fingertip_jacobian(q, f, offset=kin.L_TIP_CENTER)[:, idx]
-            # J^+ (least squares): F3's J is 3 x 2, with n in its plane.
-            JtJ, Jtn = J.T @ J, J.T @ self._n[i]
-            sol = np.linalg.solve(JtJ, Jtn)
-            v[idx] = sol * vr[i]
-            a[idx] = sol * ar[i]
-        output.SetFromVector(np.concatenate([q, v, a]))
+            q[idx] = kin.inverse_kinematics(P[i], f, offset=kin.L_TIP_CENTER)
+        J_all = kin.tip_kinematics(q, offset=kin.L_TIP_CENTER)[1]
+        sol = np.zeros(8)
+        for i, (_, idx) in enumerate(self._joints):
+            # J^+ n (least squares): F3's J is 3 x 2, with n in its plane.
+            J = J_all[i][:, idx]
+            sol[idx] = np.linalg.solve(J.T @ J, J.T @ self._n[i])
+        out = np.empty(24)
+        out[:8], out[8:16], out[16:] = q, sol * (vr * inside)[_FINGER_OF], \
+            sol * (ar * inside)[_FINGER_OF]
+        output.SetFromVector(out)

@@ -120,7 +120,6 @@ class ObjectSlidingModeController(LeafSystem):
         self._prev = self.DeclareVectorInputPort("previous_torque", 8)
         self._phase = self.DeclareVectorInputPort("phase", 1)
         self._blend = float(blend_time)
-        self._cache_key, self._cache_val = None, None
         # State: [latched (1), p0 (3), R0 (9), z (6), torque jump at the switch (8),
         # the latch time (1, s)]
         self.DeclareDiscreteState(np.zeros(28))
@@ -133,16 +132,10 @@ class ObjectSlidingModeController(LeafSystem):
         return self.get_output_port(0)
 
     def _errors(self, context, x):
-        # The discrete update and the output at one tick see the same inputs:
-        # compute the errors once per tick.
+        # The update and the output never see the same context (the update
+        # the state before a step, the output the state after it), so nothing
+        # is shared between them.
         obj = self._obj.Eval(context)
-        key = (context.get_time(), obj.tobytes(), x[:13].tobytes())
-        if self._cache_key == key:
-            return self._cache_val
-        self._cache_key, self._cache_val = key, self._compute_errors(context, x, obj)
-        return self._cache_val
-
-    def _compute_errors(self, context, x, obj):
         R = quaternion_to_rotation(obj[:4])
         p, w, v = obj[4:7], obj[7:10], obj[10:13]
         d = self._des.Eval(context)
@@ -188,12 +181,12 @@ class ObjectSlidingModeController(LeafSystem):
         p_c = self._pc.Eval(context).reshape(3, 3).copy()
         n_c = self._nc.Eval(context).reshape(3, 3).copy()
         m_c = self._mc.Eval(context).reshape(3, 3).copy()
-        for i, f in enumerate(kin.FINGERS):
-            if not np.any(n_c[i]):      # no contact this step: the planned normal at the tip
-                n_c[i] = self._n_plan[i]
-                p_c[i] = kin.fingertip_position(q, f, kin.L_TIP_CENTER) \
-                    + kin.TIP_RADIUS * n_c[i]
-                m_c[i] = 0.0
+        lost = ~n_c.any(axis=1)
+        if lost.any():                  # no contact this step: the planned normal at the tip
+            n_c[lost] = self._n_plan[lost]
+            p_c[lost] = kin.tip_kinematics(q, kin.L_TIP_CENTER)[0][lost] \
+                + kin.TIP_RADIUS * n_c[lost]
+            m_c[lost] = 0.0
         G = kin.grasp_matrix(p_c, p_o)
         # The measured wrench the commanded forces do not produce: the contacts'
         # moments about their points (N, N m about p_o, W).
@@ -212,7 +205,6 @@ class ObjectSlidingModeController(LeafSystem):
         qdd = both[:, 0] - self._k * (hand[8:] - both[:, 1])
         self._plant.SetPositionsAndVelocities(self._ctx, hand)
         self._plant.CalcForceElementsContribution(self._ctx, self._forces)
-        tau = self._plant.CalcInverseDynamics(self._ctx, qdd, self._forces) + J.T @ F_c
-        for i in range(3):                      # the moments load the distal links
-            tau += J_w[i].T @ m_c[i]
-        return tau
+        # The moments load the distal links: sum_i J_wi^T m_i.
+        return (self._plant.CalcInverseDynamics(self._ctx, qdd, self._forces) + J.T @ F_c
+                + J_w.reshape(9, 8).T @ m_c.ravel())

@@ -100,6 +100,7 @@ class SlidingModeJointController(LeafSystem):
         self._map_of = motor_map_of
         self._T = np.eye(nq) if motor_map_of is None else motor_map_of((True, True, True))
         self._P = np.eye(nq) if projection is None else np.asarray(projection, float)
+        self._joint_space = motor_map_of is None and projection is None
         self._n = n = self._T.shape[1]
         self._lam, self._k, self._alpha = float(lam), float(k), float(alpha)
         self._k1 = 1.5 * np.sqrt(self._alpha)
@@ -150,8 +151,10 @@ class SlidingModeJointController(LeafSystem):
         x = self._x.Eval(context)
         xd = self._xd.Eval(context)
         n, nq = self._n, self._T.shape[0]
-        e = self._P @ x[:nq] - xd[:n]
-        de = self._P @ x[nq:] - xd[n:]
+        if self._joint_space:       # P = I: skip the products every step
+            e, de = x[:nq] - xd[:n], x[nq:] - xd[n:]
+        else:
+            e, de = self._P @ x[:nq] - xd[:n], self._P @ x[nq:] - xd[n:]
         return x, e, de, de + self._lam * e
 
     def _update_integral(self, context, discrete_state):
@@ -161,8 +164,8 @@ class SlidingModeJointController(LeafSystem):
         discrete_state.set_value(self._z, z - L * np.sign(s) * self._dt)
         if self._law == "adaptive_super_twisting":
             rate = np.where(np.abs(s) > self._mu, self._rate_up, -self._rate_down)
-            discrete_state.set_value(
-                self._gain, np.clip(L + rate * self._dt, self._alpha, self._alpha_max))
+            L = np.minimum(np.maximum(L + rate * self._dt, self._alpha), self._alpha_max)
+            discrete_state.set_value(self._gain, L)
 
     def robust_term(self, e, de, s, z, gain=None):
         """w of the chosen law (rad/s^2), given errors, the integral state and
@@ -188,6 +191,10 @@ class SlidingModeJointController(LeafSystem):
                  + self.robust_term(e, de, s, z, L))
         self._plant.SetPositionsAndVelocities(self._context, x)
         self._plant.CalcForceElementsContribution(self._context, self._forces)
+        if self._joint_space:
+            output.SetFromVector(self._plant.CalcInverseDynamics(
+                self._context, a_cmd, self._forces))
+            return
         T = self._T if self._clutch is None else self._map_of(self._clutch.Eval(context) > 0.5)
         output.SetFromVector(T.T @ self._plant.CalcInverseDynamics(
             self._context, T @ a_cmd, self._forces))
