@@ -138,3 +138,23 @@ def test_report_of_a_sweep_with_no_rows_yet(tmp_path):
     assert doc["controllers"]["hosm"]["n"] == 0
     assert (tmp_path / "figures" / "robustness_map_hosm.png").is_file()
     assert list(load_results(tmp_path).columns) == columns(parse_spec(joints_spec()))
+
+
+@pytest.mark.parametrize("lo, hi, least", [(0.55, 1.8, 4), (1.4e5, 7.5e6, 4)])
+def test_log_axes_label_ticks_inside_the_data(lo, hi, least):
+    """A loguniform parameter's figure labels several ticks within the drawn
+    range, over a sub-decade range too (matplotlib's default labelled one)."""
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    from bh_drake.sweep.figures import _log_ticks
+    ax = Figure().subplots()
+    x = np.geomspace(lo, hi, 8)
+    ax.plot(x, np.ones_like(x))
+    ax.set_xscale("log")
+    _log_ticks(ax, x)
+    ax.figure.canvas.draw()
+    inside = [t for t in ax.xaxis.get_majorticklocs() if lo <= t <= hi]
+    labels = [t.get_text() for t in ax.get_xticklabels() if t.get_text()]
+    assert len(inside) >= least
+    assert len(labels) >= least

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, NullFormatter
 
 from .report import numeric_values, wilson_interval
 from .results import metric_names
@@ -170,13 +171,28 @@ def success_vs_parameter_figure(spec, df, p, path: Path) -> Path:
         ax.set_xticks(x, [str(v) for v in labels])
     elif p.kind == "loguniform" or (p.kind == "grid" and _geometric(x)):
         ax.set_xscale("log")
+        _log_ticks(ax, x)
     ax.set_xlabel(parameter_label(p.key))
     ax.set_ylabel("success rate (fraction)")
     ax.set_ylim(-0.05, 1.05)
-    ax.set_title(f"success vs {p.key} ({p.kind}; band: Wilson 95%)")
+    ax.set_title(f"success vs {p.key} ({p.kind}; band: Wilson 95%)", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return _save(fig, path)
+
+
+def _log_ticks(ax, x) -> None:
+    """Readable ticks on a log x axis: 1, 2 and 5 x each decade over wide
+    ranges, five geometric steps (2 significant digits) over narrow ones; the
+    default labels every minor tick of a sub-decade range and they overlap."""
+    lo, hi = np.nanmin(x), np.nanmax(x)
+    if np.log10(hi / lo) > 1.5:
+        ax.xaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    else:
+        ax.xaxis.set_major_locator(FixedLocator([float(f"{v:.2g}")
+                                                 for v in np.geomspace(lo, hi, 5)]))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.3g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
 
 
 def _geometric(x) -> bool:
