@@ -122,6 +122,9 @@ JOINT_UPPER = np.array([LIM_SPREAD[1], LIM_PROX[1], LIM_DIST[1]] * 2
 
 # Sign of the spread rotation about +z for F1/F2 (F2's axis is -z).
 _SPREAD_SIGN = {"f1": 1.0, "f2": -1.0}
+# (s, c) per finger: its plane's outward direction is u = (-s sin phi, c cos phi, 0);
+# F3 has no spread (phi = 0) and its plane faces -y.
+_PLANE = ((_SPREAD_SIGN["f1"], 1.0), (_SPREAD_SIGN["f2"], 1.0), (0.0, -1.0))
 _Z = np.array([0.0, 0.0, 1.0])
 
 
@@ -148,10 +151,8 @@ def _finger_angles(q: np.ndarray, finger: str):
 
 def _u(finger: str, phi: float) -> np.ndarray:
     """Horizontal unit direction of the finger plane (outward), palm frame."""
-    if finger == "f3":
-        return np.array([0.0, -1.0, 0.0])
-    s = _SPREAD_SIGN[finger]
-    return np.array([-s * np.sin(phi), np.cos(phi), 0.0])
+    s, c = _PLANE[FINGERS.index(finger)]
+    return np.array([-s * np.sin(phi), c * np.cos(phi), 0.0])
 
 
 def fingertip_position(q, finger: str, offset: float = L_DIST) -> np.ndarray:
@@ -201,7 +202,6 @@ def fingertip_jacobian(q, finger: str, offset: float = L_DIST) -> np.ndarray:
 
 _SPREAD_COLS = (FINGER_JOINTS["f1"][0], FINGER_JOINTS["f2"][0], None)
 _FLEX_COLS = tuple(FINGER_JOINTS[f][-2:] for f in FINGERS)
-_PLANE = ((_SPREAD_SIGN["f1"], 1.0), (_SPREAD_SIGN["f2"], 1.0), (0.0, -1.0))
 
 
 def tip_kinematics(q, offset: float = L_DIST):

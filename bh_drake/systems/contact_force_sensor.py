@@ -179,8 +179,7 @@ class ContactForceSensor(LeafSystem):
             F, P, M = F.tolist(), P.tolist(), M.tolist()
             r = [P[0] - p_o[0], P[1] - p_o[1], P[2] - p_o[2]]
             _add(f[i], F)
-            _add(mom[i], [r[1] * F[2] - r[2] * F[1] + M[0], r[2] * F[0] - r[0] * F[2] + M[1],
-                          r[0] * F[1] - r[1] * F[0] + M[2]])
+            _add(mom[i], [a + b for a, b in zip(_cross(r, F), M)])
             if i < 0:
                 continue
             w = math.sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2])
@@ -202,6 +201,11 @@ _FIELDS = np.array([[*range(3 * i, 3 * i + 3), *range(9 + 3 * i, 12 + 3 * i),
                     for i in range(3)]).T
 
 
+def _cross(a, b) -> list:
+    """a x b of two 3-sequences of floats, as a list."""
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
 def _add(acc, v):
     acc[0] += v[0]
     acc[1] += v[1]
@@ -215,6 +219,5 @@ def _finger_summary(f, pw, nw, m_O, wsum, p_o):
     norm = math.sqrt(nw[0] * nw[0] + nw[1] * nw[1] + nw[2] * nw[2])
     n = [v / norm for v in nw] if norm > 0 else [0.0, 0.0, 0.0]
     r = [pt[0] - p_o[0], pt[1] - p_o[1], pt[2] - p_o[2]]
-    m = [m_O[0] - (r[1] * f[2] - r[2] * f[1]), m_O[1] - (r[2] * f[0] - r[0] * f[2]),
-         m_O[2] - (r[0] * f[1] - r[1] * f[0])]
+    m = [a - b for a, b in zip(m_O, _cross(r, f))]
     return f + pt + n + [f[0] * n[0] + f[1] * n[1] + f[2] * n[2]] + m

@@ -100,7 +100,6 @@ class SlidingModeJointController(LeafSystem):
         self._map_of = motor_map_of
         self._T = np.eye(nq) if motor_map_of is None else motor_map_of((True, True, True))
         self._P = np.eye(nq) if projection is None else np.asarray(projection, float)
-        self._joint_space = motor_map_of is None and projection is None
         self._n = n = self._T.shape[1]
         self._lam, self._k, self._alpha = float(lam), float(k), float(alpha)
         self._k1 = 1.5 * np.sqrt(self._alpha)
@@ -151,10 +150,8 @@ class SlidingModeJointController(LeafSystem):
         x = self._x.Eval(context)
         xd = self._xd.Eval(context)
         n, nq = self._n, self._T.shape[0]
-        if self._joint_space:       # P = I: skip the products every step
-            e, de = x[:nq] - xd[:n], x[nq:] - xd[n:]
-        else:
-            e, de = self._P @ x[:nq] - xd[:n], self._P @ x[nq:] - xd[n:]
+        e = self._P @ x[:nq] - xd[:n]
+        de = self._P @ x[nq:] - xd[n:]
         return x, e, de, de + self._lam * e
 
     def _update_integral(self, context, discrete_state):
@@ -191,10 +188,6 @@ class SlidingModeJointController(LeafSystem):
                  + self.robust_term(e, de, s, z, L))
         self._plant.SetPositionsAndVelocities(self._context, x)
         self._plant.CalcForceElementsContribution(self._context, self._forces)
-        if self._joint_space:
-            output.SetFromVector(self._plant.CalcInverseDynamics(
-                self._context, a_cmd, self._forces))
-            return
         T = self._T if self._clutch is None else self._map_of(self._clutch.Eval(context) > 0.5)
         output.SetFromVector(T.T @ self._plant.CalcInverseDynamics(
             self._context, T @ a_cmd, self._forces))
