@@ -134,6 +134,34 @@ def test_internal_forces_exert_no_wrench_and_hold_each_normal(planned):
     assert max(tangential) == pytest.approx(10.0 * plan.friction_needed, abs=1e-6)
 
 
+# Two against one on a box face pair (the default box's planned contacts, m, W):
+# F1 and F2 side by side on one face, F3 opposite; the F1-F2 line lies in both
+# faces, so that squeeze has no normal component.
+TWO_AGAINST_ONE = (np.array([[-0.026, 0.028, 0.142], [0.026, 0.028, 0.142], [0.0, -0.012, 0.142]]),
+                   np.array([0.0, 0.008, 0.142]),
+                   np.array([[0.0, -1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 1.0, 0.0]]))
+
+
+def test_internal_forces_drop_the_squeeze_no_normal_can_carry():
+    """Two against one at targets it cannot balance (1:1:1): the F1-F2
+    squeeze carries no normal force, so its singular value is noise and must be
+    dropped, not inverted (inverting it gave 6e15 N), even a little above
+    rounding. F_I is then the balanced pattern nearest the targets, (a, b, a + b)
+    fitted to (10, 10, 10) by least squares: 20/3, 20/3, 40/3 N, with no wrench
+    and no squeeze."""
+    p_WC, p_WO, n_W = TWO_AGAINST_ONE
+    G = kin.grasp_matrix(p_WC, p_WO)
+    # F1's normal tilted by 1e-9 rad: the squeeze's singular value is then ~1e-9,
+    # above a default cutoff (~1e-15) and still meaningless.
+    n_W = n_W.copy()
+    n_W[0] = [1e-9, -1.0, 0.0]
+    f = internal_forces(G, n_W, np.array([10.0, 10.0, 10.0])).reshape(3, 3)
+    np.testing.assert_allclose(G @ f.ravel(), 0.0, atol=1e-9)
+    np.testing.assert_allclose([f[i] @ n_W[i] for i in range(3)], [20 / 3, 20 / 3, 40 / 3],
+                               atol=1e-9)
+    np.testing.assert_allclose(f[:, 0], 0.0, atol=1e-6)      # no F1-F2 squeeze along x
+
+
 def test_zyz_angles_and_Pi_of_eq_8():
     rng = np.random.default_rng(6)
     for _ in range(20):
