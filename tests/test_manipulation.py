@@ -66,3 +66,34 @@ def test_ctc_converges_with_exact_models():
     assert m["pos_final_mm"] < 1.0, m
     assert m["ori_final_rad"] < 0.01, m
     assert m["min_friction_margin_n"] > 0, m
+
+
+def test_the_bumpless_transfer_decays_with_time_alone():
+    """After the latch the output is the law plus the switch's torque jump times
+    exp(-(t - t_latch) / blend_time): with every input held, advancing the
+    context's time alone must move the output (time is among its prerequisites)."""
+    from bh_drake.grasp_setup import make_grasp_setup
+    from bh_drake.plant import make_controller_plant
+    from bh_drake.systems.object_sliding_mode_controller import ObjectSlidingModeController
+    cfg = load_config()
+    s = make_grasp_setup(cfg)
+    ctrl = ObjectSlidingModeController(
+        make_controller_plant(cfg), cfg.object.mass, 1e-4 * np.eye(3), 10.0, 10.0, 1.0, None,
+        cfg.plant.time_step, s.plan.n_W, blend_time=0.1)
+    ctx = ctrl.CreateDefaultContext()
+    inputs = {"hand_state": np.concatenate([s.plan.q_touch, np.zeros(8)]),
+              "object_state": np.concatenate([[1, 0, 0, 0], s.plan.p_WO, np.zeros(6)]),
+              "desired_motion": np.zeros(18), "contact_points": s.plan.p_WC.ravel(),
+              "contact_normals": s.plan.n_W.ravel(), "contact_moments": np.zeros(9),
+              "internal_force": s.force_targets, "previous_torque": np.zeros(8),
+              "phase": [2.0]}
+    for name, value in inputs.items():
+        ctrl.GetInputPort(name).FixValue(ctx, value)
+    jump = np.linspace(-0.5, 0.5, 8)
+    x = np.zeros(28)
+    x[0], x[1:4], x[4:13], x[19:27] = 1.0, s.plan.p_WO, np.eye(3).ravel(), jump
+    ctx.SetDiscreteState(x)
+    port = ctrl.get_output_port_generalized_force()
+    at_latch = port.Eval(ctx).copy()
+    ctx.SetTime(0.1)
+    np.testing.assert_allclose(at_latch - port.Eval(ctx), jump * (1 - np.exp(-1.0)), atol=1e-12)

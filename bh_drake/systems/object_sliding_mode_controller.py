@@ -124,9 +124,11 @@ class ObjectSlidingModeController(LeafSystem):
         # the latch time (1, s)]
         self.DeclareDiscreteState(np.zeros(28))
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
+        # Time too: the bumpless transfer's decay reads it.
         self.DeclareVectorOutputPort("generalized_force", 8, self._calc,
                                      prerequisites_of_calc={self.all_input_ports_ticket(),
-                                                            self.xd_ticket()})
+                                                            self.xd_ticket(),
+                                                            self.time_ticket()})
 
     def get_output_port_generalized_force(self):
         return self.get_output_port(0)
