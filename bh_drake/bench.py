@@ -195,16 +195,41 @@ def bench_sweep_rates() -> dict:
             "parallel_capacity": res["machine"]["parallel_capacity"]}
 
 
+def machine_speed(repeats: int = 3) -> dict:
+    """How fast this machine runs plain Python and small numpy calls right now
+    (best of ``repeats``), and its load: a machine of the same kind has been
+    measured twice as slow on one day as on another, so times from different
+    days compare only through these."""
+    loop, small = float("inf"), float("inf")
+    a = np.ones(3)
+    for _ in range(repeats):
+        start = time.perf_counter()
+        total = 0
+        for i in range(1_000_000):
+            total += i * i
+        loop = min(loop, time.perf_counter() - start)
+        start = time.perf_counter()
+        for _ in range(10_000):
+            a @ a
+        small = min(small, (time.perf_counter() - start) / 10_000)
+    return {"python_loop_1e6_s": loop, "numpy_small_call_us": 1e6 * small,
+            "load_average_1min": os.getloadavg()[0]}
+
+
 def run_bench(cfg: Config, out: Path) -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     doc = {"machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
-                       "platform": platform.platform()},
+                       "platform": platform.platform(), **machine_speed()},
            "config": to_dict(cfg), "joints": bench_joints(cfg),
            "pipeline": bench_pipeline(cfg), "finger_mesh_resolution": bench_resolution(cfg),
            "fast": bench_fast(cfg, out)}
     doc["sweep"] = {**bench_sweep_rates(), **bench_overhead(cfg)}
     (out / "bench.json").write_text(json.dumps(doc, indent=2) + "\n")
+    m = doc["machine"]
+    print(f"machine: {m['cpus']} cores, a 1e6-iteration Python loop "
+          f"{m['python_loop_1e6_s']:.3f} s, a small numpy call {m['numpy_small_call_us']:.2f} us, "
+          f"load {m['load_average_1min']:.2f}")
     print(f"joints ({cfg.duration} s simulated, best of 3)")
     print(f"{'controller':<12} {'RTF':>8} {'replay RTF':>11} {'x floor':>8} {'us/step':>8}")
     for name, row in doc["joints"]["rows"].items():
