@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, InputPortIndex
 from pydrake.systems.primitives import (
     Adder,
     ConstantVectorSource,
@@ -67,6 +67,18 @@ def add_loggers(builder, ports: dict, names, period: float) -> dict:
     """A VectorLogSink every ``period`` s on each port of ``ports`` named in ``names``."""
     return {name: LogVectorOutput(ports[name], builder, period) for name in names
             if name in ports}
+
+
+def AddLawSwitch(builder, name: str, outputs: dict, size: int):
+    """One of several laws' ``outputs`` ({law: port}), picked by the diagram's
+    input port ``name`` (GraspDiagram.select); a lone law is passed through."""
+    if len(outputs) == 1:
+        return next(iter(outputs.values()))
+    switch = builder.AddNamedSystem(f"{name}_switch", PortSwitch(size))
+    for law, port in outputs.items():
+        builder.Connect(port, switch.DeclareInputPort(law))
+    builder.ExportInput(switch.get_port_selector_input_port(), name)
+    return switch.get_output_port()
 
 
 def AddJointReference(builder, name: str, traj):
@@ -293,20 +305,21 @@ def AddPhaseSwitch(builder, supervisor, name: str, size: int, sources):
     return sw.get_output_port()
 
 
-def AddObjectController(builder, cfg: Config, setup: GraspSetup, law: str,
-                        station: HandStation, grip: GripChain, controller_plant,
-                        previous_torque, supervisor, moving: bool):
-    """The object-space controller ``law``, which takes over in phase 2 (just
-    before the support's withdrawal), and its desired motion X_do(t) relative
-    to the pose it latches then: still, or (``moving``) from setup.t_manip a
-    quintic lift and roll. Returns (its torque port, the desired-motion port)."""
+def AddObjectController(builder, cfg: Config, setup: GraspSetup, laws, station: HandStation,
+                        grip: GripChain, controller_plant, previous_torque, supervisor,
+                        moving: bool):
+    """The object-space controller, which takes over in phase 2 (just before the
+    support's withdrawal), and its desired motion X_do(t) relative to the pose
+    it latches then: still, or (``moving``) from setup.t_manip a quintic lift
+    and roll. ``laws``: one registry name, or several behind a PortSwitch whose
+    selector is the diagram's input port ``object_law`` (GraspDiagram.select;
+    a run of one of them equals its own diagram's: the others' outputs are not
+    read). Returns (its torque port, the desired-motion port)."""
     m = cfg.manipulation
     target = np.concatenate(object_motion(cfg)) if moving else np.zeros(6)
     traj = quintic_rise(np.zeros(6), target, m.move_time, setup.t_end(moving) + 1.0,
                         start_time=setup.t_manip)
     desired = builder.AddNamedSystem("desired_object_motion", TrajectorySource(traj, 2))
-    ctrl = builder.AddNamedSystem(f"object_{law}", registry.make(
-        "object", law, controller_plant, cfg))
     sources = {"hand_state": station.port("hand_state"),
                "object_state": station.port("object_state"),
                "desired_motion": desired.get_output_port(),
@@ -314,10 +327,16 @@ def AddObjectController(builder, cfg: Config, setup: GraspSetup, law: str,
                   ("contact_points", "contact_normals", "contact_moments")},
                "internal_force": grip.expected_forces, "previous_torque": previous_torque,
                "phase": supervisor.get_output_port_phase()}
-    for name, src in sources.items():
-        if ctrl.HasInputPort(name):
-            builder.Connect(src, ctrl.GetInputPort(name))
-    return ctrl.GetOutputPort("generalized_force"), desired.get_output_port()
+    laws = (laws,) if isinstance(laws, str) else tuple(laws)
+    torques = {}
+    for law in laws:
+        ctrl = builder.AddNamedSystem(f"object_{law}", registry.make(
+            "object", law, controller_plant, cfg))
+        for name, src in sources.items():
+            if ctrl.HasInputPort(name):
+                builder.Connect(src, ctrl.GetInputPort(name))
+        torques[law] = ctrl.GetOutputPort("generalized_force")
+    return AddLawSwitch(builder, "object_law", torques, 8), desired.get_output_port()
 
 
 @dataclass
@@ -329,10 +348,17 @@ class GraspDiagram:
     loggers: dict
     manipulation: str | None = None
     hooks: list = field(default_factory=list)     # simulate(hooks=): the BH8-280's clutches
+    laws: dict = field(default_factory=dict)   # {input port: the laws it picks from}
 
     @property
     def t_end(self) -> float:
         return self.setup.t_end(self.manipulation is not None)
+
+    def select(self, context, port: str, law: str) -> None:
+        """Fixes the input port ``port`` (object_law) of the root ``context`` to
+        ``law``."""
+        index = InputPortIndex(self.laws[port].index(law) + 1)     # 0 is the selector
+        self.diagram.GetInputPort(port).FixValue(context, index)
 
 
 GRASP_LOGS = ("state", "object_state", "normal_forces", "contact_forces", "contact_normals",
@@ -341,7 +367,8 @@ GRASP_LOGS = ("state", "object_state", "normal_forces", "contact_forces", "conta
 
 
 def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", meshcat=None,
-                        manipulation: str | None = None, log=GRASP_LOGS) -> GraspDiagram:
+                        manipulation: str | tuple | None = None, log=GRASP_LOGS
+                        ) -> GraspDiagram:
     """Approach -> grasp on the pedestal (Fig 8) [-> manipulate (Figs 6-7)].
 
     Phase 0 (approach): joint HOSM tracks a quintic from rest at 0 to the
@@ -355,8 +382,14 @@ def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", mes
     force from the same chain; a PortSwitch hands it the torque. With
     grasp.hold_controller = "none" the grip chain alone holds it. The
     PhaseSupervisor (discrete state) picks every switch. Disturbance and
-    ``uncertainty.mass_scale`` apply throughout.
+    ``uncertainty.mass_scale`` apply throughout. A tuple ``manipulation`` puts
+    each of those object laws in the diagram, picked by its input port
+    ``object_law`` (GraspDiagram.select): experiments.manipulate's
+    simulate_manipulations shares their runs up to phase 2.
     """
+    laws = (manipulation,) if isinstance(manipulation, str) or manipulation is None \
+        else tuple(manipulation)
+    manipulation = laws[0]
     if cfg.hand.model == "bh8_280":
         from .bh8_diagrams import build_bh8_grasp_diagram
         return build_bh8_grasp_diagram(cfg, setup, grasp, meshcat, log)
@@ -366,8 +399,8 @@ def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", mes
     placement = ObjectPlacement(setup.object_size, plan.p_WO, setup.pedestal_height)
     station = AddHandStation(builder, cfg, placement, meshcat)
     hand_state = station.port("hand_state")
-    object_law = manipulation or (None if cfg.grasp.hold_controller == "none"
-                                  else cfg.grasp.hold_controller)
+    object_law = laws if manipulation else (None if cfg.grasp.hold_controller == "none"
+                                            else cfg.grasp.hold_controller)
     moving = manipulation is not None
     starts = [0.0, setup.t_grasp] + ([setup.takeover(moving)] if object_law else [])
     supervisor = builder.AddNamedSystem("phase_supervisor",
@@ -392,4 +425,4 @@ def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", mes
                     ("object_state", "normal_forces", "contact_forces", "contact_normals")})
     loggers = add_loggers(builder, ports, log, cfg.plant.time_step)
     return GraspDiagram(builder.Build(), station, controller_plant, setup, loggers,
-                        manipulation)
+                        manipulation, laws={"object_law": laws} if len(laws) > 1 else {})

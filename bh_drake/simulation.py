@@ -8,7 +8,12 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.analysis import (
+    ApplySimulatorConfig,
+    InitializeParams,
+    Simulator,
+    SimulatorConfig,
+)
 from pydrake.systems.framework import EventStatus
 
 _QUIET = [False]
@@ -19,12 +24,14 @@ def set_quiet(quiet: bool) -> None:
     _QUIET[0] = bool(quiet)
 
 
-def progress_bar(total: float, label: str):
-    """A tqdm bar of simulated seconds on stderr, or None when it is not shown."""
+def progress_bar(total: float, label: str, start: float = 0.0):
+    """A tqdm bar of simulated seconds on stderr (from ``start`` to ``total``),
+    or None when it is not shown."""
     if _QUIET[0] or not sys.stderr.isatty():
         return None
     from tqdm import tqdm
-    return tqdm(total=round(total, 3), desc=label, unit="sim s", file=sys.stderr,
+    return tqdm(total=round(total, 3), initial=round(start, 3), desc=label, unit="sim s",
+                file=sys.stderr,
                 leave=False, bar_format="{desc}: {n:.2f}/{total:.2f} sim s {bar} "
                                         "[{elapsed}<{remaining}]")
 
@@ -42,8 +49,10 @@ class SimResult:
         return self.simulator.get_context()
 
 
-def _monitor(plant, checks, check_every: int, bar, hooks=()):
-    count = [0]
+def _monitor(plant, checks, check_every: int, bar, hooks=(), count=None):
+    # count: the monitor's calls so far, one per step and one at Initialize (a
+    # branch carries its prefix's on, so the checks fall on the same steps).
+    count = [0] if count is None else count
 
     def monitor(root_context):
         for hook in hooks:
@@ -82,23 +91,102 @@ def simulate(diagram, duration: float, plant, checks: list[Callable] = (),
     initialization) before the checks, may change the context's parameters and
     locks for the next step (bh8.TransmissionSync switches the BH8-280's clutches).
     """
-    simulator = Simulator(diagram, context) if context is not None else Simulator(diagram)
-    if config is not None:
-        ApplySimulatorConfig(config, simulator)
-    root = simulator.get_mutable_context()
-    bar = progress_bar(duration, label)
-    simulator.set_monitor(_monitor(plant, checks, check_every, bar, hooks))
-    simulator.Initialize()
-    start = time.perf_counter()
-    try:
-        simulator.AdvanceTo(duration)
-        ok, msg = True, ""
-    except RuntimeError as e:
-        ok, msg = False, _monitor_message(str(e))
-    finally:
-        if bar is not None:
-            bar.close()
-    return SimResult(ok, root.get_time(), time.perf_counter() - start, msg, simulator)
+    run = _Run(diagram, plant, checks, check_every, config, hooks, context)
+    return run.advance(duration, label)
+
+
+def simulate_branches(diagram, t_fork: float, duration: float, plant, branches: dict,
+                      checks: list[Callable] = (), check_every: int = 10,
+                      config: SimulatorConfig | None = None, label: str = "") -> dict:
+    """One simulation up to ``t_fork`` s, then one per branch to ``duration``:
+    {name: SimResult}. ``branches`` is {name: select}, ``select(context)``
+    setting what tells the branches apart (a fixed input, a parameter) in the
+    root context; the first is selected from the start (SharedPrefix)."""
+    names = list(branches)
+    prefix = SharedPrefix(diagram, t_fork, plant, branches[names[0]], checks, check_every,
+                          config, label)
+    return {name: prefix.branch(duration, branches[name], label=f"{label} {name}")
+            for name in names}
+
+
+class SharedPrefix:
+    """A simulation of ``diagram`` up to ``t_fork`` s (the monitor of
+    ``simulate``; ``select(context)`` applied first), from which branches go on.
+
+    A branch equals ``simulate`` of its own selection from t = 0 to the bit
+    provided nothing the selection sets is read before ``t_fork``
+    (tests/test_manipulation.py checks it on the manipulate experiment). Its
+    monitor's count carries on, so the checks fall on the same steps. A prefix
+    that stops early is every branch's result, and a branch's ``wall_time``
+    counts the shared part too. ``result``: the prefix's SimResult. (A
+    prefix's state cannot go on in another diagram: the plant's sampled
+    contact results name its own SceneGraph's geometry ids.)"""
+
+    def __init__(self, diagram, t_fork: float, plant, select=None, checks=(),
+                 check_every: int = 10, config: SimulatorConfig | None = None,
+                 label: str = ""):
+        context = diagram.CreateDefaultContext()
+        if select is not None:
+            select(context)
+        self._diagram, self._plant = diagram, plant
+        self._args = (checks, check_every, config)
+        self._run = _Run(diagram, plant, checks, check_every, config, (), context)
+        self.result = self._run.advance(t_fork, f"{label} (shared)")
+
+    def branch(self, duration: float, select=None, label: str = "") -> SimResult:
+        """Goes on to ``duration`` from a clone of the prefix's context (the
+        loggers' data with it), ``select`` applied."""
+        if not self.result.ok:
+            return self.result
+        context = self._run.context.Clone()
+        if select is not None:
+            select(context)
+        plant, (checks, check_every, config) = self._plant, self._args
+        run = _Run(self._diagram, plant, checks, check_every, config, (), context,
+                   count=self._run.count[0] - 1)
+        res = run.advance(duration, label)
+        res.wall_time += self.result.wall_time
+        return res
+
+
+class _Run:
+    """A Simulator with the monitor of ``simulate``, advanced in segments."""
+
+    def __init__(self, diagram, plant, checks, check_every, config, hooks, context=None,
+                 count=None):
+        self.simulator = Simulator(diagram, context) if context is not None \
+            else Simulator(diagram)
+        self.context = self.simulator.get_mutable_context()
+        t = self.context.get_time()
+        if config is not None:
+            ApplySimulatorConfig(config, self.simulator)
+        if count is not None:               # a branch: not back to config.start_time
+            self.context.SetTime(t)
+        self.count = [0 if count is None else count]
+        self._monitor_args = (plant, checks, check_every, hooks)
+        # A branch's context is mid-run: its initialization events have run.
+        self._branch, self._initialized, self._wall = count is not None, False, 0.0
+
+    def advance(self, t: float, label: str = "") -> SimResult:
+        plant, checks, check_every, hooks = self._monitor_args
+        bar = progress_bar(t, label, self.context.get_time())
+        self.simulator.set_monitor(_monitor(plant, checks, check_every, bar, hooks,
+                                            self.count))
+        if not self._initialized:
+            self.simulator.Initialize(
+                InitializeParams(suppress_initialization_events=self._branch))
+            self._initialized = True
+        start = time.perf_counter()
+        try:
+            self.simulator.AdvanceTo(t)
+            ok, msg = True, ""
+        except RuntimeError as e:
+            ok, msg = False, _monitor_message(str(e))
+        finally:
+            if bar is not None:
+                bar.close()
+        self._wall += time.perf_counter() - start
+        return SimResult(ok, self.context.get_time(), self._wall, msg, self.simulator)
 
 
 def _monitor_message(text: str) -> str:

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from bh_drake.config import load_config
-from bh_drake.experiments.manipulate import simulate_manipulation
+from bh_drake.experiments.manipulate import simulate_manipulation, simulate_manipulations
 
 CASES = {
     "default_box": [],                                    # mass_scale 1.3, 0.1 kg
@@ -17,7 +17,7 @@ CASES = {
 @pytest.fixture(scope="module", params=list(CASES))
 def manip_runs(request):
     cfg = load_config(overrides=CASES[request.param])
-    return request.param, cfg, {c: simulate_manipulation(cfg, c) for c in ("hosm", "ctc")}
+    return request.param, cfg, simulate_manipulations(cfg, ("hosm", "ctc"))
 
 
 def test_hosm_reaches_the_target_pose(manip_runs):
@@ -51,6 +51,29 @@ def test_the_object_really_left_the_pedestal(manip_runs):
     i0 = np.searchsorted(run.t, run.setup.t_manip)
     assert z[-1] - z[i0] == pytest.approx(cfg.manipulation.lift, abs=1e-3)
     assert set(np.unique(run.phase)) == {0.0, 1.0, 2.0}
+
+
+def test_the_shared_prefix_runs_equal_each_laws_own_diagram():
+    """simulate_manipulations (one diagram with both laws behind a switch, one
+    simulation until just before the hand-over, then one per law) gives each
+    law's simulate_manipulation run to the bit: every log, metric and status.
+    The fast preset with a short motion keeps it cheap; the fork is the same."""
+    import dataclasses
+    cfg = load_config("fast", overrides=["manipulation.move_time=0.3",
+                                         "manipulation.hold_time=0.1"])
+    shared = simulate_manipulations(cfg, ("hosm", "ctc"))
+    for law in ("hosm", "ctc"):
+        own = simulate_manipulation(cfg, law)
+        got = shared[law]
+        assert got.status.ok and got.status.t_end == own.status.t_end
+        assert got.metrics == own.metrics, law
+        for f in dataclasses.fields(own.grasp):
+            mine, theirs = getattr(got.grasp, f.name), getattr(own.grasp, f.name)
+            if isinstance(theirs, np.ndarray):
+                assert mine.shape == theirs.shape and np.array_equal(mine, theirs), (law, f.name)
+        assert np.array_equal(got.e_p, own.e_p) and np.array_equal(got.e_R, own.e_R)
+    # The laws did part after the fork.
+    assert shared["hosm"].metrics["pos_final_mm"] != shared["ctc"].metrics["pos_final_mm"]
 
 
 def test_ctc_converges_with_exact_models():

@@ -5,7 +5,7 @@ import pytest
 from bh_drake.config import load_config
 from bh_drake.diagrams import build_joint_tracking_diagram
 from bh_drake.metrics import joint_metrics
-from bh_drake.simulation import simulate
+from bh_drake.simulation import simulate, simulate_branches
 
 
 def test_joint_metrics_on_a_known_response():
@@ -38,3 +38,32 @@ def test_a_failing_check_stops_the_run_and_keeps_the_logs():
     log = jd.loggers["state"].FindLog(res.context)
     assert 200 < log.num_samples() < 300
     assert np.all(np.isfinite(log.data()))
+
+
+def test_a_branch_goes_on_as_the_unbroken_run_would():
+    """simulate_branches: each branch, forked at 0.2 s, stops on the same step
+    as one unbroken run (the monitor's count carries on: the checks fall on
+    every 10th step), with the same logs (a branch's hold the fork's sample
+    twice, equal)."""
+    cfg = load_config(overrides=["duration=0.6"])
+    jd = build_joint_tracking_diagram(cfg, "hosm")
+
+    def late(plant, ctx):
+        return "object dropped" if ctx.get_time() >= 0.2537 else ""
+
+    whole = simulate(jd.diagram, cfg.duration, jd.station.plant, checks=[late])
+    selected = []
+    runs = simulate_branches(jd.diagram, 0.2, cfg.duration, jd.station.plant,
+                             {"a": selected.append, "b": selected.append}, checks=[late])
+    assert len({id(c) for c in selected}) == 3     # the prefix's, then a clone each
+    log = jd.loggers["state"]
+    want = log.FindLog(whole.context)
+    assert not whole.ok and whole.t_end == pytest.approx(0.259)
+    for name, res in runs.items():
+        assert (res.ok, res.message, res.t_end) == (whole.ok, whole.message, whole.t_end)
+        got = log.FindLog(res.context)
+        t = got.sample_times()
+        keep = np.r_[True, np.diff(t) > 0]
+        assert len(t) - keep.sum() == 1, name
+        assert np.array_equal(t[keep], want.sample_times())
+        assert np.array_equal(got.data()[:, keep], want.data())

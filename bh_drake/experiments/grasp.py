@@ -90,18 +90,32 @@ def simulate_grasp(cfg: Config, mode: str, meshcat=None, replay_path=None,
     gd = build_grasp_diagram(cfg, setup, mode, meshcat, manipulation)
     start_recording(meshcat)
     label = f"grasp {mode}" if manipulation is None else f"manipulate {manipulation}"
+    res = simulate(gd.diagram, gd.t_end, gd.station.plant, config=cfg.simulator, label=label,
+                   checks=[drop_check(cfg, setup)], hooks=gd.hooks)
+    if replay_path is not None:
+        write_replay(meshcat, replay_path)
+    return grasp_run(cfg, gd, mode, res)
+
+
+def drop_check(cfg: Config, setup: GraspSetup):
+    """The run's object_drop_check, from half a second into the grasp on."""
     tips = None
     if cfg.hand.model == "bh8_280":
         from ..bh8_grasp import kinematics
         tips = kinematics().tip_centers
-    res = simulate(gd.diagram, gd.t_end, gd.station.plant, config=cfg.simulator, label=label,
-                   checks=[object_drop_check(setup.plan, cfg.grasp.drop_distance,
-                                             setup.t_grasp + 0.5, tips)], hooks=gd.hooks)
-    if replay_path is not None:
-        write_replay(meshcat, replay_path)
+    return object_drop_check(setup.plan, cfg.grasp.drop_distance, setup.t_grasp + 0.5, tips)
+
+
+def grasp_run(cfg: Config, gd, mode: str, res) -> GraspRun:
+    """The GraspRun of simulation ``res`` of grasp diagram ``gd`` (its loggers'
+    data in ``res``'s context): logs and grasp metrics."""
+    setup, manipulation = gd.setup, gd.manipulation
     logs = {name: lg.FindLog(res.context) for name, lg in gd.loggers.items()}
-    data = {name: log.data().T.copy() for name, log in logs.items()}
-    t = logs["normal_forces"].sample_times().copy()
+    t = logs["normal_forces"].sample_times()
+    # A branch of simulate_branches logs the sample at its fork twice (equal).
+    keep = np.r_[True, np.diff(t) > 0]
+    data = {name: log.data().T[keep] for name, log in logs.items()}
+    t = t[keep]
     fn = data["normal_forces"]
     f, n = data["contact_forces"].reshape(-1, 3, 3), data["contact_normals"].reshape(-1, 3, 3)
     ft = np.linalg.norm(f - fn[:, :, None] * n, axis=2)

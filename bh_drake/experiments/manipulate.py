@@ -1,6 +1,7 @@
 """Object manipulation with object-space HOSM vs CTC (the paper's Figs 6-7)."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -8,8 +9,10 @@ import numpy as np
 
 from .. import plots
 from ..config import Config
+from ..diagrams import build_grasp_diagram
 from ..grasp_setup import GraspSetup, make_grasp_setup
 from ..metrics import manipulation_metrics, object_tracking_errors, torque_metrics
+from ..simulation import SharedPrefix
 from .common import (
     copy_first_replay,
     raise_if_failed,
@@ -19,7 +22,7 @@ from .common import (
     save_logs,
     write_metrics,
 )
-from .grasp import GraspRun, setup_summary, simulate_grasp
+from .grasp import GraspRun, drop_check, grasp_run, setup_summary, simulate_grasp
 
 
 @dataclass
@@ -43,6 +46,36 @@ def simulate_manipulation(cfg: Config, controller: str, meshcat=None, replay_pat
     """Approach -> grasp (AFIM) -> manipulate with object-space ``controller``."""
     run = simulate_grasp(cfg, "afim", meshcat, replay_path, manipulation=controller,
                          setup=setup)
+    return _manipulation_run(cfg, controller, run)
+
+
+def simulate_manipulations(cfg: Config, controllers, setup: GraspSetup | None = None) -> dict:
+    """{controller: ManipulationRun} of each object-space law in ``controllers``,
+    equal to simulate_manipulation's runs to the bit, with the part before the
+    hand-over simulated once: until phase 2 the torque switch does not read the
+    object law, so every law's run is the same up to there. One diagram holds
+    all the laws behind a switch (build_grasp_diagram); the run forks a step
+    before phase 2 (simulation.SharedPrefix). The BH8-280 and a single law run
+    on their own."""
+    controllers = list(dict.fromkeys(controllers))
+    setup = setup or make_grasp_setup(cfg)
+    if len(controllers) < 2 or cfg.hand.model != "paper":
+        return {c: simulate_manipulation(cfg, c, setup=setup) for c in controllers}
+    gd = build_grasp_diagram(cfg, setup, "afim", manipulation=tuple(controllers))
+    dt = cfg.plant.time_step
+    t_fork = dt * (math.floor(setup.takeover(True) / dt + 1e-6) - 1)
+    select = {c: (lambda context, c=c: gd.select(context, "object_law", c)) for c in controllers}
+    prefix = SharedPrefix(gd.diagram, t_fork, gd.station.plant, select[controllers[0]],
+                          [drop_check(cfg, setup)], config=cfg.simulator, label="manipulate")
+    runs = {c: _manipulation_run(cfg, c, grasp_run(cfg, gd, "afim", prefix.branch(
+        gd.t_end, select[c], label=f"manipulate {c}"))) for c in controllers}
+    first = runs[controllers[0]].grasp
+    if np.any(first.phase[first.t <= t_fork + 1e-9] >= 2):
+        raise RuntimeError(f"phase 2 began before the fork at t={t_fork:.4f} s")
+    return runs
+
+
+def _manipulation_run(cfg: Config, controller: str, run: GraspRun) -> ManipulationRun:
     t_manip = run.setup.t_manip
     # Errors against X_do relative to the pose the controller latched when it took
     # over (before the support's withdrawal); the metrics' window is the motion and hold.
@@ -72,8 +105,10 @@ def run_manipulate(cfg: Config, out: Path | str | None = None, meshcat=None,
         from ..bh8_grasp import check_motion
         check_motion(cfg, setup)
     names = cfg.manipulation.controllers
-    runs = runs or {n: simulate_manipulation(cfg, n, meshcat, replay_path(out, meshcat, n),
-                                             setup) for n in names}
+    if not runs:
+        runs = simulate_manipulations(cfg, names, setup) if meshcat is None else {
+            n: simulate_manipulation(cfg, n, meshcat, replay_path(out, meshcat, n), setup)
+            for n in names}
     copy_first_replay(out, meshcat, names)
     if out is None:
         return runs

@@ -33,17 +33,22 @@ def simulate_all(presets: dict, workers: int | None = None) -> dict:
     """Every (preset, experiment, controller) run at once on the local Dask
     cluster (bh_drake.sweep.engine.run_tasks; each builds its own diagram from
     plain data, so the runs equal a serial loop's): {(preset, experiment):
-    {controller: run}}. The longest experiments go first."""
+    {controller: run}}. A preset's manipulate runs are one task, which
+    simulates their shared part (until the hand-over) once
+    (sample.simulate_plain_group). The longest tasks go first."""
     from ..config import to_dict
     from ..sweep.engine import run_tasks
-    tasks = [(label, name, ctrl, to_dict(cfg))
-             for name in ("manipulate", "grasp", "joints") for label, cfg in presets.items()
-             for ctrl in getattr(getattr(cfg, CONTROLLERS[name][0]), CONTROLLERS[name][1])]
-    results = run_tasks("bh_drake.experiments.sample:simulate_plain",
-                        [(name, config, ctrl) for _, name, ctrl, config in tasks], workers)
+    tasks = []
+    for name in ("manipulate", "grasp", "joints"):
+        for label, cfg in presets.items():
+            names = list(getattr(getattr(cfg, CONTROLLERS[name][0]), CONTROLLERS[name][1]))
+            groups = [names] if name == "manipulate" else [[c] for c in names]
+            tasks += [(label, name, group, to_dict(cfg)) for group in groups]
+    results = run_tasks("bh_drake.experiments.sample:simulate_plain_group",
+                        [(name, config, group) for _, name, group, config in tasks], workers)
     runs = {}
-    for (label, name, ctrl, _), run in zip(tasks, results):
-        runs.setdefault((label, name), {})[ctrl] = run
+    for (label, name, _, _), group_runs in zip(tasks, results):
+        runs.setdefault((label, name), {}).update(group_runs)
     return runs
 
 

@@ -44,13 +44,19 @@ def run_sample(experiment: str, config: dict, controller: str, meshcat=None,
             "wall_s": run.status.wall_time, **run.metrics}
 
 
-def simulate_plain(experiment: str, config: dict, controller: str):
-    """The typed run (JointRun, GraspRun or ManipulationRun: plain dataclasses
-    of numpy arrays, picklable) of one controller, from plain config data."""
+def simulate_plain_group(experiment: str, config: dict, controllers: list) -> dict:
+    """{controller: typed run} of several controllers of one experiment, from
+    plain config data (each a plain dataclass of numpy arrays, picklable),
+    equal to each one's own run: the manipulate experiment's share their
+    part before the hand-over (manipulate.simulate_manipulations)."""
     from ..config import from_dict
     from ..simulation import set_quiet
     set_quiet(True)
-    return _simulate(experiment, from_dict(config), controller, None)
+    cfg = from_dict(config)
+    if experiment == "manipulate":
+        from .manipulate import simulate_manipulations
+        return simulate_manipulations(cfg, controllers)
+    return {c: _simulate(experiment, cfg, c, None) for c in controllers}
 
 
 def _simulate(experiment, cfg, controller, meshcat):
