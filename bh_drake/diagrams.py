@@ -71,7 +71,7 @@ def add_loggers(builder, ports: dict, names, period: float) -> dict:
 
 def AddLawSwitch(builder, name: str, outputs: dict, size: int):
     """One of several laws' ``outputs`` ({law: port}), picked by the diagram's
-    input port ``name`` (GraspDiagram.select); a lone law is passed through."""
+    input port ``name``; a lone law is passed through."""
     if len(outputs) == 1:
         return next(iter(outputs.values()))
     switch = builder.AddNamedSystem(f"{name}_switch", PortSwitch(size))
@@ -312,7 +312,7 @@ def AddObjectController(builder, cfg: Config, setup: GraspSetup, laws, station: 
     support's withdrawal), and its desired motion X_do(t) relative to the pose
     it latches then: still, or (``moving``) from setup.t_manip a quintic lift
     and roll. ``laws``: one registry name, or several behind a PortSwitch whose
-    selector is the diagram's input port ``object_law`` (GraspDiagram.select;
+    selector is the diagram's input port ``object_law`` (GraspDiagram.select_law;
     a run of one of them equals its own diagram's: the others' outputs are not
     read). Returns (its torque port, the desired-motion port)."""
     m = cfg.manipulation
@@ -348,17 +348,16 @@ class GraspDiagram:
     loggers: dict
     manipulation: str | None = None
     hooks: list = field(default_factory=list)     # simulate(hooks=): the BH8-280's clutches
-    laws: dict = field(default_factory=dict)   # {input port: the laws it picks from}
+    laws: tuple = ()             # the object laws the input port object_law picks from
 
     @property
     def t_end(self) -> float:
         return self.setup.t_end(self.manipulation is not None)
 
-    def select(self, context, port: str, law: str) -> None:
-        """Fixes the input port ``port`` (object_law) of the root ``context`` to
-        ``law``."""
-        index = InputPortIndex(self.laws[port].index(law) + 1)     # 0 is the selector
-        self.diagram.GetInputPort(port).FixValue(context, index)
+    def select_law(self, context, law: str) -> None:
+        """Fixes the input port object_law of the root ``context`` to ``law``."""
+        index = InputPortIndex(self.laws.index(law) + 1)     # 0 is the selector
+        self.diagram.GetInputPort("object_law").FixValue(context, index)
 
 
 GRASP_LOGS = ("state", "object_state", "normal_forces", "contact_forces", "contact_normals",
@@ -384,7 +383,7 @@ def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", mes
     PhaseSupervisor (discrete state) picks every switch. Disturbance and
     ``uncertainty.mass_scale`` apply throughout. A tuple ``manipulation`` puts
     each of those object laws in the diagram, picked by its input port
-    ``object_law`` (GraspDiagram.select): experiments.manipulate's
+    ``object_law`` (GraspDiagram.select_law): experiments.manipulate's
     simulate_manipulations shares their runs up to phase 2.
     """
     laws = (manipulation,) if isinstance(manipulation, str) or manipulation is None \
@@ -425,4 +424,4 @@ def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", mes
                     ("object_state", "normal_forces", "contact_forces", "contact_normals")})
     loggers = add_loggers(builder, ports, log, cfg.plant.time_step)
     return GraspDiagram(builder.Build(), station, controller_plant, setup, loggers,
-                        manipulation, laws={"object_law": laws} if len(laws) > 1 else {})
+                        manipulation, laws=laws if len(laws) > 1 else ())

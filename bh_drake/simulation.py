@@ -95,20 +95,6 @@ def simulate(diagram, duration: float, plant, checks: list[Callable] = (),
     return run.advance(duration, label)
 
 
-def simulate_branches(diagram, t_fork: float, duration: float, plant, branches: dict,
-                      checks: list[Callable] = (), check_every: int = 10,
-                      config: SimulatorConfig | None = None, label: str = "") -> dict:
-    """One simulation up to ``t_fork`` s, then one per branch to ``duration``:
-    {name: SimResult}. ``branches`` is {name: select}, ``select(context)``
-    setting what tells the branches apart (a fixed input, a parameter) in the
-    root context; the first is selected from the start (SharedPrefix)."""
-    names = list(branches)
-    prefix = SharedPrefix(diagram, t_fork, plant, branches[names[0]], checks, check_every,
-                          config, label)
-    return {name: prefix.branch(duration, branches[name], label=f"{label} {name}")
-            for name in names}
-
-
 class SharedPrefix:
     """A simulation of ``diagram`` up to ``t_fork`` s (the monitor of
     ``simulate``; ``select(context)`` applied first), from which branches go on.

@@ -5,7 +5,7 @@ import pytest
 from bh_drake.config import load_config
 from bh_drake.diagrams import build_joint_tracking_diagram
 from bh_drake.metrics import joint_metrics
-from bh_drake.simulation import simulate, simulate_branches
+from bh_drake.simulation import SharedPrefix, simulate
 
 
 def test_joint_metrics_on_a_known_response():
@@ -41,7 +41,7 @@ def test_a_failing_check_stops_the_run_and_keeps_the_logs():
 
 
 def test_a_branch_goes_on_as_the_unbroken_run_would():
-    """simulate_branches: each branch, forked at 0.2 s, stops on the same step
+    """SharedPrefix: each branch, forked at 0.2 s, stops on the same step
     as one unbroken run (the monitor's count carries on: the checks fall on
     every 10th step), with the same logs (a branch's hold the fork's sample
     twice, equal)."""
@@ -53,8 +53,8 @@ def test_a_branch_goes_on_as_the_unbroken_run_would():
 
     whole = simulate(jd.diagram, cfg.duration, jd.station.plant, checks=[late])
     selected = []
-    runs = simulate_branches(jd.diagram, 0.2, cfg.duration, jd.station.plant,
-                             {"a": selected.append, "b": selected.append}, checks=[late])
+    prefix = SharedPrefix(jd.diagram, 0.2, jd.station.plant, selected.append, checks=[late])
+    runs = {name: prefix.branch(cfg.duration, selected.append) for name in ("a", "b")}
     assert len({id(c) for c in selected}) == 3     # the prefix's, then a clone each
     log = jd.loggers["state"]
     want = log.FindLog(whole.context)

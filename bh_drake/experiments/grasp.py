@@ -112,7 +112,7 @@ def grasp_run(cfg: Config, gd, mode: str, res) -> GraspRun:
     setup, manipulation = gd.setup, gd.manipulation
     logs = {name: lg.FindLog(res.context) for name, lg in gd.loggers.items()}
     t = logs["normal_forces"].sample_times()
-    # A branch of simulate_branches logs the sample at its fork twice (equal).
+    # A SharedPrefix branch logs the sample at its fork twice (equal).
     keep = np.r_[True, np.diff(t) > 0]
     data = {name: log.data().T[keep] for name, log in logs.items()}
     t = t[keep]

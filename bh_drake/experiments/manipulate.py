@@ -64,7 +64,7 @@ def simulate_manipulations(cfg: Config, controllers, setup: GraspSetup | None = 
     gd = build_grasp_diagram(cfg, setup, "afim", manipulation=tuple(controllers))
     dt = cfg.plant.time_step
     t_fork = dt * (math.floor(setup.takeover(True) / dt + 1e-6) - 1)
-    select = {c: (lambda context, c=c: gd.select(context, "object_law", c)) for c in controllers}
+    select = {c: (lambda context, c=c: gd.select_law(context, c)) for c in controllers}
     prefix = SharedPrefix(gd.diagram, t_fork, gd.station.plant, select[controllers[0]],
                           [drop_check(cfg, setup)], config=cfg.simulator, label="manipulate")
     runs = {c: _manipulation_run(cfg, c, grasp_run(cfg, gd, "afim", prefix.branch(
