@@ -22,7 +22,7 @@ from pathlib import Path
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector
 
-from bh_drake.config import load_config
+from bh_drake.load import load_config
 from bh_drake.diagrams import build_grasp_diagram
 from bh_drake.grasp_setup import make_grasp_setup
 

@@ -19,7 +19,7 @@ def _best_wall(cfg, repeats, controller, replay=None):
     walls, last = [], None
     for _ in range(repeats):
         jd = build_joint_tracking_diagram(cfg, controller, replay)
-        res = simulate(jd.diagram, cfg.duration, jd.station.plant, config=cfg.simulator)
+        res = simulate(jd.diagram, cfg.duration, jd.station, config=cfg.simulator)
         walls.append(res.wall_time)
         last = (jd, res)
     return min(walls), last
@@ -103,7 +103,7 @@ def bench_pipeline(cfg: Config, repeats: int = 2) -> dict:
     floor_walls = []
     for _ in range(repeats):
         diagram, h = build_replay_diagram(cfg, g.setup, g.t, g.torque)
-        res = simulate(diagram, sim_time, h.plant, config=cfg.simulator)
+        res = simulate(diagram, sim_time, h, config=cfg.simulator)
         floor_walls.append(res.wall_time)
     steps = sim_time / cfg.plant.time_step
     floor = min(floor_walls)
@@ -148,7 +148,7 @@ def bench_fast(cfg: Config, out: Path) -> dict:
     """Grasp (AFIM, the sweep's 2 s hold) wall time at ``cfg`` and on the fast
     preset (point contact) over it; ``success_agreement`` is read from
     OUT/fast_agreement.json (benchmarks/bench_fast_agreement.py) if present."""
-    from .config import load_config
+    from .load import load_config
     from .experiments.grasp import simulate_grasp
     rows = {}
     for name, c in (("default", cfg), ("fast", load_config("fast", base=cfg))):

@@ -9,7 +9,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from .config import ConfigError, load_config
+from .config import ConfigError
+from .grasp_setup import make_grasp_setup
+from .hands import hand_names, hand_of
+from .load import load_config
 from .sweep.cli import add_sweep_commands
 
 HELP = {"joints": "free-space joint tracking, HOSM vs SMC vs CTC (Figs 3-5)",
@@ -20,6 +23,8 @@ HELP = {"joints": "free-space joint tracking, HOSM vs SMC vs CTC (Figs 3-5)",
         "breakaway": "the BH8-280 closing on a cylinder: breakaway clutches and their reset"}
 SUBCOMMANDS = tuple(HELP)
 NEEDS_GRASP = ("grasp", "manipulate", "run")
+RUN_EXPERIMENTS = ("joints", "grasp", "manipulate")
+HAND_EXPERIMENTS = ("breakaway",)     # experiments of a hand of its own (bh_drake.hands)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -57,24 +62,28 @@ def _parser() -> argparse.ArgumentParser:
 def _load(args):
     """The checked config (and, for the grasp experiments, a grasp plan); for
     ``run`` also the paper preset with the same overrides (None if it is the config)."""
-    # The breakaway demonstration is the real hand's: hand.model=bh8_280 comes
-    # first, so a user's --set can only change it to something refused.
-    overrides = (["hand.model=bh8_280"] if args.command == "breakaway" else []) + args.overrides
+    # An experiment only some hands run (breakaway) selects the first of them
+    # first, so a user's --set can only change it to another that runs it.
+    needs = hand_names(lambda h: args.command in h.experiments) \
+        if args.command in HAND_EXPERIMENTS else []
+    overrides = ([f"hand.model={needs[0]}"] if needs else []) + args.overrides
     cfg = load_config(args.config, overrides)
-    if args.command == "breakaway" and cfg.hand.model != "bh8_280":
-        raise ConfigError("hand.model", cfg.hand.model, "bh8_280 (breakaway is the real hand's)")
-    if args.command == "bench" and cfg.hand.model != "paper":
+    hand = hand_of(cfg)
+    if needs and args.command not in hand.experiments:
         raise ConfigError("hand.model", cfg.hand.model,
-                          "paper for bench (its torque-replay floor drives the 8 joints)")
+                          f"one of {', '.join(needs)} ({args.command} needs its clutches)")
+    if args.command == "bench" and hand.actuator_map() is not None:
+        direct = hand_names(lambda h: h.actuator_map() is None)
+        raise ConfigError("hand.model", cfg.hand.model,
+                          f"{' or '.join(direct)} for bench (a hand with one actuator per "
+                          "joint: its torque-replay floor drives the 8 joints)")
     paper = None
     if args.command == "run" and args.config != "paper":
         paper = load_config("paper", args.overrides)
     if args.command in NEEDS_GRASP:
-        from .grasp_setup import make_grasp_setup
         setup = make_grasp_setup(cfg)     # an ungraspable object is bad input, found now
-        if cfg.hand.model == "bh8_280" and args.command in ("manipulate", "run"):
-            from .bh8_grasp import check_motion
-            check_motion(cfg, setup)      # what its 4 motors cannot move, refused now
+        for experiment in RUN_EXPERIMENTS if args.command == "run" else (args.command,):
+            hand.check_experiment(cfg, experiment, setup)    # what the hand cannot run
     return cfg, paper
 
 
@@ -96,9 +105,9 @@ def _run(command: str, cfg, out: Path, meshcat, paper=None) -> None:
     elif command == "bench":
         from .bench import run_bench
         run_bench(cfg, out)
-    elif command == "breakaway":
-        from .experiments.breakaway import run_breakaway
-        report.print_breakaway_table(run_breakaway(cfg, out, meshcat).metrics)
+    elif command in HAND_EXPERIMENTS:
+        run = hand_of(cfg).own_experiments()[command]
+        report.print_breakaway_table(run(cfg, out, meshcat).metrics)
 
 
 def main(argv=None) -> int:

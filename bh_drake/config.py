@@ -6,9 +6,10 @@ system. Drake's own config types sit inside: ``plant`` is a
 resolved in three layers: the dataclass defaults, then a YAML file or preset
 (``--config paper`` reads the package's ``configs/paper.yaml``), then
 ``--set dotted.key=value`` overrides, each parsed as YAML through the same
-``yaml_load_typed``. ``validate`` (bh_drake.validation) checks ranges before
-anything is built or simulated and raises ``ConfigError`` naming the key, the
-value and what is allowed. Nothing downstream writes into a config: values
+``yaml_load_typed`` (``read_config``). This module is a leaf: the checked
+loader is ``bh_drake.load.load_config``, whose ``validate``
+(bh_drake.validation) checks ranges before anything is built or simulated and
+raises ``ConfigError`` naming the key, the value and what is allowed. Nothing downstream writes into a config: values
 derived from it (the grasp plan, the resolved object size) are computed into
 their own typed values (bh_drake.grasp_setup).
 """
@@ -262,11 +263,10 @@ def preset_yaml(name_or_path: str) -> tuple[str, str]:
                       f"a YAML file or one of the presets {resources.preset_names()}")
 
 
-def load_config(config: str | None = None, overrides: list[str] = (),
-                check: bool = True, base: Config | None = None) -> Config:
+def read_config(config: str | None = None, overrides: list[str] = (),
+                base: Config | None = None) -> Config:
     """Defaults (or ``base``), then the YAML file or preset, then ``key=value``
-    overrides; then the range checks of bh_drake.validation (``check=False``
-    skips them)."""
+    overrides; unchecked (bh_drake.load.load_config checks ranges too)."""
     cfg = Config() if base is None else copy.deepcopy(base)
     if config:
         label, text = preset_yaml(config)
@@ -277,9 +277,6 @@ def load_config(config: str | None = None, overrides: list[str] = (),
                               "keys and types of bh_drake.config.Config") from None
     for item in overrides:
         cfg = apply_override(cfg, item)
-    if check:
-        from .validation import validate
-        validate(cfg)
     return cfg
 
 

@@ -5,8 +5,6 @@ palm-up, its normal along +z_W, palm top at z = kinematics.H_BASE). Units: SI.
 """
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
-
 import numpy as np
 from pydrake.geometry import (
     AddCompliantHydroelasticProperties,
@@ -20,7 +18,6 @@ from pydrake.geometry import (
     Sphere,
 )
 from pydrake.math import RigidTransform
-from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlant
 from pydrake.multibody.tree import (
     FixedOffsetFrame,
@@ -31,6 +28,7 @@ from pydrake.multibody.tree import (
 )
 
 from .config import Config, ObjectConfig
+from .hands import hand_of
 from .grasp_planning import (
     effective_normal_stiffness,
     object_half_height,
@@ -40,79 +38,20 @@ from .grasp_planning import (
 from .kinematics import H_BASE, JOINT_NAMES
 from .resources import model_text
 
-SDF_NS = "{http://drake.mit.edu}"
-
-# The SDF of each hand.model (models/generate_barrett_sdf.py writes both).
-MODEL_FILES = {"paper": "barrett.sdf", "bh8_280": "bh8_280.sdf"}
-
-
-def _scale_mass(link, mass_scale: float) -> None:
-    """Scales the link's mass; inertias scale with it, the link geometry being
-    unchanged, so a scaled model stays consistent."""
-    inertial = link.find("inertial")
-    mass_el = inertial.find("mass")
-    mass_el.text = repr(float(mass_el.text) * mass_scale)
-    for el in inertial.find("inertia"):
-        el.text = repr(float(el.text) * mass_scale)
-
-
-def hand_sdf_text(mass_scale: float = 1.0, hand_model: str = "paper",
-                  friction: float | None = None,
-                  resolution_hint: float | None = None,
-                  point_stiffness: float | None = None) -> str:
-    """The SDF of ``hand_model`` (MODEL_FILES) with masses scaled and the fingers'
-    friction set.
-
-    ``friction`` replaces every finger geometry's coefficient so that the pair
-    value with an object of the same coefficient is that coefficient (Drake
-    combines 2 mu1 mu2 / (mu1 + mu2)). ``resolution_hint`` (m) replaces the
-    rigid hydroelastic mesh resolution of the fingers' spheres and capsules;
-    ``point_stiffness`` (N/m) is the fingers' point-contact stiffness.
-    """
-    root = ET.fromstring(model_text(MODEL_FILES[hand_model]))
-    for link in root.iter("link"):
-        _scale_mass(link, mass_scale)
-        if friction is not None and link.get("name") != "palm":
-            for tag in ("mu_dynamic", "mu_static"):
-                for el in link.iter(SDF_NS + tag):
-                    el.text = repr(float(friction))
-        if resolution_hint is not None:
-            for el in link.iter(SDF_NS + "mesh_resolution_hint"):
-                el.text = repr(float(resolution_hint))
-        if point_stiffness is not None:
-            for props in link.iter(SDF_NS + "proximity_properties"):
-                ET.SubElement(props, SDF_NS + "point_contact_stiffness").text = \
-                    repr(float(point_stiffness))
-    ET.register_namespace("drake", SDF_NS[1:-1])
-    return ET.tostring(root, encoding="unicode")
-
-
-def add_hand(plant: MultibodyPlant, mass_scale: float = 1.0, hand_model: str = "paper",
-             friction: float | None = None, resolution_hint: float | None = None,
-             point_stiffness: float | None = None):
-    """Parses the hand into ``plant`` and welds its palm to the world (palm-up)."""
-    parser = Parser(plant)
-    (hand,) = parser.AddModelsFromString(hand_sdf_text(
-        mass_scale, hand_model, friction, resolution_hint, point_stiffness), "sdf")
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("palm", hand))
-    return hand
-
-
 def make_controller_plant(cfg: Config) -> MultibodyPlant:
     """The controllers' model: the hand alone, masses scaled by uncertainty.mass_scale.
 
     Continuous (no contact, no SceneGraph): controllers only evaluate M, C, G.
     """
     plant = MultibodyPlant(0.0)
-    add_hand(plant, cfg.uncertainty.mass_scale, cfg.hand.model)
+    hand_of(cfg).add_to_plant(plant, cfg.uncertainty.mass_scale)
     plant.Finalize()
     return plant
 
 
 def add_plant(builder, cfg: Config, object_pose=None, fixture=None):
     """The simulated plant (discrete, ``cfg.plant``: SAP, hydroelastic) in
-    ``builder``: the hand (the BH8-280 with its coupler constraints,
-    bh_drake.bh8), and with ``object_pose`` = (size, p_WO, pedestal height or
+    ``builder``: the hand (with its constraints, bh_drake.hands), and with ``object_pose`` = (size, p_WO, pedestal height or
     None) the object (and its pedestal); with ``fixture`` = (size, X_WF) a
     ``cfg.object`` welded to the world at X_WF. Returns (plant, scene_graph,
     hand, object body or None), the plant finalized."""
@@ -123,11 +62,10 @@ def add_plant(builder, cfg: Config, object_pose=None, fixture=None):
     # defaults); fingers 1000x stiffer than the object leave it 99.9% in series.
     point = cfg.plant.contact_model == "point" and object_pose is not None
     k_object = point_stiffness(cfg, size) if point else None
-    hand = add_hand(plant, 1.0, cfg.hand.model, friction, cfg.hand.finger_resolution_hint,
-                    None if k_object is None else 1e3 * k_object)
-    if cfg.hand.model == "bh8_280":
-        from .bh8 import add_couplers
-        add_couplers(plant, hand)
+    model = hand_of(cfg)
+    hand = model.add_to_plant(plant, 1.0, friction, cfg.hand.finger_resolution_hint,
+                              None if k_object is None else 1e3 * k_object)
+    model.add_constraints(plant, hand)
     body = None
     if object_pose is not None:
         size, p_WO, pedestal = object_pose

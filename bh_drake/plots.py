@@ -13,7 +13,7 @@ from .kinematics import JOINT_NAMES
 from .metrics import settled_forces
 
 
-def _save(fig, path: Path) -> Path:
+def save(fig, path: Path) -> Path:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return path
@@ -39,7 +39,7 @@ def _finish(fig, axes, title: str, xlabel: str, path: Path, legend_loc: str) -> 
     axes[0].set_title(title)
     axes[-1].set_xlabel(xlabel)
     fig.align_ylabels(axes)
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def _joint_panels(runs, q_target, joints, title, path: Path):
@@ -86,7 +86,7 @@ def fig5(runs, out: Path):
         ax.grid(alpha=0.3)
         ax.legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("time (s)")
-    return _save(fig, out / "fig5_f3_torque_smc_vs_hosm.png")
+    return save(fig, out / "fig5_f3_torque_smc_vs_hosm.png")
 
 
 def fig8(runs, out: Path):
@@ -116,7 +116,7 @@ def fig8(runs, out: Path):
         ax.legend(loc="lower right", fontsize=7)
     axes[0].set_title(f"Fig 8: normal contact forces ({setup.plan.geometry} grasp)")
     axes[-1].set_xlabel("time since force control started (s)")
-    return _save(fig, out / "fig8_normal_forces_afim_vs_imc.png")
+    return save(fig, out / "fig8_normal_forces_afim_vs_imc.png")
 
 
 def _error_panels(runs, key, scale, unit, title, fname, out: Path):
@@ -179,7 +179,7 @@ def pipeline_overview(run, out: Path):
     axes[2].set_ylabel("height (mm)")
     axes[2].set_xlabel("time (s)")
     axes[2].legend(fontsize=8, loc="upper left")
-    return _save(fig, out / "pipeline_overview.png")
+    return save(fig, out / "pipeline_overview.png")
 
 
 def envelope_heatmaps(doc: dict, out: Path) -> Path:
@@ -228,36 +228,4 @@ def gain_study(doc: dict, out: Path) -> Path:
     ax.set_title("Each law over its robust-term gain alpha (rad/s^2, labels)", fontsize=10)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
-    return _save(fig, out / "fig_gain_study.png")
-
-
-def breakaway_figure(run, out: Path) -> Path:
-    """The BH8-280's breakaway: each finger's distal against its proximal joint
-    angle (rad) beside the 1/3 coupling line, its breakaway instants marked;
-    below, the clutches' state against time."""
-    from .bh8 import COUPLING, FLEX_JOINTS
-    fig = Figure(figsize=(7, 7))
-    top, bottom = fig.subplots(2, 1, gridspec_kw={"height_ratios": [3, 1]})
-    colors = ("tab:red", "tab:green", "tab:blue")
-    q_p_max = max(run.q[:, p].max() for p, _ in FLEX_JOINTS)
-    # The coupling line wide and pale under the fingers (which coincide here: the
-    # grasp is symmetric), each finger in its own dash pattern.
-    top.plot([0, q_p_max], [0, COUPLING * q_p_max], color="0.75", lw=6,
-             label="distal = proximal / 3")
-    for k, ((p, d), color, ls) in enumerate(zip(FLEX_JOINTS, colors, ("-", "--", ":"))):
-        top.plot(run.q[:, p], run.q[:, d], color=color, lw=1.5, ls=ls, label=f"F{k + 1}")
-        breaks = np.nonzero(np.diff(run.engaged[:, k]) < 0)[0] + 1
-        top.plot(run.q[breaks, p], run.q[breaks, d], "o", color=color, mfc="none", ms=9,
-                 label=f"F{k + 1} breakaway" if breaks.size else None)
-        bottom.step(run.t, run.engaged[:, k] + 0.04 * k, where="post", color=color,
-                    label=f"F{k + 1}")
-    top.set_xlabel("proximal joint angle (rad)")
-    top.set_ylabel("distal joint angle (rad)")
-    top.set_title("BH8-280 closing on a cylinder: breakaway and reset")
-    top.grid(alpha=0.3)
-    top.legend(fontsize=8, loc="upper left")
-    bottom.set_xlabel("time (s)")
-    bottom.set_ylabel("clutch engaged (1) / broken (0)")
-    bottom.set_yticks([0, 1])
-    bottom.grid(alpha=0.3)
-    return _save(fig, Path(out) / "breakaway_joint_angles.png")
+    return save(fig, out / "fig_gain_study.png")

@@ -4,12 +4,10 @@ the plot legends and the sweeps accept.
 Three spaces, each with its own ports (checked on every factory's system):
 
 - ``joint`` (``joints.controllers``): Drake's InverseDynamicsController ports,
-  inputs ``estimated_state`` [q; v] (16), ``desired_state`` [q_d; v_d] (16),
-  ``desired_acceleration`` (8) -> output ``generalized_force`` (8, N m). With
-  ``hand.model`` bh8_280 the references and the torque are the 4 motors'
-  (``desired_state`` 8, ``desired_acceleration`` 4 -> 4 motor torques, N m at
-  the proximal-joint-equivalent), with an optional ``clutch_engaged`` (3) input
-  (``ports``; bh_drake.bh8).
+  inputs ``estimated_state`` [q; v] (2 nq = 16), ``desired_state`` (2 m),
+  ``desired_acceleration`` (m) -> output ``generalized_force`` (m, N m), m the
+  hand's actuators (``ports``): the 8 joints, or on a hand with an actuator map
+  its motors (bh_drake.hands), with an optional ``clutch_engaged`` (3) input.
 - ``grasp`` (``grasp.controllers``): the X_d generator in front of the
   impedance filter (eq. 32): input ``normal_forces`` (3, N) -> output
   ``desired_position`` (3, m along each push direction, 0 = the surface).
@@ -19,10 +17,11 @@ Three spaces, each with its own ports (checked on every factory's system):
   ``internal_force`` (3), ``previous_torque`` (8) and ``phase`` (1: it
   drives from phase 2 on) -> output ``generalized_force`` (8, N m).
 
-Every factory is called as ``factory(controller_plant, cfg)``: the
-controllers' own hand plant (masses scaled by uncertainty.mass_scale) and the
-config. What a grasp or object controller needs from the grasp plan it gets
-from ``bh_drake.grasp_setup.make_grasp_setup(cfg)``.
+Every factory is called as ``factory(controller_plant, cfg, setup)``: the
+controllers' own hand plant (masses scaled by uncertainty.mass_scale), the
+config and the grasp setup (bh_drake.grasp_setup.GraspSetup, computed once
+before wiring; None in the joints experiment). A factory of the old form
+``factory(controller_plant, cfg)`` is refused with one line.
 
 A user's own controller is named by a dotted path ``package.module:factory``
 in any of the three lists; it runs in the same experiment as the built-in
@@ -31,69 +30,73 @@ ones and appears in metrics.json under that string.
 from __future__ import annotations
 
 import importlib
+import inspect
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+from pydrake.systems.controllers import InverseDynamicsController
 
 from .config import Config, ConfigError
+from .grasp_setup import GraspSetup
+from .hands import hand_of
+from .hands.base import Hand
+from .kinematics import NUM_JOINTS
+from .plant import make_controller_plant, object_inertia
+from .systems.adaptive_force_trajectory import AdaptiveForceTrajectory
+from .systems.impedance_setpoint import ImpedanceSetpoint
+from .systems.object_sliding_mode_controller import ObjectSlidingModeController
+from .systems.sliding_mode_joint_controller import SlidingModeJointController
 
 SPACES = {"joint": "joints.controllers", "grasp": "grasp.controllers",
           "object": "manipulation.controllers"}
 
-# (required inputs, optional inputs, output) with their sizes.
-PORTS = {
-    "joint": ({"estimated_state": 16, "desired_state": 16, "desired_acceleration": 8}, {},
-              ("generalized_force", 8)),
-    "grasp": ({}, {"normal_forces": 3}, ("desired_position", 3)),
-    "object": ({"hand_state": 16, "object_state": 13, "desired_motion": 18},
-               {"contact_points": 9, "contact_normals": 9, "contact_moments": 9,
-                "internal_force": 3, "previous_torque": 8, "phase": 1},
-               ("generalized_force", 8)),
-}
+
+def ports(space: str, hand: Hand):
+    """(required inputs, optional inputs, output) of ``space`` with their sizes,
+    on ``hand``: nq joints, m actuators (a joint controller's references and
+    torque are in the actuator space)."""
+    nq, m = NUM_JOINTS, hand.num_actuators()
+    if space == "joint":
+        optional = {} if hand.actuator_map() is None else {"clutch_engaged": 3}
+        return ({"estimated_state": 2 * nq, "desired_state": 2 * m,
+                 "desired_acceleration": m}, optional, ("generalized_force", m))
+    if space == "grasp":
+        return ({}, {"normal_forces": 3}, ("desired_position", 3))
+    return ({"hand_state": 2 * nq, "object_state": 13, "desired_motion": 18},
+            {"contact_points": 9, "contact_normals": 9, "contact_moments": 9,
+             "internal_force": 3, "previous_torque": m, "phase": 1},
+            ("generalized_force", m))
 
 
 @dataclass(frozen=True)
 class ControllerEntry:
     name: str
     space: str
-    factory: Callable          # factory(controller_plant, cfg) -> System
+    factory: Callable          # factory(controller_plant, cfg, setup) -> System
     paper_name: str            # the label in tables and plot legends
     description: str
     color: str = "k"
     linestyle: str = "-"
 
 
-def _motor_maps(cfg: Config) -> dict:
-    """The BH8-280's motor coordinates (bh_drake.bh8) for a joint controller; {}
-    for the paper's hand (8 independent joints)."""
-    if cfg.hand.model != "bh8_280":
-        return {}
-    from . import bh8
-    return {"motor_map_of": bh8.motor_map, "projection": bh8.motor_projection()}
-
-
 def _sliding(law: str | None, alpha: float | None = None):
-    def factory(controller_plant, cfg: Config):
-        from .systems.sliding_mode_joint_controller import SlidingModeJointController
-        h = cfg.joint_hosm
+    def factory(controller_plant, cfg: Config, setup=None):
         return SlidingModeJointController(
-            controller_plant, h.lam, h.k, h.alpha if alpha is None else alpha,
-            law or h.variant, cfg.plant.time_step,
-            adapt_boundary=h.adapt_boundary, adapt_rate=h.adapt_rate,
-            adapt_decay=h.adapt_decay, alpha_max=h.alpha_max, **_motor_maps(cfg))
+            controller_plant, cfg.joint_hosm, law, cfg.plant.time_step,
+            alpha=alpha, coordinates=hand_of(cfg).actuator_map())
     return factory
 
 
-def _computed_torque(controller_plant, cfg: Config):
+def _computed_torque(controller_plant, cfg: Config, setup=None):
     """Drake's InverseDynamicsController (computed torque, no integral) with
     kp = lam k and kd = lam + k: the poles -lam, -k of the sliding-mode
     controllers' nominal error dynamics, so the only difference is the robust term.
-    On the BH8-280's motors (which Drake's controller cannot express) it is the
-    sliding-mode controller's nominal law, the same poles, alpha = 0."""
-    if cfg.hand.model == "bh8_280":
+    On a hand's motors (an actuator map, which Drake's controller cannot
+    express) it is the sliding-mode controller's nominal law, the same poles,
+    alpha = 0."""
+    if hand_of(cfg).actuator_map() is not None:
         return _sliding("first_order", alpha=0.0)(controller_plant, cfg)
-    from pydrake.systems.controllers import InverseDynamicsController
     h = cfg.joint_hosm
     n = controller_plant.num_velocities()
     return InverseDynamicsController(
@@ -101,39 +104,28 @@ def _computed_torque(controller_plant, cfg: Config):
         kd=np.full(n, h.lam + h.k), has_reference_acceleration=True)
 
 
-def _afim(controller_plant, cfg: Config):
-    from .grasp_setup import make_grasp_setup
-    from .systems.adaptive_force_trajectory import AdaptiveForceTrajectory
-    s = make_grasp_setup(cfg)
-    return AdaptiveForceTrajectory(s.force_targets, s.stiffness_estimate, cfg.afim,
-                                   cfg.plant.time_step, s.t_grasp)
+def _afim(controller_plant, cfg: Config, setup: GraspSetup):
+    return AdaptiveForceTrajectory(setup.force_targets, setup.stiffness_estimate, cfg.afim,
+                                   cfg.plant.time_step, setup.t_grasp)
 
 
-def _imc(controller_plant, cfg: Config):
+def _imc(controller_plant, cfg: Config, setup: GraspSetup):
     """X_d at the controller's model penetration at each target: the same
     knowledge of the stiffness that AFIM's a(0) = F_d / k_est starts from."""
-    from .grasp_setup import make_grasp_setup
-    from .systems.impedance_setpoint import ImpedanceSetpoint
-    return ImpedanceSetpoint(make_grasp_setup(cfg).imc_setpoint)
+    return ImpedanceSetpoint(setup.imc_setpoint)
 
 
-def _imc_surface(controller_plant, cfg: Config):
-    from .systems.impedance_setpoint import ImpedanceSetpoint
+def _imc_surface(controller_plant, cfg: Config, setup: GraspSetup):
     return ImpedanceSetpoint(np.zeros(3))
 
 
 def _object_law(law: str | None):
-    def factory(controller_plant, cfg: Config):
-        from .grasp_setup import make_grasp_setup
-        from .plant import object_inertia
-        from .systems.object_sliding_mode_controller import ObjectSlidingModeController
-        s = make_grasp_setup(cfg)
-        m, scale = cfg.manipulation, cfg.manipulation.object_mass_scale
-        inertia = object_inertia(cfg.object, s.object_size).CalcRotationalInertia()
+    def factory(controller_plant, cfg: Config, setup: GraspSetup):
+        scale = cfg.manipulation.object_mass_scale
+        inertia = object_inertia(cfg.object, setup.object_size).CalcRotationalInertia()
         return ObjectSlidingModeController(
             controller_plant, scale * cfg.object.mass, scale * inertia.CopyToFullMatrix3(),
-            m.lam, m.k, m.alpha, law, cfg.plant.time_step, s.plan.n_W,
-            alpha_rotation=m.alpha_rotation, manipulable=s.manipulable)
+            cfg.manipulation, law, cfg.plant.time_step, setup)
     return factory
 
 
@@ -216,19 +208,10 @@ def style(space: str, name: str) -> tuple[str, str]:
     return (e.color, e.linestyle) if e else ("tab:green", "-.")
 
 
-def ports(space: str, hand_model: str = "paper"):
-    """PORTS[space]; on the BH8-280 a joint controller's references and torque
-    are in its 4 motor coordinates ([w_d; w_d'] 8, a_d 4 -> 4 motor torques, N m)."""
-    if space != "joint" or hand_model != "bh8_280":
-        return PORTS[space]
-    from .bh8 import NUM_MOTORS as m
-    return ({"estimated_state": 16, "desired_state": 2 * m, "desired_acceleration": m},
-            {"clutch_engaged": 3}, ("generalized_force", m))
-
-
-def port_problem(system, space: str, hand_model: str = "paper") -> str:
-    """Why ``system`` lacks the ports of ``space`` ('' if it has them)."""
-    required, optional, (out, out_size) = ports(space, hand_model)
+def port_problem(system, space: str, hand: Hand | None = None) -> str:
+    """Why ``system`` lacks the ports of ``space`` on ``hand`` (default: a hand
+    with one actuator per joint) ('' if it has them)."""
+    required, optional, (out, out_size) = ports(space, hand or Hand())
     inputs = {system.get_input_port(i).get_name(): system.get_input_port(i).size()
               for i in range(system.num_input_ports())}
     outputs = {system.get_output_port(i).get_name(): system.get_output_port(i).size()
@@ -243,11 +226,26 @@ def port_problem(system, space: str, hand_model: str = "paper") -> str:
     return ""
 
 
-def make(space: str, name: str, controller_plant, cfg: Config):
-    """The controller ``name`` of ``space`` as a Drake System (ports checked)."""
-    e = entry(space, name)
+def _takes_setup(factory) -> bool:
+    """Whether ``factory`` accepts (controller_plant, cfg, setup)."""
     try:
-        system = e.factory(controller_plant, cfg)
+        params = inspect.signature(factory).parameters.values()
+    except (TypeError, ValueError):         # a builtin or C++ callable: trust it
+        return True
+    positional = [p for p in params if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
+    return len(positional) >= 3 or any(p.kind == p.VAR_POSITIONAL for p in params)
+
+
+def make(space: str, name: str, controller_plant, cfg: Config,
+         setup: GraspSetup | None = None):
+    """The controller ``name`` of ``space`` as a Drake System (ports checked),
+    from ``factory(controller_plant, cfg, setup)``."""
+    e = entry(space, name)
+    if not _takes_setup(e.factory):
+        raise ConfigError(SPACES[space], name, "a factory(controller_plant, cfg, setup): "
+                          "this one takes 2 arguments, the form before bh_drake 0.3")
+    try:
+        system = e.factory(controller_plant, cfg, setup)
     except ConfigError:
         raise
     except Exception as err:
@@ -255,28 +253,28 @@ def make(space: str, name: str, controller_plant, cfg: Config):
             raise
         raise ConfigError(SPACES[space], name,
                           f"a factory that builds ({type(err).__name__}: {err})") from None
-    problem = port_problem(system, space, cfg.hand.model)
+    problem = port_problem(system, space, hand_of(cfg))
     if problem:
         raise ConfigError(SPACES[space], name, f"a System with the {space} ports: {problem}")
     return system
 
 
-def check(cfg: Config, space: str) -> None:
+def check(cfg: Config, space: str, setup: GraspSetup | None = None) -> None:
     """Every name of ``space``'s list is known; dotted paths import and build a
-    system with the right ports (ConfigError otherwise)."""
-    names = _names(cfg, space)
-    if not names:
-        raise ConfigError(SPACES[space], names, "a non-empty list")
-    dotted = [n for n in names if is_dotted(n)]
-    for n in names:
+    system with the right ports, given ``setup`` (ConfigError otherwise)."""
+    listed = names(cfg, space)
+    if not listed:
+        raise ConfigError(SPACES[space], listed, "a non-empty list")
+    dotted = [n for n in listed if is_dotted(n)]
+    for n in listed:
         entry(space, n)
     if dotted:
-        from .plant import make_controller_plant
         plant = make_controller_plant(cfg)
         for n in dotted:
-            make(space, n, plant, cfg)
+            make(space, n, plant, cfg, setup)
 
 
-def _names(cfg: Config, space: str) -> list[str]:
+def names(cfg: Config, space: str) -> list[str]:
+    """The controller names cfg lists for ``space``."""
     section, field = SPACES[space].split(".")
     return list(getattr(getattr(cfg, section), field))

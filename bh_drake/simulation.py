@@ -49,14 +49,15 @@ class SimResult:
         return self.simulator.get_context()
 
 
-def _monitor(plant, checks, check_every: int, bar, hooks=(), count=None):
+def _monitor(station, checks, check_every: int, bar, count=None):
     # count: the monitor's calls so far, one per step and one at Initialize (a
     # branch carries its prefix's on, so the checks fall on the same steps).
     count = [0] if count is None else count
+    plant, after_step = station.plant, station.after_step
 
     def monitor(root_context):
-        for hook in hooks:
-            hook(root_context)
+        if after_step is not None:
+            after_step(root_context)
         pc = plant.GetMyContextFromRoot(root_context)
         x = plant.GetPositionsAndVelocities(pc)
         t = root_context.get_time()
@@ -75,11 +76,11 @@ def _monitor(plant, checks, check_every: int, bar, hooks=(), count=None):
     return monitor
 
 
-def simulate(diagram, duration: float, plant, checks: list[Callable] = (),
+def simulate(diagram, duration: float, station, checks: list[Callable] = (),
              context=None, check_every: int = 10,
-             config: SimulatorConfig | None = None, label: str = "",
-             hooks: list[Callable] = ()) -> SimResult:
-    """Advances ``diagram`` to ``duration`` s.
+             config: SimulatorConfig | None = None, label: str = "") -> SimResult:
+    """Advances ``diagram``, which holds the hand ``station``
+    (bh_drake.station.HandStation), to ``duration`` s.
 
     Every step the plant state must be finite, and every ``check_every`` steps
     each ``checks`` item, called as ``check(plant, plant_context)``, may return
@@ -87,11 +88,12 @@ def simulate(diagram, duration: float, plant, checks: list[Callable] = (),
     that time with ``ok=False`` and the message; loggers keep what they
     recorded up to it. ``config`` (Drake's SimulatorConfig) is applied to the
     simulator; ``label`` names the progress bar (experiment and controller).
-    ``hooks``, each called as ``hook(root_context)`` after every step (and at
-    initialization) before the checks, may change the context's parameters and
-    locks for the next step (bh8.TransmissionSync switches the BH8-280's clutches).
+    The station's driver's ``after_step(root_context)``, if it has one, is
+    called after every step (and at initialization) before the checks: it may
+    change the plant's locks and constraints for the next step
+    (bh_drake.hands.base.Driver).
     """
-    run = _Run(diagram, plant, checks, check_every, config, hooks, context)
+    run = _Run(diagram, station, checks, check_every, config, context)
     return run.advance(duration, label)
 
 
@@ -108,15 +110,15 @@ class SharedPrefix:
     prefix's state cannot go on in another diagram: the plant's sampled
     contact results name its own SceneGraph's geometry ids.)"""
 
-    def __init__(self, diagram, t_fork: float, plant, select=None, checks=(),
+    def __init__(self, diagram, t_fork: float, station, select=None, checks=(),
                  check_every: int = 10, config: SimulatorConfig | None = None,
                  label: str = ""):
         context = diagram.CreateDefaultContext()
         if select is not None:
             select(context)
-        self._diagram, self._plant = diagram, plant
+        self._diagram, self._station = diagram, station
         self._args = (checks, check_every, config)
-        self._run = _Run(diagram, plant, checks, check_every, config, (), context)
+        self._run = _Run(diagram, station, checks, check_every, config, context)
         self.result = self._run.advance(t_fork, f"{label} (shared)")
 
     def branch(self, duration: float, select=None, label: str = "") -> SimResult:
@@ -127,8 +129,8 @@ class SharedPrefix:
         context = self._run.context.Clone()
         if select is not None:
             select(context)
-        plant, (checks, check_every, config) = self._plant, self._args
-        run = _Run(self._diagram, plant, checks, check_every, config, (), context,
+        checks, check_every, config = self._args
+        run = _Run(self._diagram, self._station, checks, check_every, config, context,
                    count=self._run.count[0] - 1)
         res = run.advance(duration, label)
         res.wall_time += self.result.wall_time
@@ -138,7 +140,7 @@ class SharedPrefix:
 class _Run:
     """A Simulator with the monitor of ``simulate``, advanced in segments."""
 
-    def __init__(self, diagram, plant, checks, check_every, config, hooks, context=None,
+    def __init__(self, diagram, station, checks, check_every, config, context=None,
                  count=None):
         self.simulator = Simulator(diagram, context) if context is not None \
             else Simulator(diagram)
@@ -149,15 +151,14 @@ class _Run:
         if count is not None:               # a branch: not back to config.start_time
             self.context.SetTime(t)
         self.count = [0 if count is None else count]
-        self._monitor_args = (plant, checks, check_every, hooks)
+        self._monitor_args = (station, checks, check_every)
         # A branch's context is mid-run: its initialization events have run.
         self._branch, self._initialized, self._wall = count is not None, False, 0.0
 
     def advance(self, t: float, label: str = "") -> SimResult:
-        plant, checks, check_every, hooks = self._monitor_args
+        station, checks, check_every = self._monitor_args
         bar = progress_bar(t, label, self.context.get_time())
-        self.simulator.set_monitor(_monitor(plant, checks, check_every, bar, hooks,
-                                            self.count))
+        self.simulator.set_monitor(_monitor(station, checks, check_every, bar, self.count))
         if not self._initialized:
             self.simulator.Initialize(
                 InitializeParams(suppress_initialization_events=self._branch))

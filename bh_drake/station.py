@@ -4,11 +4,14 @@ Modelled on the hardware stations of Drake's and MIT manipulation's examples:
 the plant (hand, object, pedestal), the actuator limits, the disturbance and
 the contact-force sensor live inside, and the outside world sees named ports.
 
-    hand_torque (8, N m) --> [saturation at the SDF's effort limits] --> actuation
+    actuation (the hand's actuator space, N m) --> the hand's driver
+        --> joint torques (8) --> [saturation at the SDF's effort limits] --> plant
     disturbance sine (8, N m) --> the plant's applied generalized force (hand joints)
     [pedestal_desired_state (2: z m, z' m/s) --> the pedestal's PD drive]
-    outputs: hand_state [q; v] (16), actuator_torque (8, N m, what the motors
-             apply), contact_results (abstract) and, with an object: object_state
+    outputs: hand_state [q; v] (16), actuator_torque (8, N m, what the joint
+             actuators apply), clutch_engaged (3, the driver's clutch state: 1
+             engaged), the driver's own outputs (bh_drake.hands.base.Driver),
+             contact_results (abstract) and, with an object: object_state
              (13, [q_wxyz, p_WO, w_WO, v_WO]), contact_forces, contact_points,
              contact_normals, contact_moments (9 each, W frame), normal_forces
              (3, N), external_wrench (6, the pedestal's on the object) and, with
@@ -26,6 +29,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain, Saturation, Sine
 
 from .config import Config
+from .hands import hand_of
+from .hands.base import Hand
 from .plant import add_plant
 from .systems.contact_force_sensor import ContactForceSensor
 
@@ -48,13 +53,19 @@ class HandStation:
     plant: object
     scene_graph: object
     hand: object                  # the hand's model instance
+    model: Hand = None            # the hand (bh_drake.hands)
+    after_step: object = None     # the driver's after_step(root_context), or None
     object_body: object = None
 
     def port(self, name: str):
         return self.system.GetOutputPort(name)
 
+    def has_port(self, name: str) -> bool:
+        return self.system.HasOutputPort(name)
+
     def torque_input(self):
-        return self.system.GetInputPort("hand_torque")
+        """The actuation input, in the hand's actuator space."""
+        return self.system.GetInputPort("actuation")
 
     def has_pedestal(self) -> bool:
         return self.system.HasInputPort("pedestal_desired_state")
@@ -70,7 +81,7 @@ def AddHandStation(builder, cfg: Config, placement: ObjectPlacement | None = Non
                                            placement.pedestal_height)
     plant, scene_graph, hand, body = add_plant(b, cfg, pose, fixture)
     plant.set_name("plant")
-    _add_actuation(b, cfg, plant, hand)
+    driver = _add_actuation(b, cfg, plant, hand)
     b.ExportOutput(plant.get_state_output_port(hand), "hand_state")
     b.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
     if body is not None:
@@ -85,7 +96,8 @@ def AddHandStation(builder, cfg: Config, placement: ObjectPlacement | None = Non
     station = b.Build()
     station.set_name("hand_station")
     builder.AddSystem(station)
-    return HandStation(station, plant, scene_graph, hand, body)
+    return HandStation(station, plant, scene_graph, hand, hand_of(cfg), driver.after_step,
+                       body)
 
 
 def effort_limits(plant, hand) -> np.ndarray:
@@ -94,17 +106,22 @@ def effort_limits(plant, hand) -> np.ndarray:
                      for a in plant.GetJointActuatorIndices(hand)])
 
 
-def _add_actuation(b, cfg: Config, plant, hand) -> None:
-    """hand_torque -> Saturation (the SDF's effort limits) -> the hand's actuation
-    (B = I: one actuator per joint, in joint order), exported as actuator_torque;
-    the disturbance sine (disturbance.amplitude N m at .frequency Hz on every
-    hand joint) into the plant's applied generalized force."""
+def _add_actuation(b, cfg: Config, plant, hand):
+    """actuation -> the hand's driver -> Saturation (the SDF's effort limits) ->
+    the plant's actuation (B = I: one actuator per joint, in joint order),
+    exported as actuator_torque; the disturbance sine (disturbance.amplitude N m
+    at .frequency Hz on every hand joint) into the plant's applied generalized
+    force. Returns the driver."""
     n = plant.num_velocities(hand)
     limit = effort_limits(plant, hand)
     sat = b.AddNamedSystem("effort_limit", Saturation(-limit, limit))
     b.Connect(sat.get_output_port(), plant.get_actuation_input_port(hand))
-    b.ExportInput(sat.get_input_port(), "hand_torque")
+    driver = hand_of(cfg).AddDriver(b, cfg, plant, hand, sat.get_input_port())
+    b.ExportInput(driver.actuation, "actuation")
     b.ExportOutput(sat.get_output_port(), "actuator_torque")
+    b.ExportOutput(driver.clutch_engaged, "clutch_engaged")
+    for name, port in driver.outputs.items():
+        b.ExportOutput(port, name)
     d = cfg.disturbance
     sine = b.AddNamedSystem("disturbance", Sine(
         np.full(n, d.amplitude), np.full(n, 2 * np.pi * d.frequency), np.zeros(n)))
@@ -115,6 +132,7 @@ def _add_actuation(b, cfg: Config, plant, hand) -> None:
     to_joints = b.AddNamedSystem("disturbance_on_joints", MatrixGain(select))
     b.Connect(sine.get_output_port(0), to_joints.get_input_port())
     b.Connect(to_joints.get_output_port(), plant.get_applied_generalized_force_input_port())
+    return driver
 
 
 def _add_sensor(b, cfg: Config, plant, body, size) -> None:

@@ -10,12 +10,13 @@ import math
 
 from . import registry
 from .config import Config, ConfigError
-from .grasp_planning import object_size
+from .grasp_planning import GEOMETRIES, object_size
+from .grasp_setup import make_grasp_setup
+from .hands import hand_of
 
 CONTACT_MODELS = ("hydroelastic", "point", "hydroelastic_with_fallback")
 APPROXIMATIONS = ("sap", "tamsi", "similar", "lagged")
 SHAPES = {"box": 3, "sphere": 1, "cylinder": 2}
-HAND_MODELS = ("paper", "bh8_280")
 JOINT_STUDIES = ("envelope", "gains")
 GEOMETRY_CHOICES = ("auto", "two_against_one", "pinch", "radial")
 HOSM_VARIANTS = ("adaptive_super_twisting", "super_twisting", "quasi_continuous")
@@ -45,8 +46,17 @@ def validate(cfg: Config) -> None:
     _check_joints(cfg)
     _check_grasp(cfg)
     _check_manipulation(cfg)
+    _check_controllers(cfg)
+
+
+def _check_controllers(cfg: Config) -> None:
+    """Every controller list; a dotted grasp or object controller is built, on
+    the grasp setup (computed only then: it plans the grasp)."""
+    dotted = any(registry.is_dotted(n) for space in ("grasp", "object")
+                 for n in registry.names(cfg, space))
+    setup = make_grasp_setup(cfg) if dotted else None
     for space in registry.SPACES:
-        registry.check(cfg, space)
+        registry.check(cfg, space, setup)
 
 
 def _check_plant(cfg: Config) -> None:
@@ -61,15 +71,11 @@ def _check_plant(cfg: Config) -> None:
 
 def _check_hand(cfg: Config) -> None:
     h = cfg.hand
-    choice("hand.model", h.model, HAND_MODELS)
+    hand = hand_of(cfg)           # ConfigError naming hand.model if there is none
     positive("hand.finger_resolution_hint", h.finger_resolution_hint)
     for name in ("breakaway_torque", "stall_speed", "stall_time", "idle_torque"):
         positive(f"hand.{name}", getattr(h, name))
-    if h.model == "bh8_280" and cfg.plant.discrete_contact_approximation != "sap":
-        # Its couplings are SAP coupler constraints and its worm gears joint locks.
-        raise ConfigError("plant.discrete_contact_approximation",
-                          cfg.plant.discrete_contact_approximation,
-                          "sap with hand.model=bh8_280 (its transmission is SAP constraints)")
+    hand.check_config(cfg)
     b = cfg.breakaway
     for name in ("radius", "length", "target", "close_time", "max_torque", "kp", "time_step"):
         positive(f"breakaway.{name}", getattr(b, name))
@@ -120,7 +126,6 @@ def _check_joints(cfg: Config) -> None:
 
 
 def _check_grasp(cfg: Config) -> None:
-    from .grasp_planning import GEOMETRIES
     g = cfg.grasp
     for name in ("desired_force", "pregrasp_gap", "approach_time", "hold_time",
                  "stiffness_scale", "drop_distance", "withdraw_time"):

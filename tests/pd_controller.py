@@ -24,7 +24,12 @@ class JointPD(LeafSystem):
         output.SetFromVector(KP * (xd[:n] - x[:n]) + KD * (xd[n:] - x[n:]))
 
 
-def make_pd(controller_plant, cfg):
+def make_pd(controller_plant, cfg, setup):
+    return JointPD(controller_plant.num_velocities())
+
+
+def make_pd_two_arguments(controller_plant, cfg):
+    """The factory form before bh_drake 0.3 (no grasp setup): refused."""
     return JointPD(controller_plant.num_velocities())
 
 
@@ -35,6 +40,6 @@ class _NoForce(LeafSystem):
         self.DeclareVectorOutputPort("torque", 8, lambda c, o: o.SetFromVector(np.zeros(8)))
 
 
-def make_wrong_ports(controller_plant, cfg):
+def make_wrong_ports(controller_plant, cfg, setup):
     """A factory whose system lacks the desired_state input and generalized_force output."""
     return _NoForce()

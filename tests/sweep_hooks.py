@@ -34,7 +34,7 @@ def in_dask_worker() -> bool:
     return True
 
 
-def crashing_hosm(controller_plant, cfg):
+def crashing_hosm(controller_plant, cfg, setup):
     plan = json.loads(os.environ.get(ENV, "{}"))
     f = float(cfg.disturbance.frequency)
     if plan and in_dask_worker():
@@ -49,4 +49,4 @@ def crashing_hosm(controller_plant, cfg):
         if f in plan.get("error", []):
             raise RuntimeError(f"test error at disturbance.frequency={f}")
     from bh_drake.registry import REGISTRY
-    return REGISTRY["joint"]["hosm"].factory(controller_plant, cfg)
+    return REGISTRY["joint"]["hosm"].factory(controller_plant, cfg, setup)

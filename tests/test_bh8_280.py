@@ -8,15 +8,19 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from bh_drake import bh8
-from bh_drake.config import load_config
-from bh_drake.diagrams import AddBh8Transmission
-from bh_drake.experiments.breakaway import simulate_breakaway
+from bh_drake.grasp_setup import plan_for
+from bh_drake.hands import hand
+from bh_drake.hands.bh8_280 import grasp as bh8_grasp
+from bh_drake.hands.bh8_280 import transmission as bh8
+from bh_drake.hands.bh8_280.breakaway import breakaway_figure, simulate_breakaway
+from bh_drake.load import load_config
 from bh_drake.resources import model_text
 from bh_drake.simulation import simulate
 from bh_drake.station import AddHandStation
 
 BH8 = ["hand.model=bh8_280"]
+# Its grasp has no object-space phase (hand.check_experiment refuses a hold controller).
+BH8_GRASP = BH8 + ["grasp.hold_controller=none"]
 FAST = ["breakaway.close_time=0.5"]      # close, hold, reopen in 1.5 s
 
 
@@ -84,12 +88,11 @@ def test_distal_follows_the_proximal_at_one_third_in_free_motion(free_run):
 def test_the_spread_is_symmetric(free_run):
     """Equal spread angles on the mirrored axes (F1 +z, F2 -z): the F1 and F2
     fingertips stay mirror images across the plane x = 0."""
-    from bh_drake.bh8_grasp import kinematics
     q = free_run.q
     assert q[:, 0].max() > 0.5
     assert np.max(np.abs(q[:, 0] - q[:, 3])) < 1e-4
     for k in range(0, len(q), 500):
-        tips = kinematics().tip_centers(q[k])
+        tips = hand("bh8_280").tip_centers(q[k])
         np.testing.assert_allclose(tips[1] * [-1, 1, 1], tips[0], atol=1e-4)
 
 
@@ -115,8 +118,7 @@ def test_breakaway_when_the_proximal_link_is_blocked(blocked_run):
 
 def test_the_breakaway_figure_marks_the_breakaways(blocked_run, tmp_path):
     from matplotlib.image import imread
-    from bh_drake import plots
-    path = plots.breakaway_figure(blocked_run, tmp_path)
+    path = breakaway_figure(blocked_run, tmp_path)
     assert path.name == "breakaway_joint_angles.png" and imread(path).shape[0] > 500
     # One breakaway and one reset per finger in the run the figure shows.
     changes = np.abs(np.diff(blocked_run.engaged, axis=0)).sum(axis=0)
@@ -128,18 +130,14 @@ def _idle_hand(cfg, bh8_hand: bool, t_end=1.0):
     joint torque (the plant's applied generalized force)."""
     builder = DiagramBuilder()
     station = AddHandStation(builder, cfg)
-    hooks = []
-    if bh8_hand:
-        motor_in, _, hook = AddBh8Transmission(builder, cfg, station)
-        hooks.append(hook)
-        zero = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
-    else:
-        motor_in = station.torque_input()
-        zero = builder.AddSystem(ConstantVectorSource(np.zeros(8)))
+    # The station's actuation is in the hand's actuator space: 4 motors or 8 joints.
+    motor_in = station.torque_input()
+    assert motor_in.size() == (4 if bh8_hand else 8)
+    zero = builder.AddSystem(ConstantVectorSource(np.zeros(motor_in.size())))
     builder.Connect(zero.get_output_port(), motor_in)
     log = LogVectorOutput(station.port("hand_state"), builder, cfg.plant.time_step)
     diagram = builder.Build()
-    res = simulate(diagram, t_end, station.plant, hooks=hooks)
+    res = simulate(diagram, t_end, station)
     assert res.ok, res.message
     return log.FindLog(res.context).data().T[:, :8]
 
@@ -192,14 +190,14 @@ def test_the_joint_controllers_have_the_motor_ports():
         system = registry.make("joint", name, plant, cfg)
         assert system.GetOutputPort("generalized_force").size() == 4, name
     assert registry.port_problem(registry.make("joint", "ctc", plant, load_config()),
-                                 "joint", "bh8_280") != ""
+                                 "joint", hand("bh8_280")) != ""
 
 
 def _clutch_safe_force(overrides):
     """The largest F_d the setup allows with the default clutches (bh8_grasp)."""
-    from bh_drake.bh8_grasp import max_clutch_force, plan_bh8_grasp
-    cfg = load_config(overrides=BH8 + overrides + ["grasp.desired_force=1"])
-    return np.floor(100 * max_clutch_force(cfg, plan_bh8_grasp(cfg)[0])) / 100
+    cfg = load_config(overrides=BH8_GRASP + overrides + ["grasp.desired_force=1"])
+    return np.floor(100 * bh8_grasp.max_clutch_force(hand("bh8_280"), cfg,
+                                                     plan_for(cfg)[0])) / 100
 
 
 @pytest.mark.parametrize("shape", ["box", "sphere"])
@@ -209,7 +207,7 @@ def test_afim_holds_fd_within_2_percent_through_the_flexion_motors(shape):
     from bh_drake.experiments.grasp import simulate_grasp
     over = [f"object.shape={shape}", "grasp.controllers=[afim]"]
     force = _clutch_safe_force(over)
-    cfg = load_config(overrides=BH8 + over + [f"grasp.desired_force={force}"])
+    cfg = load_config(overrides=BH8_GRASP + over + [f"grasp.desired_force={force}"])
     run = simulate_grasp(cfg, "afim")
     assert run.status.ok, run.status.message
     m = run.metrics
@@ -225,7 +223,6 @@ def test_the_coupled_subspace_is_the_joint_one_with_independent_joints():
     """coupled_manipulable_subspace with J T = J_h (T = I) is analyze_grasp's
     (the paper's hand: 5-D); with the BH8-280's 4 motors it is 1-D, and lift
     along the palm normal is not in it."""
-    from bh_drake.bh8_grasp import manipulable, plan_bh8_grasp
     from bh_drake.grasp_analysis import analyze_grasp, coupled_manipulable_subspace
     from bh_drake.grasp_setup import make_grasp_setup
     plan = make_grasp_setup(load_config()).plan
@@ -234,8 +231,8 @@ def test_the_coupled_subspace_is_the_joint_one_with_independent_joints():
     assert basis.shape == (6, 5) and blocked.shape == (6, 1)
     np.testing.assert_allclose(basis @ basis.T, a.manipulable @ a.manipulable.T, atol=1e-8)
     for shape in ("box", "sphere"):
-        plan8, _ = plan_bh8_grasp(load_config(overrides=BH8 + [f"object.shape={shape}"]))
-        basis8, _ = manipulable(plan8)
+        plan8, _ = plan_for(load_config(overrides=BH8 + [f"object.shape={shape}"]))
+        basis8, _ = bh8_grasp.manipulable(hand("bh8_280"), plan8)
         assert basis8.shape[1] == 1, shape
         lift = np.r_[0, 0, 1.0, 0, 0, 0]
         assert np.linalg.norm(lift - basis8 @ (basis8.T @ lift)) > 0.99, shape
@@ -251,6 +248,8 @@ REFUSED = [
      "sap"),
     (["breakaway", "--set", "hand.breakaway_torque=0"], "hand.breakaway_torque", "> 0"),
     (["breakaway", "--set", "hand.model=paper"], "hand.model", "bh8_280"),
+    (["grasp", "--config", "bh8_280", "--set", "grasp.hold_controller=hosm"],
+     "grasp.hold_controller", "none"),
     (["bench", "--set", "hand.model=bh8_280"], "hand.model", "paper"),
 ]
 

@@ -5,7 +5,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from bh_drake import kinematics as kin
-from bh_drake.config import load_config
+from bh_drake.load import load_config
 from bh_drake.plant import make_controller_plant
 from bh_drake.registry import make
 from bh_drake.simulation import simulate
@@ -44,7 +44,7 @@ def resting_plate():
     # The hand must start at the hold pose, not at zero.
     context = diagram.CreateDefaultContext()
     h.plant.SetPositions(h.plant.GetMyMutableContextFromRoot(context), h.hand, q_hold)
-    res = simulate(diagram, 1.0, h.plant, context=context)
+    res = simulate(diagram, 1.0, h, context=context)
     assert res.ok, res.message
     RESTING_WRENCH_LOGS.update({k: lg.FindLog(res.context).data().T.copy()
                                 for k, lg in {**others, "object_state": xlog}.items()})

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from bh_drake.config import load_config
+from bh_drake.load import load_config
 from bh_drake.experiments.grasp import simulate_grasp
 
 CASES = {

@@ -7,7 +7,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from bh_drake import kinematics as kin
-from bh_drake.config import load_config
+from bh_drake.load import load_config
 from bh_drake.grasp_analysis import (
     analyze_grasp,
     contact_jacobian,

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from pydrake.multibody.tree import MultibodyForces
 
-from bh_drake.config import load_config
+from bh_drake.config import JointHosmConfig
+from bh_drake.load import load_config
 from bh_drake.experiments.joints import simulate_joint_controller
 from bh_drake.metrics import all_finite
 from bh_drake.plant import make_controller_plant
@@ -38,7 +39,7 @@ def test_torque_is_inverse_dynamics_of_the_commanded_acceleration():
     cfg = load_config()
     plant = make_controller_plant(cfg)
     h = cfg.joint_hosm
-    ctrl = SlidingModeJointController(plant, h.lam, h.k, h.alpha, "first_order")
+    ctrl = SlidingModeJointController(plant, h, "first_order")
     rng = np.random.default_rng(3)
     x, xd, ad = rng.uniform(-1, 1, 16), rng.uniform(-1, 1, 16), rng.uniform(-5, 5, 8)
     e, de = x[:8] - xd[:8], x[8:] - xd[8:]
@@ -57,7 +58,8 @@ def test_torque_is_inverse_dynamics_of_the_commanded_acceleration():
 def test_robust_term_opposes_the_sliding_variable(law):
     cfg = load_config()
     plant = make_controller_plant(cfg)
-    ctrl = SlidingModeJointController(plant, 20.0, 40.0, 100.0, law)
+    ctrl = SlidingModeJointController(plant, JointHosmConfig(lam=20.0, k=40.0, alpha=100.0),
+                                      law)
     e = np.array([0.1, -0.1, 0.05, -0.2, 0.3, -0.01, 0.02, -0.4])
     de = 0.5 * e
     s = de + 20.0 * e
@@ -118,9 +120,9 @@ def test_adaptive_gain_rises_outside_the_boundary_and_falls_inside():
     cfg = load_config()
     plant = make_controller_plant(cfg)
     dt, mu, up, down = 1e-3, 0.03, 3e4, 3e3
-    ctrl = SlidingModeJointController(plant, 20.0, 40.0, 1000.0, "adaptive_super_twisting",
-                                      dt, adapt_boundary=mu, adapt_rate=up,
-                                      adapt_decay=down, alpha_max=1020.0)
+    gains = JointHosmConfig(lam=20.0, k=40.0, alpha=1000.0, adapt_boundary=mu,
+                            adapt_rate=up, adapt_decay=down, alpha_max=1020.0)
+    ctrl = SlidingModeJointController(plant, gains, "adaptive_super_twisting", dt)
     ctx = ctrl.CreateDefaultContext()
     L0 = np.array([1000, 1000, 1010, 1010, 1019, 1019, 1500, 1500.0])
     ctx.SetDiscreteState(1, L0)

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from bh_drake.config import load_config
+from bh_drake.load import load_config
 from bh_drake.experiments.manipulate import simulate_manipulation, simulate_manipulations
 
 CASES = {
@@ -95,14 +95,18 @@ def test_the_bumpless_transfer_decays_with_time_alone():
     """After the latch the output is the law plus the switch's torque jump times
     exp(-(t - t_latch) / blend_time): with every input held, advancing the
     context's time alone must move the output (time is among its prerequisites)."""
+    import dataclasses
+
+    from bh_drake.config import ManipulationConfig
     from bh_drake.grasp_setup import make_grasp_setup
     from bh_drake.plant import make_controller_plant
     from bh_drake.systems.object_sliding_mode_controller import ObjectSlidingModeController
     cfg = load_config()
     s = make_grasp_setup(cfg)
+    gains = ManipulationConfig(lam=10.0, k=10.0, alpha=1.0, alpha_rotation=1.0)
     ctrl = ObjectSlidingModeController(
-        make_controller_plant(cfg), cfg.object.mass, 1e-4 * np.eye(3), 10.0, 10.0, 1.0, None,
-        cfg.plant.time_step, s.plan.n_W, blend_time=0.1)
+        make_controller_plant(cfg), cfg.object.mass, 1e-4 * np.eye(3), gains, None,
+        cfg.plant.time_step, dataclasses.replace(s, manipulable=np.eye(6)), blend_time=0.1)
     ctx = ctrl.CreateDefaultContext()
     inputs = {"hand_state": np.concatenate([s.plan.q_touch, np.zeros(8)]),
               "object_state": np.concatenate([[1, 0, 0, 0], s.plan.p_WO, np.zeros(6)]),

@@ -63,7 +63,7 @@ def assert_not_blank(page, img, empty):
 
 
 def test_live_page_shows_the_hand(browser, meshcat):
-    from bh_drake.config import load_config
+    from bh_drake.load import load_config
     from bh_drake.experiments.joints import simulate_joint_controller
     page, empty = open_live(browser, meshcat)
     cfg = load_config(overrides=["duration=0.3", "joints.ramp_time=0.1"])
@@ -78,7 +78,7 @@ def test_live_page_shows_the_hand(browser, meshcat):
 
 
 def test_live_page_shows_hand_and_object_of_a_grasp(browser, meshcat):
-    from bh_drake.config import load_config
+    from bh_drake.load import load_config
     from bh_drake.experiments.grasp import simulate_grasp
     page, empty = open_live(browser, meshcat)
     cfg = load_config(overrides=["grasp.hold_time=0.5", "grasp.takeover_time=0.1",

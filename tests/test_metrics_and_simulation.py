@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from bh_drake.config import load_config
+from bh_drake.load import load_config
 from bh_drake.diagrams import build_joint_tracking_diagram
 from bh_drake.metrics import joint_metrics
 from bh_drake.simulation import SharedPrefix, simulate
@@ -31,7 +31,7 @@ def test_a_failing_check_stops_the_run_and_keeps_the_logs():
     def drop_after(plant, ctx):
         return "object dropped" if ctx.get_time() >= 0.25 else ""
 
-    res = simulate(jd.diagram, cfg.duration, jd.station.plant, checks=[drop_after])
+    res = simulate(jd.diagram, cfg.duration, jd.station, checks=[drop_after])
     assert not res.ok
     assert res.message.startswith("object dropped at t=0.25")
     assert 0.25 <= res.t_end < 0.3
@@ -51,9 +51,9 @@ def test_a_branch_goes_on_as_the_unbroken_run_would():
     def late(plant, ctx):
         return "object dropped" if ctx.get_time() >= 0.2537 else ""
 
-    whole = simulate(jd.diagram, cfg.duration, jd.station.plant, checks=[late])
+    whole = simulate(jd.diagram, cfg.duration, jd.station, checks=[late])
     selected = []
-    prefix = SharedPrefix(jd.diagram, 0.2, jd.station.plant, selected.append, checks=[late])
+    prefix = SharedPrefix(jd.diagram, 0.2, jd.station, selected.append, checks=[late])
     runs = {name: prefix.branch(cfg.duration, selected.append) for name in ("a", "b")}
     assert len({id(c) for c in selected}) == 3     # the prefix's, then a clone each
     log = jd.loggers["state"]

@@ -7,9 +7,10 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 
 from bh_drake import kinematics as kin
-from bh_drake.config import load_config
+from bh_drake.load import load_config
 from bh_drake.grasp_setup import make_grasp_setup
-from bh_drake.plant import hand_sdf_text, make_controller_plant
+from bh_drake.hands import hand
+from bh_drake.plant import make_controller_plant
 from bh_drake.resources import model_text
 from bh_drake.station import AddHandStation, ObjectPlacement
 
@@ -38,7 +39,7 @@ def test_sdf_parses_without_warnings_and_has_8_actuated_joints():
 
 
 def test_rewritten_sdf_parses_strictly_too():
-    _strict_plant(hand_sdf_text(1.3, "bh8_280", friction=0.7))
+    _strict_plant(hand("bh8_280").sdf_text(1.3, friction=0.7))
 
 
 def test_paper_masses_lengths_and_limits():
@@ -93,7 +94,7 @@ def _ctx(plant, q):
 
 
 def test_bh8_280_preset_uses_barretts_masses():
-    plant = _strict_plant(hand_sdf_text(hand_model="bh8_280"))
+    plant = _strict_plant(hand("bh8_280").sdf_text())
     assert plant.GetBodyByName("f1_knuckle_link").default_mass() == pytest.approx(0.14109)
     assert plant.GetBodyByName("f2_distal_link").default_mass() == pytest.approx(0.041377)
 

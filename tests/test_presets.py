@@ -1,5 +1,6 @@
 """The presets against the dataclass defaults they describe."""
-from bh_drake.config import load_config, to_dict
+from bh_drake.config import to_dict
+from bh_drake.load import load_config
 
 
 def _flat(doc, prefix=""):

@@ -14,8 +14,11 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from bh_drake import registry
-from bh_drake.config import load_config
-from bh_drake.diagrams import AddJointReference, joint_target
+from bh_drake.load import load_config
+from bh_drake.diagrams import AddJointReference
+from bh_drake.grasp_setup import make_grasp_setup
+from bh_drake.hands import hand_of
+from bh_drake.plant import make_controller_plant
 from bh_drake.metrics import joint_metrics
 from bh_drake.simulation import simulate
 from bh_drake.station import AddHandStation
@@ -37,7 +40,7 @@ def reference_metrics(cfg):
     gains: an independent computation of what the plug-in must produce."""
     builder = DiagramBuilder()
     station = AddHandStation(builder, cfg)
-    q_target = joint_target(cfg)
+    q_target = hand_of(cfg).joint_targets(cfg)[1]
     traj = quintic_rise(np.zeros(8), q_target, cfg.joints.ramp_time, cfg.duration + 1.0)
     ref, _ = AddJointReference(builder, "joint_reference", traj)
     pid = builder.AddSystem(PidController(np.full(8, pd_controller.KP), np.zeros(8),
@@ -48,7 +51,7 @@ def reference_metrics(cfg):
     logs = [LogVectorOutput(p, builder, cfg.plant.time_step) for p in
             (station.port("hand_state"), ref, pid.get_output_port_control())]
     diagram = builder.Build()
-    res = simulate(diagram, cfg.duration, station.plant)
+    res = simulate(diagram, cfg.duration, station)
     x, xd, tau = (lg.FindLog(res.context) for lg in logs)
     return joint_metrics(x.sample_times(), x.data().T[:, :8], q_target, xd.data().T[:, :8],
                          tau.data().T)
@@ -74,6 +77,7 @@ def test_a_user_controller_runs_beside_the_built_in_ones(tmp_path):
     ("no_such_module:make", "importable"),
     ("pd_controller:no_such_factory", "callable"),
     ("pd_controller:make_wrong_ports", "desired_state"),
+    ("pd_controller:make_pd_two_arguments", "factory(controller_plant, cfg, setup)"),
     ("nope", "dotted path"),
 ])
 def test_a_bad_controller_is_refused_with_one_line(tmp_path, name, words):
@@ -87,9 +91,10 @@ def test_a_bad_controller_is_refused_with_one_line(tmp_path, name, words):
 
 def test_every_registry_entry_has_its_space_ports():
     cfg = load_config()
-    from bh_drake.plant import make_controller_plant
     plant = make_controller_plant(cfg)
+    setup = make_grasp_setup(cfg)
     for space, entries in registry.REGISTRY.items():
         for name, e in entries.items():
             assert e.paper_name and e.description, (space, name)
-            assert registry.port_problem(e.factory(plant, cfg), space) == "", (space, name)
+            assert registry.port_problem(e.factory(plant, cfg, setup), space) == "", \
+                (space, name)

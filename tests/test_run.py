@@ -2,7 +2,7 @@
 and equal to the same runs done one after another."""
 import json
 
-from bh_drake.config import load_config
+from bh_drake.load import load_config
 from bh_drake.experiments.run_all import run_all
 
 SHORT = ["duration=0.6", "joints.ramp_time=0.2", "joints.controllers=[hosm, ctc]",

@@ -84,7 +84,8 @@ def test_retried_row_equals_a_run_in_this_process(tmp_path, crash_plan):
 
 
 def test_run_tasks_equals_a_serial_run(tmp_path):
-    from bh_drake.config import load_config, to_dict
+    from bh_drake.config import to_dict
+    from bh_drake.load import load_config
     from bh_drake.sweep.engine import run_tasks
     from bh_drake.sweep.task import run_experiment
     calls = [("joints", to_dict(load_config(None, ["duration=0.3", "joints.ramp_time=0.1",

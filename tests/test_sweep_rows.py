@@ -122,7 +122,8 @@ def test_time_based_flush(tmp_path, monkeypatch):
 
 @pytest.mark.parametrize("name", ["hosm", "ctc"])
 def test_with_controller_sets_only_that_controller(name):
-    from bh_drake.config import load_config, to_dict
+    from bh_drake.config import to_dict
+    from bh_drake.load import load_config
     cfg = to_dict(load_config())
     changed = task.with_controller("joints", cfg, name)
     assert changed["joints"]["controllers"] == [name]

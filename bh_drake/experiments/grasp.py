@@ -6,11 +6,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import kinematics as kin
 from .. import plots
 from ..config import Config
 from ..diagrams import build_grasp_diagram
 from ..grasp_setup import GraspSetup, make_grasp_setup
+from ..hands import hand_of
 from ..metrics import drift_metrics, grasp_metrics, torque_metrics
 from ..simulation import simulate
 from ..station import effort_limits
@@ -49,21 +49,18 @@ class GraspRun:
     desired_motion: np.ndarray | None   # (N, 18), manipulate runs only
     effort_limits: np.ndarray      # (8,) N m, the actuators'
     metrics: dict                  # the grasp's metrics (force over the supported hold)
-    clutch_engaged: np.ndarray | None = None   # (N, 3), the BH8-280's clutches (1 engaged)
-    motor_torque: np.ndarray | None = None     # (N, 4) N m, the BH8-280's motor commands
+    clutch_engaged: np.ndarray | None = None   # (N, 3), the hand's clutches (1 engaged)
+    actuation: np.ndarray | None = None        # (N, m) N m, the command in its actuator space
 
 
-def object_drop_check(plan, drop_distance: float, t_held: float, tip_centers=None):
+def object_drop_check(plan, drop_distance: float, t_held: float, tip_centers):
     """A simulate() check: the object has left its place. Before ``t_held`` (s)
     its COM must stay within ``drop_distance`` of where it rests; after, within
     ``drop_distance`` of where the grasp holds it relative to the centroid of the
-    three tip-sphere centres (this follows the hand as it moves the object).
-    ``tip_centers`` (q -> 3 x 3; default the paper hand's analytic kinematics)."""
+    three tip-sphere centres (``tip_centers``: q -> 3 x 3, the hand's; this
+    follows the hand as it moves the object)."""
     def centroid(q):
-        if tip_centers is not None:
-            return np.mean(tip_centers(q), axis=0)
-        return np.mean([kin.fingertip_position(q, f, kin.L_TIP_CENTER)
-                        for f in kin.FINGERS], axis=0)
+        return np.mean(tip_centers(q), axis=0)
     offset0 = np.asarray(plan.p_WO) - centroid(plan.q_touch)
     p_rest = np.asarray(plan.p_WO)
 
@@ -90,8 +87,8 @@ def simulate_grasp(cfg: Config, mode: str, meshcat=None, replay_path=None,
     gd = build_grasp_diagram(cfg, setup, mode, meshcat, manipulation)
     start_recording(meshcat)
     label = f"grasp {mode}" if manipulation is None else f"manipulate {manipulation}"
-    res = simulate(gd.diagram, gd.t_end, gd.station.plant, config=cfg.simulator, label=label,
-                   checks=[drop_check(cfg, setup)], hooks=gd.hooks)
+    res = simulate(gd.diagram, gd.t_end, gd.station, config=cfg.simulator, label=label,
+                   checks=[drop_check(cfg, setup)])
     if replay_path is not None:
         write_replay(meshcat, replay_path)
     return grasp_run(cfg, gd, mode, res)
@@ -99,11 +96,8 @@ def simulate_grasp(cfg: Config, mode: str, meshcat=None, replay_path=None,
 
 def drop_check(cfg: Config, setup: GraspSetup):
     """The run's object_drop_check, from half a second into the grasp on."""
-    tips = None
-    if cfg.hand.model == "bh8_280":
-        from ..bh8_grasp import kinematics
-        tips = kinematics().tip_centers
-    return object_drop_check(setup.plan, cfg.grasp.drop_distance, setup.t_grasp + 0.5, tips)
+    return object_drop_check(setup.plan, cfg.grasp.drop_distance, setup.t_grasp + 0.5,
+                             hand_of(cfg).tip_centers)
 
 
 def grasp_run(cfg: Config, gd, mode: str, res) -> GraspRun:
@@ -128,7 +122,7 @@ def grasp_run(cfg: Config, gd, mode: str, res) -> GraspRun:
                     data["desired_position"], data["regulated_position"], data["state"],
                     data["object_state"], data["torque"], data["phase"].ravel(),
                     data["pedestal_state"], data.get("desired_motion"), limits, metrics,
-                    data.get("clutch_engaged"), data.get("motor_torque"))
+                    data.get("clutch_engaged"), data.get("actuation"))
 
 
 def _grasp_run_metrics(cfg, setup, t, fn, ft, data, limits, manipulation: bool,

@@ -32,7 +32,8 @@ POINT = "bh_drake.experiments.joint_studies:point"
 
 def point(base: dict, overrides: list, controller: str) -> dict:
     """One joint run (a worker's task): its metrics."""
-    from ..config import from_dict, load_config
+    from ..config import from_dict
+    from ..load import load_config
     from ..simulation import set_quiet
     from .joints import simulate_joint_controller
     set_quiet(True)

@@ -44,8 +44,8 @@ def simulate_joint_controller(cfg: Config, controller: str | None, meshcat=None,
     With a Meshcat the run is shown live, recorded, and written to ``replay_path``."""
     jd = build_joint_tracking_diagram(cfg, controller, meshcat=meshcat)
     start_recording(meshcat)
-    res = simulate(jd.diagram, cfg.duration, jd.station.plant, config=cfg.simulator,
-                   label=f"joints {controller}", hooks=jd.hooks)
+    res = simulate(jd.diagram, cfg.duration, jd.station, config=cfg.simulator,
+                   label=f"joints {controller}")
     if replay_path is not None:
         write_replay(meshcat, replay_path)
     n = jd.station.plant.num_velocities()

@@ -11,6 +11,7 @@ from .. import plots
 from ..config import Config
 from ..diagrams import build_grasp_diagram
 from ..grasp_setup import GraspSetup, make_grasp_setup
+from ..hands import hand_of
 from ..metrics import manipulation_metrics, object_tracking_errors, torque_metrics
 from ..simulation import SharedPrefix
 from .common import (
@@ -55,17 +56,16 @@ def simulate_manipulations(cfg: Config, controllers, setup: GraspSetup | None = 
     hand-over simulated once: until phase 2 the torque switch does not read the
     object law, so every law's run is the same up to there. One diagram holds
     all the laws behind a switch (build_grasp_diagram); the run forks a step
-    before phase 2 (simulation.SharedPrefix). The BH8-280 and a single law run
-    on their own."""
+    before phase 2 (simulation.SharedPrefix). A single law runs on its own."""
     controllers = list(dict.fromkeys(controllers))
     setup = setup or make_grasp_setup(cfg)
-    if len(controllers) < 2 or cfg.hand.model != "paper":
+    if len(controllers) < 2:
         return {c: simulate_manipulation(cfg, c, setup=setup) for c in controllers}
     gd = build_grasp_diagram(cfg, setup, "afim", manipulation=tuple(controllers))
     dt = cfg.plant.time_step
     t_fork = dt * (math.floor(setup.takeover(True) / dt + 1e-6) - 1)
     select = {c: (lambda context, c=c: gd.select_law(context, c)) for c in controllers}
-    prefix = SharedPrefix(gd.diagram, t_fork, gd.station.plant, select[controllers[0]],
+    prefix = SharedPrefix(gd.diagram, t_fork, gd.station, select[controllers[0]],
                           [drop_check(cfg, setup)], config=cfg.simulator, label="manipulate")
     runs = {c: _manipulation_run(cfg, c, grasp_run(cfg, gd, "afim", prefix.branch(
         gd.t_end, select[c], label=f"manipulate {c}"))) for c in controllers}
@@ -101,9 +101,7 @@ def run_manipulate(cfg: Config, out: Path | str | None = None, meshcat=None,
     fig6_object_position_error.png, fig7_object_orientation_error.png, log.npz
     (``runs``, {name: ManipulationRun} simulated elsewhere, are written instead)."""
     setup = make_grasp_setup(cfg)
-    if cfg.hand.model == "bh8_280":
-        from ..bh8_grasp import check_motion
-        check_motion(cfg, setup)
+    hand_of(cfg).check_experiment(cfg, "manipulate", setup)
     names = cfg.manipulation.controllers
     if not runs:
         runs = simulate_manipulations(cfg, names, setup) if meshcat is None else {

@@ -77,7 +77,7 @@ def sample_overrides(spec: Spec, sample: Sample) -> list[str]:
 
 def sample_config(spec: Spec, sample: Sample):
     """The checked Config of one sample (ConfigError if the config refuses it)."""
-    from ..config import load_config
+    from ..load import load_config
     return load_config(spec.config, sample_overrides(spec, sample))
 
 
@@ -105,7 +105,8 @@ def check_spec_config(spec: Spec, source: str) -> None:
     loaded into the config: SpecError naming the spec's key for an unknown
     key or a value the config refuses. A value valid only in combination
     with other parameters is left to the per-sample check."""
-    from ..config import ConfigError, load_config
+    from ..config import ConfigError
+    from ..load import load_config
     base = base_overrides(spec)
     try:
         load_config(spec.config, base)
@@ -124,7 +125,8 @@ def check_spec_config(spec: Spec, source: str) -> None:
 def check_controllers(spec: Spec, sample: Sample, source: str) -> None:
     """The spec's controllers in ``sample``'s config (a dotted path is
     imported and its system's ports checked): SpecError if refused."""
-    from ..config import ConfigError, load_config
+    from ..config import ConfigError
+    from ..load import load_config
     from ..experiments.sample import controllers_key
     names = ", ".join(spec.controllers)
     try:

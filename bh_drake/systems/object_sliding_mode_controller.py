@@ -86,17 +86,19 @@ class ObjectSlidingModeController(LeafSystem):
     discrete state updated every ``time_step``.
     """
 
-    def __init__(self, hand_plant, object_mass, object_inertia_B, lam, k, alpha, law,
-                 time_step, planned_normals, blend_time: float = 0.1,
-                 alpha_rotation: float | None = None, active_phase: int = 2,
-                 manipulable=None):
+    def __init__(self, hand_plant, object_mass, object_inertia_B, gains, law, time_step,
+                 grasp, blend_time: float = 0.1, active_phase: int = 2):
+        """``gains``: a bh_drake.config.ManipulationConfig (lam, k, alpha,
+        alpha_rotation); ``grasp``: the grasp setup (its plan's push directions
+        ``plan.n_W`` and the ``manipulable`` twists, bh_drake.grasp_setup)."""
         super().__init__()
+        lam, k, alpha, alpha_rotation = gains.lam, gains.k, gains.alpha, gains.alpha_rotation
         # Feedback only acts on the object twists the grasp can produce (6 x k
         # orthonormal basis): a blocked direction (F3 cannot move in x) would
         # wind the robust term up against the grip's friction.
-        B = np.eye(6) if manipulable is None else np.asarray(manipulable, float)
+        B = np.asarray(grasp.manipulable, float)
         self._P = B @ B.T
-        self._n_plan = np.asarray(planned_normals, float).reshape(3, 3)
+        self._n_plan = np.asarray(grasp.plan.n_W, float).reshape(3, 3)
         if law not in (None, "super_twisting"):
             raise ValueError(f"law={law!r}: allowed None (CTC) or 'super_twisting'")
         self._plant = hand_plant
@@ -105,8 +107,7 @@ class ObjectSlidingModeController(LeafSystem):
         self._m = float(object_mass)
         self._I_B = np.asarray(object_inertia_B, float)
         self._lam, self._k = float(lam), float(k)
-        a_rot = alpha if alpha_rotation is None else alpha_rotation
-        self._alpha = np.array([alpha] * 3 + [a_rot] * 3, float)
+        self._alpha = np.array([alpha] * 3 + [alpha_rotation] * 3, float)
         self._k1 = 1.5 * np.sqrt(self._alpha)
         self._law = law
         self._dt, self._active = float(time_step), float(active_phase)

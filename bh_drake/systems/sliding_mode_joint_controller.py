@@ -7,9 +7,6 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 LAWS = ("super_twisting", "adaptive_super_twisting", "quasi_continuous", "first_order")
 
-# Defaults of the adaptive super-twisting law's parameters (see the class docstring).
-ADAPTIVE_DEFAULTS = {"adapt_boundary": 0.03, "adapt_rate": 3e4, "adapt_decay": 3e3,
-                     "alpha_max": 3e4}
 
 
 class SlidingModeJointController(LeafSystem):
@@ -64,9 +61,9 @@ class SlidingModeJointController(LeafSystem):
       (|de| + |e|^(1/2)).
     - ``first_order`` (SMC baseline): w = -alpha sign(s).
 
-    **Motor coordinates** (``motor_map_of``, a function of the 3 clutch states
-    -> T (n x m), and ``projection`` P (m x n) with P T = I; the BH8-280's 4
-    motors, bh_drake.bh8): an input ``clutch_engaged`` (3) selects T every step
+    **Motor coordinates** (``coordinates``: ``map_of``, a function of the 3
+    clutch states -> T (n x m), and ``projection`` P (m x n) with P T = I; a
+    hand's motors, bh_drake.hands.base.ActuatorMap): an input ``clutch_engaged`` (3) selects T every step
     (a broken clutch's motor moves the distal alone, whose inertia is far
     smaller), and the errors, s and the
     robust term live in the m motor coordinates w = P q, the references are
@@ -83,23 +80,27 @@ class SlidingModeJointController(LeafSystem):
     damping; its masses are whatever ``plant`` was built with (mass_scale).
     """
 
-    def __init__(self, plant, lam: float, k: float, alpha: float,
-                 law: str = "super_twisting", time_step: float = 1e-3, *,
-                 adapt_boundary: float = ADAPTIVE_DEFAULTS["adapt_boundary"],
-                 adapt_rate: float = ADAPTIVE_DEFAULTS["adapt_rate"],
-                 adapt_decay: float = ADAPTIVE_DEFAULTS["adapt_decay"],
-                 alpha_max: float = ADAPTIVE_DEFAULTS["alpha_max"],
-                 projection=None, motor_map_of=None):
+    def __init__(self, plant, gains, law: str | None = None, time_step: float = 1e-3, *,
+                 alpha: float | None = None, coordinates=None):
+        """``gains``: a bh_drake.config.JointHosmConfig (lam, k, alpha, the
+        adaptation's parameters; ``law`` None: its variant); ``alpha`` replaces
+        its alpha; ``coordinates`` a bh_drake.hands.base.ActuatorMap (motor
+        coordinates) or None (the joints)."""
         super().__init__()
+        law = gains.variant if law is None else law
         if law not in LAWS:
             raise ValueError(f"law={law!r}: allowed {LAWS}")
+        lam, k = gains.lam, gains.k
+        alpha = gains.alpha if alpha is None else alpha
         self._plant = plant
         self._context = plant.CreateDefaultContext()
         self._forces = MultibodyForces(plant)
         nq = plant.num_velocities()
+        motor_map_of = None if coordinates is None else coordinates.map_of
         self._map_of = motor_map_of
         self._T = np.eye(nq) if motor_map_of is None else motor_map_of((True, True, True))
-        self._P = np.eye(nq) if projection is None else np.asarray(projection, float)
+        self._P = np.eye(nq) if coordinates is None else np.asarray(coordinates.projection,
+                                                                     float)
         self._n = n = self._T.shape[1]
         self._lam, self._k, self._alpha = float(lam), float(k), float(alpha)
         self._k1 = 1.5 * np.sqrt(self._alpha)
@@ -110,9 +111,10 @@ class SlidingModeJointController(LeafSystem):
         self._ad = self.DeclareVectorInputPort("desired_acceleration", n)
         self._clutch = (self.DeclareVectorInputPort("clutch_engaged", 3)
                         if motor_map_of is not None else None)
-        self._mu, self._rate_up = float(adapt_boundary), float(adapt_rate)
+        self._mu, self._rate_up = float(gains.adapt_boundary), float(gains.adapt_rate)
         # The ceiling is never below the floor: alpha_max < alpha fixes the gain at alpha.
-        self._rate_down, self._alpha_max = float(adapt_decay), max(float(alpha_max), alpha)
+        self._rate_down = float(gains.adapt_decay)
+        self._alpha_max = max(float(gains.alpha_max), alpha)
         self._z = self.DeclareDiscreteState(n)
         # The integral gain L (rad/s^3) per joint: constant alpha except for the
         # adaptive law, whose update event moves it.

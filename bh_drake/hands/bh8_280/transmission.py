@@ -116,7 +116,16 @@ def couplers(plant) -> Couplers:
 
 class TransmissionSync:
     """Applies a Bh8Transmission's clutch state to the plant's context after
-    every step (a simulate() hook): couplers on or off, joints locked or free.
+    every step (the driver's ``after_step``): couplers on or off, joints locked
+    or free.
+
+    Why outside the diagram: a joint's lock and a constraint's active status
+    are the plant's context state, and a Drake system's events may change only
+    its own context; no port carries them. So the simulator's monitor (the one
+    place bh_drake.simulation calls it) applies them between steps, from the
+    transmission's discrete state, which is in the context: a cloned context
+    (simulation.SharedPrefix) carries the clutches, and the next step's sync
+    restores the locks they imply.
 
     - An idle motor (|u| below the transmission's idle torque) locks its joints:
       the worm gear holds them against any external torque. Its couplers are

@@ -16,37 +16,38 @@ height, and so the pedestal's, follows.
 """
 from __future__ import annotations
 
-import functools
-
 import numpy as np
+from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from . import bh8
-from . import kinematics as kin
-from .config import Config, ConfigError
-from .grasp_analysis import coupled_manipulable_subspace
-from .grasp_planning import (GraspPlan, balanced_force_ratio, object_half_height,
-                             object_size, pressure_depth)
+from ... import kinematics as kin
+from ...config import Config, ConfigError
+from ...grasp_analysis import coupled_manipulable_subspace, internal_forces
+from ...grasp_planning import GraspPlan, balanced_force_ratio, object_half_height, \
+    pressure_depth
+from ...grip import object_motion
+from ..base import EFFORT_SHARE
+from . import transmission as bh8
 
-GEOMETRY = kin.BH8_280
-THETA_GRID = np.linspace(0.0, GEOMETRY.lim_prox[1], 2441)     # rad, ~1 mrad apart
+GRID_POINTS = 2441         # flexion angles from 0 to the proximal limit, ~1 mrad apart
 MIN_PEDESTAL = 0.01        # m: a shorter post would put the object on the palm
 EDGE_MARGIN = 0.005        # m, tip-sphere centres inside a box face's edges (the patch radius)
 
 
 class Bh8Kinematics:
     """Tip-sphere centres p_WT (3 x 3, m, W) and their Jacobians (3 x 3 x 8,
-    m/rad) of the BH8-280 at joint angles q (8, rad), on its plant."""
+    m/rad) of a coupled hand at joint angles q (8, rad), on a plant of its SDF
+    text (palm welded palm-up); ``l_tip_center`` (m) along each distal link."""
 
-    def __init__(self):
-        from .plant import add_hand
+    def __init__(self, sdf_text: str, l_tip_center: float):
         plant = MultibodyPlant(0.0)
-        add_hand(plant, 1.0, "bh8_280")
+        (hand,) = Parser(plant).AddModelsFromString(sdf_text, "sdf")
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("palm", hand))
         plant.Finalize()
         self._plant, self._ctx = plant, plant.CreateDefaultContext()
         self._frames = [plant.GetFrameByName(f"{f}_distal_link") for f in kin.FINGERS]
-        self._p = np.array([0.0, GEOMETRY.l_tip_center, 0.0])
+        self._p = np.array([0.0, l_tip_center, 0.0])
 
     def tip_centers(self, q) -> np.ndarray:
         self._plant.SetPositions(self._ctx, np.asarray(q, float))
@@ -62,11 +63,6 @@ class Bh8Kinematics:
             for f in self._frames])
 
 
-@functools.lru_cache(maxsize=1)
-def kinematics() -> Bh8Kinematics:
-    return Bh8Kinematics()
-
-
 def finger_angles(w, engaged=(True, True, True), latched=(0.0, 0.0, 0.0)) -> np.ndarray:
     """q (8, rad) of motor angles w (4): spread w_0 on both spread joints, each
     distal at w_k / 3, each proximal at w_k or, its clutch broken, at the
@@ -78,18 +74,16 @@ def finger_angles(w, engaged=(True, True, True), latched=(0.0, 0.0, 0.0)) -> np.
     return q
 
 
-def spread_for(shape: str) -> float:
+def spread_for(g: kin.HandGeometry, shape: str) -> float:
     """The spread (rad): 0 for a box (F1, F2 side by side, pushing -y); for a
     sphere or cylinder the one whose finger planes all pass through the object's
     axis at equal distances from the proximal joints, cot(s / 2) = 2 y_f / x_f."""
-    g = GEOMETRY
     return 0.0 if shape == "box" else 2.0 * np.arctan(g.finger_x / (2.0 * g.finger_y))
 
 
-def _layout(shape: str, size, spread: float):
+def _layout(g: kin.HandGeometry, shape: str, size, spread: float):
     """(y of the object's axis (m), push directions n_W (3 x 3), distance from the
     axis to each finger's surface along its push (3,), m)."""
-    g = GEOMETRY
     if shape == "box":
         y_o = 0.0
         n_W = np.array([[0.0, -1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 1.0, 0.0]])
@@ -100,61 +94,60 @@ def _layout(shape: str, size, spread: float):
     return y_o, n_W, np.full(3, size[0])
 
 
-def _proximal_joints(spread: float) -> np.ndarray:
-    g = GEOMETRY
+def _proximal_joints(g: kin.HandGeometry, spread: float) -> np.ndarray:
     u = np.array([[-np.sin(spread), np.cos(spread)], [np.sin(spread), np.cos(spread)],
                   [0.0, -1.0]])
     bases = np.array([[-g.finger_x, g.finger_y], [g.finger_x, g.finger_y], [0.0, -g.finger_y]])
     return np.column_stack([bases + g.l_knuckle * u, np.full(3, g.h_base)])
 
 
-def _closing_thetas(kin8: Bh8Kinematics, spread: float, n_W, targets) -> np.ndarray:
+def _closing_thetas(hand, spread: float, n_W, targets) -> np.ndarray:
     """Per finger the first flexion angle (rad) at which its tip-sphere centre has
     advanced ``targets`` (3, m) along n_W from its proximal joint; nan if never."""
-    joints = _proximal_joints(spread)
+    joints = _proximal_joints(hand.geometry, spread)
+    grid = np.linspace(0.0, hand.geometry.lim_prox[1], GRID_POINTS)
     along = np.array([[np.dot(p - joints[i], n_W[i]) for i, p in
-                       enumerate(kin8.tip_centers(bh8.joint_positions([spread, t, t, t])))]
-                      for t in THETA_GRID])                           # (grid, 3)
+                       enumerate(hand.tip_centers(bh8.joint_positions([spread, t, t, t])))]
+                      for t in grid])                                 # (grid, 3)
     out = np.full(3, np.nan)
     for i in range(3):
         k = np.nonzero(along[:, i] >= targets[i])[0]
         if k.size and k[0] > 0:
             a, b = along[k[0] - 1, i], along[k[0], i]
-            out[i] = np.interp(targets[i], [a, b], THETA_GRID[k[0] - 1:k[0] + 1])
+            out[i] = np.interp(targets[i], [a, b], grid[k[0] - 1:k[0] + 1])
     return out
 
 
-def plan_bh8_grasp(cfg: Config) -> tuple[GraspPlan, float]:
-    """(plan, pedestal height) of the BH8-280's grasp of cfg's object: box
-    two-against-one at spread 0, sphere and cylinder radial at spread_for();
-    ConfigError (object.size) if the coupled fingers cannot close on it."""
-    o, g = cfg.object, cfg.grasp
-    size = object_size(o.shape, o.size)
+def plan_coupled_grasp(hand, cfg: Config, size) -> tuple[GraspPlan, float]:
+    """(plan, pedestal height) of a coupled hand's grasp of cfg's object of
+    dimensions ``size``: box two-against-one at spread 0, sphere and cylinder
+    radial at spread_for(); ConfigError (object.size) if the coupled fingers
+    cannot close on it."""
+    o, g, geo = cfg.object, cfg.grasp, hand.geometry
     geometry = "two_against_one" if o.shape == "box" else "radial"
-    spread = spread_for(o.shape)
-    y_o, n_W, reach = _layout(o.shape, size, spread)
-    joints = _proximal_joints(spread)
+    spread = spread_for(geo, o.shape)
+    y_o, n_W, reach = _layout(geo, o.shape, size, spread)
+    joints = _proximal_joints(geo, spread)
     axis = np.array([0.0, y_o, 0.0])
     # How far each tip-sphere centre must advance along its push from its
     # proximal joint to touch: to the object's axis, less its surface and the tip.
     depth = np.array([np.dot(axis - joints[i], n_W[i]) for i in range(3)]) \
-        - reach - GEOMETRY.tip_radius
-    kin8 = kinematics()
-    theta = _closing_thetas(kin8, spread, n_W, depth)
-    theta_pre = _closing_thetas(kin8, spread, n_W, depth - g.pregrasp_gap)
+        - reach - geo.tip_radius
+    theta = _closing_thetas(hand, spread, n_W, depth)
+    theta_pre = _closing_thetas(hand, spread, n_W, depth - g.pregrasp_gap)
     if not np.all(np.isfinite(theta) & np.isfinite(theta_pre)):
         raise ConfigError("object.size", list(size), "an object the BH8-280's coupled "
                           "fingers close on (a finger's curve misses this one)")
     q_touch = bh8.joint_positions([spread, *theta])
     q_pre = bh8.joint_positions([spread, *theta_pre])
-    p_touch = kin8.tip_centers(q_touch)
+    p_touch = hand.tip_centers(q_touch)
     z_o = float(np.mean(p_touch[:, 2]))
-    height = z_o - object_half_height(o.shape, size) - GEOMETRY.h_base
+    height = z_o - object_half_height(o.shape, size) - geo.h_base
     _check_placement(o.shape, size, p_touch, z_o, height)
     p_WO = np.array([0.0, y_o, z_o])
-    p_WC = p_touch + GEOMETRY.tip_radius * n_W
+    p_WC = p_touch + geo.tip_radius * n_W
     ratio, friction = balanced_force_ratio(p_WC, p_WO, n_W)
-    plan = GraspPlan(p_WO, p_WC, n_W, p_touch, kin8.tip_centers(q_pre), q_pre, q_touch,
+    plan = GraspPlan(p_WO, p_WC, n_W, p_touch, hand.tip_centers(q_pre), q_pre, q_touch,
                      pressure_depth(o.shape, size), geometry, ratio, friction)
     return plan, height
 
@@ -173,23 +166,25 @@ def _check_placement(shape, size, p_touch, z_o, height) -> None:
         raise ConfigError("object.size", list(size), f"an object the BH8-280 can grasp: {why}")
 
 
-def coupled_jacobian(q, engaged=(True, True, True)) -> np.ndarray:
+def coupled_jacobian(hand, q, engaged=(True, True, True)) -> np.ndarray:
     """J T (9 x 4, m/rad): the tip-sphere centres' velocities of the motor rates."""
-    J = kinematics().tip_jacobians(q).reshape(9, 8)
+    J = hand.tip_jacobians(q).reshape(9, 8)
     return J @ bh8.motor_map(engaged)
 
 
-def check_effort(cfg: Config, plan: GraspPlan, forces) -> None:
-    """The motor torques (J T)^T f of the grip at the touch pose within the 3 N m
-    the motors give (ConfigError naming the largest F_d that fits)."""
-    from .grasp_analysis import internal_forces
+def check_effort(hand, cfg: Config, plan: GraspPlan, forces) -> None:
+    """The motor torques (J T)^T f of the grip at the touch pose within
+    EFFORT_SHARE of the effort limit the motors give (ConfigError naming the
+    largest F_d that fits)."""
     f = internal_forces(kin.grasp_matrix(plan.p_WC, plan.p_WO), plan.n_W, forces)
-    worst = float(np.max(np.abs(coupled_jacobian(plan.q_touch).T @ f)))
-    allowed = 0.8 * GEOMETRY.effort_limit
+    worst = float(np.max(np.abs(coupled_jacobian(hand, plan.q_touch).T @ f)))
+    limit = hand.geometry.effort_limit
+    allowed = EFFORT_SHARE * limit
     if worst > allowed:
         raise ConfigError("grasp.desired_force", cfg.grasp.desired_force,
                           f"at most {cfg.grasp.desired_force * allowed / worst:.1f} N for the "
-                          f"BH8-280's grasp (its motor torques reach {worst:.2f} N m)")
+                          f"BH8-280's grasp (its motor torques reach {worst:.2f} N m; the "
+                          f"motors give {limit} N m, {EFFORT_SHARE:.0%} of it for the grip)")
 
 
 # Of the clutch's breakaway torque, the share the grip's feed-forward may take; the
@@ -199,32 +194,31 @@ CLUTCH_SHARE = 0.6
 TWIST_NAMES = ("vx", "vy", "vz", "wx", "wy", "wz")
 
 
-def clutch_force_limit(cfg: Config, plan: GraspPlan) -> float:
+def clutch_force_limit(hand, cfg: Config, plan: GraspPlan) -> float:
     """The largest grasp.desired_force (N) whose grip keeps every flexion motor's
     torque (J T)^T f at the touch pose below hand.breakaway_torque: above it the
     stalled fingers' clutches break away (the proximals stop, the distals curl)."""
-    from .grasp_analysis import internal_forces
     f = internal_forces(kin.grasp_matrix(plan.p_WC, plan.p_WO), plan.n_W, plan.force_ratio)
-    per_newton = float(np.max(coupled_jacobian(plan.q_touch).T[1:] @ f))
+    per_newton = float(np.max(coupled_jacobian(hand, plan.q_touch).T[1:] @ f))
     return cfg.hand.breakaway_torque / per_newton
 
 
-def manipulable(plan: GraspPlan):
+def manipulable(hand, plan: GraspPlan):
     """(basis (6 x k), blocked (6 x (6-k))) of the object twists [v; w] the 4
     motors can produce at the planned grasp (hard-finger contacts)."""
     G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
-    return coupled_manipulable_subspace(G, coupled_jacobian(plan.q_touch))
+    return coupled_manipulable_subspace(G, coupled_jacobian(hand, plan.q_touch))
 
 
-def max_clutch_force(cfg: Config, plan: GraspPlan) -> float:
+def max_clutch_force(hand, cfg: Config, plan: GraspPlan) -> float:
     """The largest grasp.desired_force (N) allowed on the BH8-280: CLUTCH_SHARE x
     clutch_force_limit."""
-    return CLUTCH_SHARE * clutch_force_limit(cfg, plan)
+    return CLUTCH_SHARE * clutch_force_limit(hand, cfg, plan)
 
 
-def check_clutch(cfg: Config, plan: GraspPlan) -> None:
+def check_clutch(hand, cfg: Config, plan: GraspPlan) -> None:
     """ConfigError (grasp.desired_force) if the grip would break the clutches away."""
-    f_max = max_clutch_force(cfg, plan)
+    f_max = max_clutch_force(hand, cfg, plan)
     if cfg.grasp.desired_force > f_max:
         raise ConfigError(
             "grasp.desired_force", cfg.grasp.desired_force,
@@ -250,7 +244,6 @@ def check_motion(cfg: Config, setup) -> None:
     motion's parts (manipulation.lift, .roll) outside the manipulable subspace of
     its 4 motors; with none outside, the object-space controllers it does not
     have (manipulation.controllers)."""
-    from .grasp_setup import object_motion
     basis = setup.manipulable
     where = (f"its 4 motors leave this {setup.plan.geometry} grasp a "
              f"{basis.shape[1]}-D manipulable subspace {describe_twists(basis)} "

@@ -3,7 +3,7 @@ breakaway clutches' state."""
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from .. import bh8
+from . import transmission as bh8
 
 # rad: the distal must reopen this far below its angle at breakaway before the
 # clutch engages again (without it a finger still pressing at that angle would
@@ -30,7 +30,8 @@ class Bh8Transmission(LeafSystem):
 
     The coupling itself (distal = proximal / 3, F2's spread = F1's) and the holds
     are the plant's (coupler constraints, joint locks), switched from this
-    system's state by bh8.TransmissionSync after every step.
+    system's state by transmission.TransmissionSync after every step (the
+    driver's after_step).
 
     Breakaway (discrete state, updated every ``time_step`` s): finger k's clutch
     breaks once its motor has pushed closed with u_k > ``breakaway_torque`` (N m)

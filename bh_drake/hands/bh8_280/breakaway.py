@@ -1,4 +1,4 @@
-"""The BH8-280's breakaway (hand.model bh8_280): a power grasp that wraps a cylinder.
+"""The BH8-280's breakaway experiment: a power grasp that wraps a cylinder.
 
 The flexion motors close on a cylinder welded across the palm: the proximal
 links are stopped by it, their clutches break away, the proximal joints hold
@@ -12,20 +12,23 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.controllers import PidController
+from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain, Saturation
 
-from .. import bh8
-from ..config import Config, ConfigError
-from ..diagrams import AddBh8Transmission, AddJointReference
-from ..kinematics import H_BASE
-from ..simulation import simulate
-from ..station import AddHandStation
-from ..trajectories import quintic_there_and_back
-from ..visualization import start_recording, write_replay
-from .common import RunStatus, raise_if_failed, write_metrics
+from ... import plots
+from ...config import Config, ConfigError
+from ...diagrams import AddJointReference
+from ...experiments.common import RunStatus, raise_if_failed, write_metrics
+from ...kinematics import H_BASE
+from ...simulation import simulate
+from ...station import AddHandStation
+from ...trajectories import quintic_there_and_back
+from ...visualization import start_recording, write_replay
+from .. import hand_of
+from . import transmission as bh8
 
 
 @dataclass
@@ -42,11 +45,12 @@ class BreakawayRun:
 
 def build_breakaway_diagram(cfg: Config, cylinder: bool = True, meshcat=None):
     """The motors' PD (breakaway.kp, kd, on w = P q) on a close-hold-reopen motor
-    reference -> the motor limit -> Bh8Transmission -> station (at
-    breakaway.time_step), with the cylinder welded across the palm (``cylinder``
-    False: free closing). Returns (diagram, station, logs, hook)."""
-    if cfg.hand.model != "bh8_280":
-        raise ConfigError("hand.model", cfg.hand.model, "bh8_280 (breakaway is the real hand's)")
+    reference -> the motor limit -> the station's actuation (its driver: the
+    Bh8Transmission; at breakaway.time_step), with the cylinder welded across
+    the palm (``cylinder`` False: free closing). Returns (diagram, station, logs)."""
+    if "breakaway" not in hand_of(cfg).experiments:
+        raise ConfigError("hand.model", cfg.hand.model,
+                          "a hand with breakaway clutches (hand.model=bh8_280)")
     b_cfg = cfg.breakaway
     builder = DiagramBuilder()
     size = (b_cfg.radius, b_cfg.length)
@@ -59,7 +63,6 @@ def build_breakaway_diagram(cfg: Config, cylinder: bool = True, meshcat=None):
     T = b_cfg.close_time
     ref, _ = AddJointReference(builder, "motor_reference",
                                  quintic_there_and_back(closed, T, T, 3 * T + 1.0))
-    motor_in, tx, hook = AddBh8Transmission(builder, cfg, station)
     # The hand's own motor servo: a PD in motor angles (w = P q, bh8.motor_projection).
     to_motor = builder.AddNamedSystem("motor_state", MatrixGain(
         np.kron(np.eye(2), bh8.motor_projection())))
@@ -72,12 +75,12 @@ def build_breakaway_diagram(cfg: Config, cylinder: bool = True, meshcat=None):
     limit = builder.AddNamedSystem("motor_limit", Saturation(
         np.full(4, -b_cfg.max_torque), np.full(4, b_cfg.max_torque)))
     builder.Connect(servo, limit.get_input_port())
-    builder.Connect(limit.get_output_port(), motor_in)
+    builder.Connect(limit.get_output_port(), station.torque_input())
     dt = cfg.plant.time_step
     logs = {"state": LogVectorOutput(station.port("hand_state"), builder, dt),
-            "engaged": LogVectorOutput(tx.get_output_port_clutch_engaged(), builder, dt),
+            "engaged": LogVectorOutput(station.port("clutch_engaged"), builder, dt),
             "u": LogVectorOutput(limit.get_output_port(), builder, dt)}
-    return builder.Build(), station, logs, hook
+    return builder.Build(), station, logs
 
 
 def _demo_config(cfg: Config) -> Config:
@@ -91,10 +94,10 @@ def _demo_config(cfg: Config) -> Config:
 def simulate_breakaway(cfg: Config, cylinder: bool = True, meshcat=None,
                        replay_path=None) -> BreakawayRun:
     """Close, hold, reopen (3 x breakaway.close_time s); logs and metrics."""
-    diagram, station, logs, hook = build_breakaway_diagram(cfg, cylinder, meshcat)
+    diagram, station, logs = build_breakaway_diagram(cfg, cylinder, meshcat)
     start_recording(meshcat)
-    res = simulate(diagram, 3 * cfg.breakaway.close_time, station.plant, hooks=[hook],
-                   config=cfg.simulator, label="breakaway")
+    res = simulate(diagram, 3 * cfg.breakaway.close_time, station, config=cfg.simulator,
+                   label="breakaway")
     if replay_path is not None:
         write_replay(meshcat, replay_path)
     x = logs["state"].FindLog(res.context)
@@ -131,7 +134,6 @@ def run_breakaway(cfg: Config, out: Path | str | None = None, meshcat=None) -> B
     """The demonstration; writes metrics.json, breakaway_joint_angles.png, log.npz
     and, with a Meshcat, replay.html into ``out``. Raises ExperimentFailed (after
     writing) if the run stopped early."""
-    from .. import plots
     replay = None if meshcat is None or out is None else Path(out) / "replay.html"
     run = simulate_breakaway(cfg, True, meshcat, replay)
     if out is None:
@@ -141,6 +143,38 @@ def run_breakaway(cfg: Config, out: Path | str | None = None, meshcat=None) -> B
     write_metrics(out, "breakaway", cfg, {"motor_pd": run.metrics},
                   {"status": {"motor_pd": "ok" if run.status.ok else run.status.message}})
     np.savez_compressed(out / "log.npz", t=run.t, q=run.q, engaged=run.engaged, u=run.u)
-    plots.breakaway_figure(run, out)
+    breakaway_figure(run, out)
     raise_if_failed({"motor_pd": run})
     return run
+
+
+def breakaway_figure(run, out: Path) -> Path:
+    """The BH8-280's breakaway: each finger's distal against its proximal joint
+    angle (rad) beside the 1/3 coupling line, its breakaway instants marked;
+    below, the clutches' state against time."""
+    COUPLING, FLEX_JOINTS = bh8.COUPLING, bh8.FLEX_JOINTS
+    fig = Figure(figsize=(7, 7))
+    top, bottom = fig.subplots(2, 1, gridspec_kw={"height_ratios": [3, 1]})
+    colors = ("tab:red", "tab:green", "tab:blue")
+    q_p_max = max(run.q[:, p].max() for p, _ in FLEX_JOINTS)
+    # The coupling line wide and pale under the fingers (which coincide here: the
+    # grasp is symmetric), each finger in its own dash pattern.
+    top.plot([0, q_p_max], [0, COUPLING * q_p_max], color="0.75", lw=6,
+             label="distal = proximal / 3")
+    for k, ((p, d), color, ls) in enumerate(zip(FLEX_JOINTS, colors, ("-", "--", ":"))):
+        top.plot(run.q[:, p], run.q[:, d], color=color, lw=1.5, ls=ls, label=f"F{k + 1}")
+        breaks = np.nonzero(np.diff(run.engaged[:, k]) < 0)[0] + 1
+        top.plot(run.q[breaks, p], run.q[breaks, d], "o", color=color, mfc="none", ms=9,
+                 label=f"F{k + 1} breakaway" if breaks.size else None)
+        bottom.step(run.t, run.engaged[:, k] + 0.04 * k, where="post", color=color,
+                    label=f"F{k + 1}")
+    top.set_xlabel("proximal joint angle (rad)")
+    top.set_ylabel("distal joint angle (rad)")
+    top.set_title("BH8-280 closing on a cylinder: breakaway and reset")
+    top.grid(alpha=0.3)
+    top.legend(fontsize=8, loc="upper left")
+    bottom.set_xlabel("time (s)")
+    bottom.set_ylabel("clutch engaged (1) / broken (0)")
+    bottom.set_yticks([0, 1])
+    bottom.grid(alpha=0.3)
+    return plots.save(fig, Path(out) / "breakaway_joint_angles.png")

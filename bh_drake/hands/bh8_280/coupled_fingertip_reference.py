@@ -2,7 +2,8 @@
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from .. import bh8
+from . import transmission as bh8
+from .grasp import finger_angles
 
 NEWTON_STEPS = 3
 
@@ -25,11 +26,11 @@ class CoupledFingertipReference(LeafSystem):
 
     A flexion motor moves its tip along one curve, so only the tip's advance
     along the push n_i can be asked for: X(theta) = n_i . (p_i(q(theta)) -
-    p_touch_i), q(theta) = bh8_grasp.finger_angles (a broken clutch's proximal at
+    p_touch_i), q(theta) = grasp.finger_angles (a broken clutch's proximal at
     its latched angle, the curve then the distal's arc; X stays continuous).
     theta_r solves X(theta_r) = X_r by Newton's method from the touch pose
     (NEWTON_STEPS steps, the tip-centre Jacobian from ``kinematics``, a
-    bh8_grasp.Bh8Kinematics); theta_r' = X_r' / X'(theta_r) and theta_r'' =
+    grasp.Bh8Kinematics); theta_r' = X_r' / X'(theta_r) and theta_r'' =
     X_r'' / X' (the curvature term X'' theta'^2 is dropped: at the grasp's mm/s
     speeds it is negligible). The spread motor is held at the plan's spread.
     X_r is clamped to ``stroke`` (m) like FingertipReference's.
@@ -62,7 +63,6 @@ class CoupledFingertipReference(LeafSystem):
 
     def advance(self, w, engaged, latched):
         """(X (3, m), dX/dtheta (3, m/rad)) of the motor angles w (4)."""
-        from ..bh8_grasp import finger_angles
         q = finger_angles(w, engaged, latched)
         T = bh8.motor_map(engaged)
         X = np.sum((self._kin.tip_centers(q) - self._p) * self._n, axis=1)

@@ -1,0 +1,45 @@
+"""The table of hands: every ``hand.model`` value, and the one place that
+names them. A hand is a ``bh_drake.hands.base.Hand``; ``hand.model`` is a
+name of ``HANDS`` or a dotted path ``package.module:factory`` (the form of the
+controllers' plug-ins), the factory called with no arguments."""
+from __future__ import annotations
+
+import functools
+import importlib
+
+from ..config import Config, ConfigError
+from .base import Hand
+
+HANDS = {"paper": "bh_drake.hands.paper:PaperHand",
+         "bh8_280": "bh_drake.hands.bh8_280:Bh8Hand"}
+
+
+@functools.lru_cache(maxsize=None)
+def hand(model: str) -> Hand:
+    """The Hand of a ``hand.model`` value (one instance per value: hands cache
+    their kinematics); ConfigError naming hand.model if there is none."""
+    path = HANDS.get(model, model)
+    if ":" not in path:
+        raise ConfigError("hand.model", model, "one of " + ", ".join(HANDS)
+                          + " or a dotted path package.module:factory")
+    module_name, _, attr = path.partition(":")
+    try:
+        factory = getattr(importlib.import_module(module_name), attr)
+        made = factory()
+    except Exception as e:          # a user's module may fail in any way
+        raise ConfigError("hand.model", model, f"an importable package.module:factory "
+                          f"that makes a Hand ({type(e).__name__}: {e})") from None
+    if not isinstance(made, Hand):
+        raise ConfigError("hand.model", model,
+                          f"a factory that returns a bh_drake.hands.base.Hand, not "
+                          f"{type(made).__name__}")
+    return made
+
+
+def hand_of(cfg: Config) -> Hand:
+    return hand(cfg.hand.model)
+
+
+def hand_names(which) -> list[str]:
+    """The names of HANDS whose hand satisfies ``which(hand)``."""
+    return [name for name in HANDS if which(hand(name))]

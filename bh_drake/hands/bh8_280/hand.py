@@ -1,0 +1,113 @@
+"""Barrett's BH8-280 as a ``Hand``: 4 motors through a transmission (1/3
+coupled distals, breakaway clutches, worm gears), its kinematics evaluated on
+a plant of its SDF, the coupled-finger planner and the clutch checks."""
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from ... import kinematics as kin
+from ...config import Config, ConfigError
+from ..base import ActuatorMap, Driver, Hand
+from . import grasp
+from . import transmission as bh8
+from .breakaway import run_breakaway
+from .clutch_transmission import Bh8Transmission
+from .coupled_fingertip_reference import CoupledFingertipReference
+
+OBJECT_SPACE_WHY = ("its 4 motors leave the planned grasps a 1-D manipulable subspace "
+                    "and no object-space controller is built for them")
+
+
+class Bh8Hand(Hand):
+    """The BH8-280 (models/bh8_280.sdf): Barrett's masses and lengths."""
+
+    name = "bh8_280"
+    model_file = "bh8_280.sdf"
+    geometry = kin.BH8_280
+    experiments = ("joints", "grasp", "breakaway")
+    object_space = False
+
+    def add_constraints(self, plant, hand) -> None:
+        bh8.add_couplers(plant, hand)
+
+    def check_config(self, cfg: Config) -> None:
+        if cfg.plant.discrete_contact_approximation != "sap":
+            # Its couplings are SAP coupler constraints and its worm gears joint locks.
+            raise ConfigError("plant.discrete_contact_approximation",
+                              cfg.plant.discrete_contact_approximation,
+                              f"sap with hand.model={cfg.hand.model} (its transmission is "
+                              "SAP constraints)")
+
+    # --- actuation ---
+    def actuator_map(self) -> ActuatorMap:
+        return ActuatorMap(bh8.motor_map, bh8.motor_projection())
+
+    def AddDriver(self, builder, cfg: Config, plant, hand, joint_torque) -> Driver:
+        """Bh8Transmission between the 4 motor torques and the joints, and the
+        TransmissionSync that applies its clutch state to the plant."""
+        h = cfg.hand
+        tx = builder.AddNamedSystem("bh8_transmission", Bh8Transmission(
+            h.breakaway_torque, h.stall_speed, h.stall_time, h.idle_torque,
+            cfg.plant.time_step))
+        builder.Connect(plant.get_state_output_port(hand), tx.get_input_port_hand_state())
+        builder.Connect(tx.get_output_port_generalized_force(), joint_torque)
+        outputs = {"motor_idle": tx.get_output_port_motor_idle(),
+                   "breakaway_angles": tx.GetOutputPort("breakaway_angles")}
+        return Driver(tx.get_input_port_motor_torque(), tx.get_output_port_clutch_engaged(),
+                      outputs, bh8.TransmissionSync(plant, tx, hand))
+
+    def joint_targets(self, cfg: Config):
+        """The spread and each flexion motor at the proximal target q2 (the distal
+        then sits at q2 / 3; the paper's own q3 is out of the coupled finger's
+        reach)."""
+        sp, q2, _ = cfg.joints.target
+        w = np.array([sp, q2, q2, q2])
+        return w, bh8.joint_positions(w)
+
+    # --- kinematics, on a plant of its SDF ---
+    @functools.cached_property
+    def _kinematics(self) -> grasp.Bh8Kinematics:
+        return grasp.Bh8Kinematics(self.sdf_text(), self.geometry.l_tip_center)
+
+    def tip_centers(self, q) -> np.ndarray:
+        return self._kinematics.tip_centers(q)
+
+    def tip_jacobians(self, q) -> np.ndarray:
+        return self._kinematics.tip_jacobians(q)
+
+    # --- grasping ---
+    def plan_grasp(self, cfg: Config, size):
+        return grasp.plan_coupled_grasp(self, cfg, size)
+
+    def check_grip(self, cfg: Config, plan, targets) -> None:
+        """The motors' effort limit, then the clutches' breakaway torque."""
+        grasp.check_effort(self, cfg, plan, targets)
+        grasp.check_clutch(self, cfg, plan)
+
+    def manipulable(self, plan) -> np.ndarray:
+        return grasp.manipulable(self, plan)[0]
+
+    def check_experiment(self, cfg: Config, experiment: str, setup) -> None:
+        if experiment == "manipulate":
+            grasp.check_motion(cfg, setup)       # names what its motors cannot move
+        if experiment == "grasp" and cfg.grasp.hold_controller != "none":
+            raise ConfigError("grasp.hold_controller", cfg.grasp.hold_controller,
+                              f"none on hand.model={cfg.hand.model}: {OBJECT_SPACE_WHY}")
+        super().check_experiment(cfg, experiment, setup)
+
+    def AddFingertipReference(self, builder, cfg: Config, setup, station):
+        g, plan = cfg.grasp, setup.plan
+        tip = builder.AddNamedSystem("fingertip_reference", CoupledFingertipReference(
+            self, plan.q_touch, plan.p_WT_touch, plan.n_W,
+            (-2 * g.pregrasp_gap, setup.press_depth)))
+        builder.Connect(station.port("clutch_engaged"), tip.GetInputPort("clutch_engaged"))
+        builder.Connect(station.port("breakaway_angles"), tip.GetInputPort("breakaway_angles"))
+        return tip
+
+    def own_experiments(self) -> dict:
+        return {"breakaway": run_breakaway}
+
+    def contact_torque_model(self) -> dict:
+        return {"tip_jacobians": self.tip_jacobians, "motor_map_of": bh8.motor_map}

@@ -1,0 +1,95 @@
+"""The paper's hand (models/barrett.sdf): 8 independent joints, one actuator
+each, the analytic kinematics of bh_drake.kinematics and the planner of
+bh_drake.grasp_planning."""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import kinematics as kin
+from ..config import Config, ConfigError
+from ..grasp_analysis import analyze_grasp, internal_forces
+from ..grasp_planning import GEOMETRIES, PEDESTAL_HEIGHTS, GraspPlan, penetration_at, \
+    plan_grasp, pressure_depth
+from ..grip import MIN_FRICTION_MARGIN, friction_margin, object_motion, press_depth
+from ..systems.fingertip_reference import FingertipReference
+from .base import EFFORT_SHARE, Hand
+
+
+class PaperHand(Hand):
+    """Hasan, Vepa and Shaheed's hand: the paper's lengths, masses and offsets."""
+
+    name = "paper"
+    model_file = "barrett.sdf"
+    geometry = kin.PAPER
+
+    def tip_centers(self, q) -> np.ndarray:
+        return np.array([kin.fingertip_position(q, f, kin.L_TIP_CENTER) for f in kin.FINGERS])
+
+    def tip_jacobians(self, q) -> np.ndarray:
+        return np.asarray(kin.tip_kinematics(q, offset=kin.L_TIP_CENTER)[1])
+
+    def plan_grasp(self, cfg: Config, size) -> tuple[GraspPlan, float]:
+        """With ``grasp.geometry`` auto, the shape's geometry with the largest
+        friction margin."""
+        o = cfg.object
+        geometries = GEOMETRIES[o.shape] if cfg.grasp.geometry == "auto" \
+            else (cfg.grasp.geometry,)
+        found, errors, slippery = [], [], []
+        for geometry in geometries:
+            plan, height = _first_height(cfg, size, geometry)
+            if plan is None:
+                errors.append(height)
+            elif friction_margin(cfg, plan) > MIN_FRICTION_MARGIN:
+                found.append((friction_margin(cfg, plan), plan, height))
+            else:
+                slippery.append(f"> {plan.friction_needed:.2f} for a {geometry} grasp of "
+                                f"this {o.shape} (its balance leans on friction)")
+        if found:
+            _, plan, height = max(found, key=lambda x: x[0])
+            return plan, height
+        if slippery:
+            raise ConfigError("object.friction", o.friction, "; ".join(slippery))
+        raise ConfigError("object.size", list(size),
+                          f"a graspable object: {'; '.join(errors)}")
+
+    def check_grip(self, cfg: Config, plan: GraspPlan, targets) -> None:
+        """The grip's joint torques J^T f at the touch pose within EFFORT_SHARE of
+        the effort limits (ConfigError naming the largest F_d that is)."""
+        G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
+        f = internal_forces(G, plan.n_W, targets)
+        J = kin.hand_jacobian(plan.q_touch, offset=kin.L_TIP_CENTER)
+        worst = float(np.max(np.abs(J.T @ f)))
+        limit = self.geometry.effort_limit
+        allowed = EFFORT_SHARE * limit
+        if worst > allowed:
+            f_max = cfg.grasp.desired_force * allowed / worst
+            raise ConfigError("grasp.desired_force", cfg.grasp.desired_force,
+                              f"at most {f_max:.1f} N for this grasp (its joint torques "
+                              f"reach {worst:.2f} N m; the actuators give {limit} N m, "
+                              f"{EFFORT_SHARE:.0%} of it for the grip)")
+
+    def manipulable(self, plan: GraspPlan) -> np.ndarray:
+        """Of the 8 joints (analyze_grasp)."""
+        return analyze_grasp(plan.q_touch, plan.p_WC, plan.p_WO).manipulable
+
+    def AddFingertipReference(self, builder, cfg: Config, setup, station):
+        g, plan = cfg.grasp, setup.plan
+        return builder.AddNamedSystem("fingertip_reference", FingertipReference(
+            plan.p_WT_touch, plan.n_W, (-2 * g.pregrasp_gap, setup.press_depth)))
+
+
+def _first_height(cfg: Config, size, geometry: str):
+    """(plan, pedestal height) of the first pedestal height that works, or (None, why)."""
+    o, g = cfg.object, cfg.grasp
+    heights = PEDESTAL_HEIGHTS if o.pedestal_height == 0 else (o.pedestal_height,)
+    depth = press_depth(cfg, size, 2 * g.desired_force)
+    edge = np.sqrt(2 * kin.TIP_RADIUS * penetration_at(
+        o.hydroelastic_modulus, pressure_depth(o.shape, size), g.desired_force))
+    error = "no pedestal height"
+    for height in heights:
+        try:
+            return plan_grasp(o.shape, size, height, g.pregrasp_gap, depth,
+                              (object_motion(cfg),), geometry, edge), height
+        except ValueError as e:
+            error = str(e)
+    return None, error
