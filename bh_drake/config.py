@@ -16,6 +16,7 @@ their own typed values (bh_drake.grasp_setup).
 
 import copy
 import dataclasses as dc
+import types
 import typing
 from pathlib import Path
 from typing import Any
@@ -42,20 +43,37 @@ def default_plant_config() -> MultibodyPlantConfig:
 
 
 @dc.dataclass
+class DirectDriver:
+    """A hand whose actuators are its joints (the paper's): nothing of its own."""
+
+
+@dc.dataclass
+class ClutchDriver:
+    """A transmission with breakaway clutches and worm gears (the BH8-280's,
+    bh_drake/hands/bh8_280): a clutch breaks when its flexion motor pushes
+    closed harder than ``breakaway_torque`` (N m at the proximal joint) while
+    the proximal moves slower than ``stall_speed`` (rad/s) for ``stall_time``
+    (s); a motor commanded less than ``idle_torque`` (N m) is idle and its worm
+    gear holds its joints."""
+    # GraspIt's Barrett.xml breakAwayTorque 0.5 (its units are not stated; read as N m).
+    breakaway_torque: float = 0.5
+    stall_speed: float = 0.05
+    stall_time: float = 0.01
+    idle_torque: float = 1e-4
+
+
+@dc.dataclass
 class HandConfig:
-    # "paper": the paper's hand (models/barrett.sdf), 8 independent joints;
-    # "bh8_280": Barrett's BH8-280 (models/bh8_280.sdf), 4 motors through its
-    # transmission (bh_drake.bh8, systems/bh8_transmission.py).
+    # A name of bh_drake.hands.HANDS ("paper": the paper's hand, 8 independent
+    # joints; "bh8_280": Barrett's BH8-280, 4 motors through its transmission)
+    # or a dotted path package.module:factory of a user's Hand.
     model: str = "paper"
     finger_resolution_hint: float = 0.005   # m, rigid hydroelastic meshes of tips and phalanges
-    # bh8_280 only. The clutch breaks when the flexion motor pushes closed harder
-    # than this (N m at the proximal joint) while the proximal is stalled: GraspIt's
-    # Barrett.xml breakAwayTorque 0.5 (its units are not stated; read as N m).
-    breakaway_torque: float = 0.5
-    stall_speed: float = 0.05               # rad/s, the proximal counts as blocked below it
-    stall_time: float = 0.01                # s, blocked this long before the clutch breaks
-    # N m: a motor commanded less than this is idle, and its worm gear holds its joints.
-    idle_torque: float = 1e-4
+    # The driver's parameters, typed by the kind of driver (YAML: a tag,
+    # ``driver: !ClutchDriver {breakaway_torque: 0.6}``; ``--set
+    # hand.driver.breakaway_torque=0.6`` selects the type that has the key). A
+    # hand given another driver's type uses its own driver's defaults.
+    driver: DirectDriver | ClutchDriver = dc.field(default_factory=DirectDriver)
 
 
 @dc.dataclass
@@ -294,20 +312,38 @@ def _fields(node) -> dict:
     return {}
 
 
+def _variants(ftype) -> tuple:
+    """The alternatives of a Union field type (() if it is not one)."""
+    if typing.get_origin(ftype) in (typing.Union, types.UnionType):
+        return typing.get_args(ftype)
+    return ()
+
+
 def _field_type(cfg: Config, key: str, text: str):
-    """The type of the leaf ``key`` names; ConfigError naming the known keys if none."""
-    node, parts = cfg, key.split(".")
+    """(the type of the leaf ``key`` names, {prefix: YAML tag} of the variant
+    fields on its way); ConfigError naming the known keys if none. At a variant
+    field the next part of the key picks the alternative: the current one if
+    it has that key, else the first that does."""
+    node, parts, tags, variants = cfg, key.split("."), {}, ()
     for i, part in enumerate(parts):
         fields = _fields(node)
         if part not in fields:
             where = ".".join(parts[:i]) or "the top level"
-            raise ConfigError(key, text, f"known keys at {where}: {', '.join(fields)}")
-        node = getattr(node, part)
-        if i < len(parts) - 1 and not _fields(node):
+            known = dict.fromkeys(k for v in variants for k in _fields(v())) or fields
+            raise ConfigError(key, text, f"known keys at {where}: {', '.join(known) or 'none'}")
+        child = getattr(node, part)
+        variants = _variants(fields[part])
+        if variants and i < len(parts) - 1:
+            having = [v for v in variants if parts[i + 1] in _fields(v())]
+            if having and parts[i + 1] not in _fields(child):
+                child = having[0]()
+            tags[".".join(parts[:i + 1])] = "!" + type(child).__name__
+        node = child
+        if i < len(parts) - 1 and not _fields(node) and not variants:
             raise ConfigError(key, text, f"{'.'.join(parts[:i + 1])} has no sub-keys")
     if _fields(node):
         raise ConfigError(key, text, f"a sub-key of {key}: {', '.join(_fields(node))}")
-    return fields[parts[-1]]
+    return fields[parts[-1]], tags
 
 
 def allowed_for(ftype) -> str:
@@ -333,7 +369,7 @@ def apply_override(cfg: Config, item: str) -> Config:
     if "=" not in item:
         raise ConfigError(item, "", "dotted.key=value")
     key, text = (s.strip() for s in item.split("=", 1))
-    ftype = _field_type(cfg, key, text)
+    ftype, tags = _field_type(cfg, key, text)
     try:
         value = yaml_load_data(f"v: {text}")["v"] if text else None
     except RuntimeError:
@@ -342,8 +378,10 @@ def apply_override(cfg: Config, item: str) -> Config:
         value = float(value)
     if typing.get_origin(ftype) is list and not isinstance(value, list):
         value = [value]             # a single name or number: a list of one
-    for part in reversed(key.split(".")):
-        value = {part: value}
+    parts = key.split(".")
+    for i in reversed(range(len(parts))):
+        tag = tags.get(".".join(parts[:i + 1]))
+        value = {parts[i]: value if tag is None else {**value, "_tag": tag}}
     try:
         return yaml_load_typed(schema=Config, data=yaml_dump(value), defaults=cfg)
     except (RuntimeError, ValueError, TypeError):

@@ -34,6 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kinematics as kin
+from .grasp_analysis import internal_forces
+from .object_kinematics import rotation_exp
 
 MIN_SPREAD_LEVER = 0.012    # m, horizontal tip distance from the F1/F2 spread axes
 PEDESTAL_HEIGHTS = (0.08, 0.07, 0.06, 0.09, 0.05, 0.10)   # m, tried in order for "auto"
@@ -147,7 +149,6 @@ def _search(p_WC, p_WO, n_W, shape, size, gap, press_depth, motions):
 
 def _moved_poses(pressed, p_WO, motions) -> dict:
     """The pressed tip centres carried by each object motion, half-way and full."""
-    from .object_kinematics import rotation_exp
     out = {}
     for m, (dp, dr) in enumerate(motions):
         for frac in (0.5, 1.0):
@@ -251,7 +252,6 @@ def balanced_force_ratio(p_WC, p_WO, n_W, tol: float = 1e-9):
     """(ratio (3,), friction needed): normal-force magnitudes m (smallest 1)
     with G N m = 0, pushes only, if the contacts admit them; otherwise equal
     magnitudes and the friction the internal-force solve then needs."""
-    from .grasp_analysis import internal_forces
     G = kin.grasp_matrix(p_WC, p_WO)
     GN = np.column_stack([G[:, 3 * i:3 * i + 3] @ n_W[i] for i in range(3)])
     _, sv, Vt = np.linalg.svd(GN)

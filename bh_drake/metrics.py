@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .object_kinematics import orientation_error, quaternion_to_rotation, rotation_exp
+
 
 def joint_metrics(t, q, q_target, q_desired, tau) -> dict:
     """Joint-tracking metrics.
@@ -97,7 +99,6 @@ def object_tracking_errors(t, object_state, desired_motion, t_start):
     """Position (m) and orientation (rad, rotation vector of R R_d^T, W frame)
     errors of the object from t_start on, against X_do(t) applied to the pose
     at t_start (as the controller latches it). Returns (t, e_p (N,3), e_R (N,3))."""
-    from .object_kinematics import orientation_error, quaternion_to_rotation, rotation_exp
     t = np.asarray(t)
     k = t >= t_start - 1e-9
     i0 = int(np.argmax(k))

@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 # Figure without pyplot: no backend is chosen or changed, so importing this
 # module leaves a notebook's inline backend (and a headless CI) alone.
+from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
 
 from . import registry
@@ -186,7 +187,6 @@ def envelope_heatmaps(doc: dict, out: Path) -> Path:
     """The joint envelope: final error (log colour, value in each cell) of each
     controller over model mass scale x disturbance frequency; cells where HOSM
     misses its targets are framed."""
-    from matplotlib.colors import LogNorm
     names = list(doc["final_error_rad"])
     fig = Figure(figsize=(3.4 * len(names), 3.6))
     axes = fig.subplots(1, len(names), sharey=True)

@@ -123,9 +123,9 @@ def _object_law(law: str | None):
     def factory(controller_plant, cfg: Config, setup: GraspSetup):
         scale = cfg.manipulation.object_mass_scale
         inertia = object_inertia(cfg.object, setup.object_size).CalcRotationalInertia()
-        return ObjectSlidingModeController(
-            controller_plant, scale * cfg.object.mass, scale * inertia.CopyToFullMatrix3(),
-            cfg.manipulation, law, cfg.plant.time_step, setup)
+        model = (scale * cfg.object.mass, scale * inertia.CopyToFullMatrix3())
+        return ObjectSlidingModeController(controller_plant, model, cfg.manipulation, law,
+                                           cfg.plant.time_step, setup)
     return factory
 
 

@@ -15,6 +15,7 @@ from pydrake.systems.analysis import (
     SimulatorConfig,
 )
 from pydrake.systems.framework import EventStatus
+from tqdm import tqdm
 
 _QUIET = [False]
 
@@ -29,7 +30,6 @@ def progress_bar(total: float, label: str, start: float = 0.0):
     or None when it is not shown."""
     if _QUIET[0] or not sys.stderr.isatty():
         return None
-    from tqdm import tqdm
     return tqdm(total=round(total, 3), initial=round(start, 3), desc=label, unit="sim s",
                 file=sys.stderr,
                 leave=False, bar_format="{desc}: {n:.2f}/{total:.2f} sim s {bar} "

@@ -33,6 +33,7 @@ from .hands import hand_of
 from .hands.base import Hand
 from .plant import add_plant
 from .systems.contact_force_sensor import ContactForceSensor
+from .visualization import add_visualizers
 
 SENSOR_PORTS = ("contact_forces", "contact_points", "contact_normals", "normal_forces",
                 "contact_moments", "external_wrench")
@@ -91,7 +92,6 @@ def AddHandStation(builder, cfg: Config, placement: ObjectPlacement | None = Non
         b.ExportInput(plant.get_desired_state_input_port(pedestal), "pedestal_desired_state")
         b.ExportOutput(plant.get_state_output_port(pedestal), "pedestal_state")
     if meshcat is not None:
-        from .visualization import add_visualizers
         add_visualizers(b, plant, scene_graph, meshcat)
     station = b.Build()
     station.set_name("hand_station")

@@ -9,6 +9,7 @@ import dataclasses as dc
 import math
 
 from . import registry
+from .checks import choice, positive
 from .config import Config, ConfigError
 from .grasp_planning import GEOMETRIES, object_size
 from .grasp_setup import make_grasp_setup
@@ -20,17 +21,6 @@ SHAPES = {"box": 3, "sphere": 1, "cylinder": 2}
 JOINT_STUDIES = ("envelope", "gains")
 GEOMETRY_CHOICES = ("auto", "two_against_one", "pinch", "radial")
 HOSM_VARIANTS = ("adaptive_super_twisting", "super_twisting", "quasi_continuous")
-
-
-def positive(key: str, v: float, allow_zero: bool = False) -> None:
-    ok = math.isfinite(v) and (v >= 0 if allow_zero else v > 0)
-    if not ok:
-        raise ConfigError(key, v, "a finite number >= 0" if allow_zero else "a finite number > 0")
-
-
-def choice(key: str, v: str, allowed) -> None:
-    if v not in allowed:
-        raise ConfigError(key, v, "one of " + ", ".join(allowed))
 
 
 def validate(cfg: Config) -> None:
@@ -73,8 +63,6 @@ def _check_hand(cfg: Config) -> None:
     h = cfg.hand
     hand = hand_of(cfg)           # ConfigError naming hand.model if there is none
     positive("hand.finger_resolution_hint", h.finger_resolution_hint)
-    for name in ("breakaway_torque", "stall_speed", "stall_time", "idle_torque"):
-        positive(f"hand.{name}", getattr(h, name))
     hand.check_config(cfg)
     b = cfg.breakaway
     for name in ("radius", "length", "target", "close_time", "max_torque", "kp", "time_step"):

@@ -246,7 +246,8 @@ REFUSED = [
     (["joints", "--set", "hand.model=bh8_280", "--set",
       "plant.discrete_contact_approximation=tamsi"], "plant.discrete_contact_approximation",
      "sap"),
-    (["breakaway", "--set", "hand.breakaway_torque=0"], "hand.breakaway_torque", "> 0"),
+    (["breakaway", "--set", "hand.driver.breakaway_torque=0"], "hand.driver.breakaway_torque",
+     "> 0"),
     (["breakaway", "--set", "hand.model=paper"], "hand.model", "bh8_280"),
     (["grasp", "--config", "bh8_280", "--set", "grasp.hold_controller=hosm"],
      "grasp.hold_controller", "none"),
@@ -261,3 +262,25 @@ def test_bad_bh8_input_is_refused_with_one_line(cli, tmp_path, args, key, why):
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and key in lines[0] and why in lines[0], p.stderr
     assert "allowed" in lines[0] and not (tmp_path / "out").exists()
+
+
+def test_a_shared_prefix_branch_carries_the_clutches_and_locks():
+    """SharedPrefix on the BH8-280 (its driver's after_step switches the plant's
+    locks and couplers between steps): forked before the clutches break, a
+    branch equals the unbroken run to the bit through breakaway and reset."""
+    from bh_drake.hands.bh8_280.breakaway import build_breakaway_diagram
+    from bh_drake.simulation import SharedPrefix
+    cfg = load_config(overrides=BH8 + FAST)
+    diagram, station, logs = build_breakaway_diagram(cfg)
+    t_end = 3 * cfg.breakaway.close_time
+    whole = simulate(diagram, t_end, station)
+    branch = SharedPrefix(diagram, 0.2, station).branch(t_end)
+    assert whole.ok and branch.ok, (whole.message, branch.message)
+    for name, log in logs.items():
+        want, got = log.FindLog(whole.context), log.FindLog(branch.context)
+        t = got.sample_times()
+        keep = np.r_[True, np.diff(t) > 0]         # the fork's sample is logged twice
+        assert np.array_equal(t[keep], want.sample_times()), name
+        assert np.array_equal(got.data()[:, keep], want.data()), name
+    engaged = logs["engaged"].FindLog(whole.context).data()
+    assert engaged[:, :2000].min() == 1.0 and engaged.min() == 0.0   # broke after the fork

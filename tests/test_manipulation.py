@@ -105,7 +105,7 @@ def test_the_bumpless_transfer_decays_with_time_alone():
     s = make_grasp_setup(cfg)
     gains = ManipulationConfig(lam=10.0, k=10.0, alpha=1.0, alpha_rotation=1.0)
     ctrl = ObjectSlidingModeController(
-        make_controller_plant(cfg), cfg.object.mass, 1e-4 * np.eye(3), gains, None,
+        make_controller_plant(cfg), (cfg.object.mass, 1e-4 * np.eye(3)), gains, None,
         cfg.plant.time_step, dataclasses.replace(s, manipulable=np.eye(6)), blend_time=0.1)
     ctx = ctrl.CreateDefaultContext()
     inputs = {"hand_state": np.concatenate([s.plan.q_touch, np.zeros(8)]),

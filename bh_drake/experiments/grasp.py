@@ -115,7 +115,8 @@ def grasp_run(cfg: Config, gd, mode: str, res) -> GraspRun:
     ft = np.linalg.norm(f - fn[:, :, None] * n, axis=2)
     dropped = (not res.ok) and "object dropped" in res.message
     limits = effort_limits(gd.station.plant, gd.station.hand)
-    metrics = _grasp_run_metrics(cfg, setup, t, fn, ft, data, limits, manipulation is not None,
+    metrics = _grasp_run_metrics(cfg, setup, t, (fn, ft), data, limits,
+                                 manipulation is not None,
                                  dropped and res.t_end < (setup.t_manip if manipulation
                                                           else np.inf))
     return GraspRun(mode, setup, RunStatus.of(res), dropped, t, fn, f, n, ft,
@@ -125,7 +126,7 @@ def grasp_run(cfg: Config, gd, mode: str, res) -> GraspRun:
                     data.get("clutch_engaged"), data.get("actuation"))
 
 
-def _grasp_run_metrics(cfg, setup, t, fn, ft, data, limits, manipulation: bool,
+def _grasp_run_metrics(cfg, setup, t, forces, data, limits, manipulation: bool,
                        dropped: bool) -> dict:
     """Force metrics over the grip law's hold (t_grasp until the object
     controller takes over, or the withdrawal without one), the object's drift
@@ -136,6 +137,7 @@ def _grasp_run_metrics(cfg, setup, t, fn, ft, data, limits, manipulation: bool,
     t_own = setup.takeover(manipulation) if cfg.grasp.hold_controller != "none" or manipulation \
         else t_withdraw
     hold = t < t_own
+    fn, ft = forces                     # normal (N, 3) and |tangential| (N, 3), N
     metrics = grasp_metrics(t[hold], fn[hold], ft[hold], cfg.object.friction,
                             setup.force_targets, setup.t_grasp, dropped)
     keep = t <= (setup.t_manip if manipulation else np.inf)

@@ -86,12 +86,15 @@ class ObjectSlidingModeController(LeafSystem):
     discrete state updated every ``time_step``.
     """
 
-    def __init__(self, hand_plant, object_mass, object_inertia_B, gains, law, time_step,
-                 grasp, blend_time: float = 0.1, active_phase: int = 2):
-        """``gains``: a bh_drake.config.ManipulationConfig (lam, k, alpha,
-        alpha_rotation); ``grasp``: the grasp setup (its plan's push directions
-        ``plan.n_W`` and the ``manipulable`` twists, bh_drake.grasp_setup)."""
+    def __init__(self, hand_plant, object_model, gains, law, time_step, grasp,
+                 blend_time: float = 0.1, active_phase: int = 2):
+        """``object_model``: (m_o kg, I_O 3 x 3 kg m^2 about its COM, body
+        axes), the controller's estimates; ``gains``: a
+        bh_drake.config.ManipulationConfig (lam, k, alpha, alpha_rotation);
+        ``grasp``: the grasp setup (its plan's push directions ``plan.n_W`` and
+        the ``manipulable`` twists, bh_drake.grasp_setup)."""
         super().__init__()
+        object_mass, object_inertia_B = object_model
         lam, k, alpha, alpha_rotation = gains.lam, gains.k, gains.alpha, gains.alpha_rotation
         # Feedback only acts on the object twists the grasp can produce (6 x k
         # orthonormal basis): a blocked direction (F3 cannot move in x) would

@@ -200,7 +200,7 @@ def clutch_force_limit(hand, cfg: Config, plan: GraspPlan) -> float:
     stalled fingers' clutches break away (the proximals stop, the distals curl)."""
     f = internal_forces(kin.grasp_matrix(plan.p_WC, plan.p_WO), plan.n_W, plan.force_ratio)
     per_newton = float(np.max(coupled_jacobian(hand, plan.q_touch).T[1:] @ f))
-    return cfg.hand.breakaway_torque / per_newton
+    return hand.driver_config(cfg).breakaway_torque / per_newton
 
 
 def manipulable(hand, plan: GraspPlan):
@@ -224,7 +224,8 @@ def check_clutch(hand, cfg: Config, plan: GraspPlan) -> None:
             "grasp.desired_force", cfg.grasp.desired_force,
             f"at most {f_max:.2f} N for this {cfg.object.shape} on the BH8-280: its grip's "
             f"flexion torques must stay within {CLUTCH_SHARE:.0%} of "
-            f"hand.breakaway_torque={cfg.hand.breakaway_torque} N m, or the stalled "
+            f"hand.driver.breakaway_torque={hand.driver_config(cfg).breakaway_torque} N m, "
+            "or the stalled "
             "fingers' clutches break away")
 
 

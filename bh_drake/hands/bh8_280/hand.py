@@ -8,7 +8,8 @@ import functools
 import numpy as np
 
 from ... import kinematics as kin
-from ...config import Config, ConfigError
+from ...checks import positive
+from ...config import ClutchDriver, Config, ConfigError
 from ..base import ActuatorMap, Driver, Hand
 from . import grasp
 from . import transmission as bh8
@@ -32,7 +33,16 @@ class Bh8Hand(Hand):
     def add_constraints(self, plant, hand) -> None:
         bh8.add_couplers(plant, hand)
 
+    @staticmethod
+    def driver_config(cfg: Config) -> ClutchDriver:
+        """cfg.hand.driver, or a ClutchDriver's defaults if it is another type."""
+        d = cfg.hand.driver
+        return d if isinstance(d, ClutchDriver) else ClutchDriver()
+
     def check_config(self, cfg: Config) -> None:
+        d = self.driver_config(cfg)
+        for name in ("breakaway_torque", "stall_speed", "stall_time", "idle_torque"):
+            positive(f"hand.driver.{name}", getattr(d, name))
         if cfg.plant.discrete_contact_approximation != "sap":
             # Its couplings are SAP coupler constraints and its worm gears joint locks.
             raise ConfigError("plant.discrete_contact_approximation",
@@ -47,9 +57,9 @@ class Bh8Hand(Hand):
     def AddDriver(self, builder, cfg: Config, plant, hand, joint_torque) -> Driver:
         """Bh8Transmission between the 4 motor torques and the joints, and the
         TransmissionSync that applies its clutch state to the plant."""
-        h = cfg.hand
+        d = self.driver_config(cfg)
         tx = builder.AddNamedSystem("bh8_transmission", Bh8Transmission(
-            h.breakaway_torque, h.stall_speed, h.stall_time, h.idle_torque,
+            d.breakaway_torque, d.stall_speed, d.stall_time, d.idle_torque,
             cfg.plant.time_step))
         builder.Connect(plant.get_state_output_port(hand), tx.get_input_port_hand_state())
         builder.Connect(tx.get_output_port_generalized_force(), joint_torque)
