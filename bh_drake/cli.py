@@ -20,7 +20,7 @@ HELP = {"joints": "free-space joint tracking, HOSM vs SMC vs CTC (Figs 3-5)",
         "manipulate": "object manipulation, object-space HOSM vs CTC (Figs 6-7)",
         "run": "all experiments and the approach-grasp-manipulate pipeline",
         "bench": "real-time factors of the experiments (JSON)",
-        "breakaway": "the BH8-280 closing on a cylinder: breakaway clutches and their reset"}
+        "breakaway": "the real hand closing on a cylinder: breakaway clutches and their reset"}
 SUBCOMMANDS = tuple(HELP)
 NEEDS_GRASP = ("grasp", "manipulate", "run")
 RUN_EXPERIMENTS = ("joints", "grasp", "manipulate")

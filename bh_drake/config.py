@@ -49,8 +49,8 @@ class DirectDriver:
 
 @dc.dataclass
 class ClutchDriver:
-    """A transmission with breakaway clutches and worm gears (the BH8-280's,
-    bh_drake/hands/bh8_280): a clutch breaks when its flexion motor pushes
+    """A transmission with breakaway clutches and worm gears (a coupled hand's,
+    bh_drake/hands): a clutch breaks when its flexion motor pushes
     closed harder than ``breakaway_torque`` (N m at the proximal joint) while
     the proximal moves slower than ``stall_speed`` (rad/s) for ``stall_time``
     (s); a motor commanded less than ``idle_torque`` (N m) is idle and its worm
@@ -64,9 +64,8 @@ class ClutchDriver:
 
 @dc.dataclass
 class HandConfig:
-    # A name of bh_drake.hands.HANDS ("paper": the paper's hand, 8 independent
-    # joints; "bh8_280": Barrett's BH8-280, 4 motors through its transmission)
-    # or a dotted path package.module:factory of a user's Hand.
+    # A name of bh_drake.hands.HANDS (the paper's hand, default; Barrett's real
+    # hand; docs/hands.md) or a dotted path package.module:factory of a user's Hand.
     model: str = "paper"
     finger_resolution_hint: float = 0.005   # m, rigid hydroelastic meshes of tips and phalanges
     # The driver's parameters, typed by the kind of driver (YAML: a tag,
@@ -230,7 +229,7 @@ class ManipulationConfig:
 
 @dc.dataclass
 class BreakawayConfig:
-    """The breakaway demonstration (hand.model bh8_280): the three flexion motors
+    """The breakaway demonstration (a hand with breakaway clutches): the three flexion motors
     close on a cylinder welded across the palm (axis along x, cfg.object's contact
     material), hold, and reopen, the motors on a joint controller in motor coordinates."""
     radius: float = 0.045                   # m

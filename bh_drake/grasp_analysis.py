@@ -107,7 +107,7 @@ def coupled_manipulable_subspace(G, JT, tol: float = 1e-8):
     contacts as JT (9 x m) can produce without breaking hard-finger contact:
     G^T V in range(JT). Returns (basis (6 x k), blocked (6 x (6-k))), both
     orthonormal; k is the subspace's dimension. With JT = J_h it is
-    analyze_grasp's subspace; the BH8-280 passes J_h T of its 4 motors."""
+    analyze_grasp's subspace; a hand with motors passes J_h T of its motors."""
     G, JT = np.asarray(G, float), np.asarray(JT, float)
     P_perp = np.eye(JT.shape[0]) - JT @ np.linalg.pinv(JT)
     _, sv, Vt = np.linalg.svd(P_perp @ G.T)

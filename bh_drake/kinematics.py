@@ -40,9 +40,9 @@ class HandGeometry:
     """One hand's lengths (m), fixed offsets and joint limits (rad), and its
     actuators' effort limit (N m): what models/generate_barrett_sdf.py writes
     into an SDF. The analytic functions of this module use the paper's
-    (``PAPER``, the module constants below); the BH8-280's controllers and
-    planner evaluate its kinematics on its MultibodyPlant instead
-    (bh_drake.bh8), so this value is their one source of its numbers too."""
+    (``PAPER``, the module constants below); another hand (bh_drake.hands)
+    may evaluate its kinematics on its MultibodyPlant instead, so its value
+    is the one source of its numbers too."""
     name: str
     l_knuckle: float
     l_prox: float
@@ -92,14 +92,6 @@ EFFORT_LIMIT = 3.0
 PAPER = HandGeometry("paper", L_KNUCKLE, L_PROX, L_DIST, TIP_RADIUS, LINK_RADIUS, Q_OFF_PROX,
                      Q_OFF_DIST, FINGER_X, FINGER_Y, H_BASE, LIM_SPREAD, LIM_PROX, LIM_DIST,
                      EFFORT_LIMIT)
-# The real BH8-280 (jhu-lcsr barrett_model hand.urdf.xacro, docs/design.md 8): knuckle
-# to proximal joint 50 mm, proximal link 69.94 mm, fingertip 50 mm, the same limits.
-# The fixed offsets are the paper's (its 2.46 deg and 40 deg are the BH8's; GraspIt's
-# Barrett.xml has distal = proximal / 3 + 40 deg); the palm layout is the paper's.
-BH8_280 = HandGeometry("bh8_280", 0.050, 0.06994, 0.050, TIP_RADIUS, LINK_RADIUS, Q_OFF_PROX,
-                       Q_OFF_DIST, FINGER_X, FINGER_Y, H_BASE, LIM_SPREAD, LIM_PROX, LIM_DIST,
-                       EFFORT_LIMIT)
-GEOMETRIES = {g.name: g for g in (PAPER, BH8_280)}
 
 FINGERS = ("f1", "f2", "f3")
 JOINT_NAMES = (

@@ -16,7 +16,8 @@ import numpy as np
 
 # The geometry (lengths, offsets, limits) has one home, bh_drake.kinematics, which
 # the analytic model uses too.
-from bh_drake.kinematics import BH8_280, PAPER, HandGeometry
+from bh_drake.hands.bh8_280.geometry import BH8_280
+from bh_drake.kinematics import PAPER, HandGeometry
 
 
 @dataclass(frozen=True)

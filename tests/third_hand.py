@@ -5,8 +5,8 @@ fingertips, its SDF generated here. Selected as
 ``hand.model=tests.third_hand:LongFingerHand``."""
 import dataclasses
 
-from bh_drake.hands.bh8_280 import Bh8Hand
-from bh_drake.kinematics import BH8_280
+from bh_drake.hands.bh8_280.geometry import BH8_280
+from bh_drake.hands.bh8_280.hand import Bh8Hand
 from bh_drake.models import generate_barrett_sdf as generator
 
 GEOMETRY = dataclasses.replace(BH8_280, name="long_finger", l_prox=0.080, l_dist=0.060)

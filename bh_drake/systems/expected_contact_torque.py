@@ -51,7 +51,7 @@ class ExpectedContactTorque(LeafSystem):
     ~4 mm when the support is withdrawn, until the sliding-mode integral has
     caught up; fed forward all along, the integral cancels it on the support.
 
-    The BH8-280 (``tip_jacobians``, a function q -> the three tip-centre
+    A coupled hand (``tip_jacobians``, a function q -> the three tip-centre
     Jacobians (3 x 3 x 8) on its plant, and ``motor_map_of``, clutch states ->
     T): an input ``clutch_engaged`` (3) appears and the output is its 4 motor
     torques T^T tau_ff: the normal force through the coupled Jacobian J T.

@@ -1,5 +1,3 @@
-"""Barrett's BH8-280: the hand (``Bh8Hand``), its transmission, its grasp
-planner and its breakaway demonstration."""
-from .hand import Bh8Hand
-
-__all__ = ["Bh8Hand"]
+"""Barrett's BH8-280: the hand (``hand.Bh8Hand``), its geometry, its
+transmission, its grasp planner and its breakaway experiment. Nothing is
+imported here, so its geometry loads without the rest."""

@@ -6,7 +6,7 @@ The analytic kinematics (bh_drake.kinematics) has the paper's lengths as module
 constants, used by the paper hand's planner and systems; the BH8-280's
 fingertip positions and Jacobians are evaluated here on a MultibodyPlant of
 bh8_280.sdf (CalcPointsPositions, CalcJacobianTranslationalVelocity), which the
-generator wrote from kinematics.BH8_280.
+generator wrote from geometry.BH8_280.
 
 A coupled finger closes along a curve: the tip-sphere centre of q(theta) =
 (proximal theta, distal theta / 3) in the finger's vertical plane. The planner

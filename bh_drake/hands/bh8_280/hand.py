@@ -16,6 +16,7 @@ from . import transmission as bh8
 from .breakaway import run_breakaway
 from .clutch_transmission import Bh8Transmission
 from .coupled_fingertip_reference import CoupledFingertipReference
+from .geometry import BH8_280
 
 OBJECT_SPACE_WHY = ("its 4 motors leave the planned grasps a 1-D manipulable subspace "
                     "and no object-space controller is built for them")
@@ -26,7 +27,7 @@ class Bh8Hand(Hand):
 
     name = "bh8_280"
     model_file = "bh8_280.sdf"
-    geometry = kin.BH8_280
+    geometry = BH8_280
     experiments = ("joints", "grasp", "breakaway")
     object_space = False
 
