@@ -11,7 +11,7 @@ from sweep_util import ROOT, bh_drake, joints_spec, subprocess_env, write_spec
 
 from bh_drake import cli
 from bh_drake.experiments.sample import METRICS
-from bh_drake.sweep.report import wilson_interval
+from bh_drake.sweep.stats import wilson_interval
 from bh_drake.sweep.sampling import draw_samples, grid_cells, sample_configs
 from bh_drake.sweep.spec import SpecError, load_spec, parse_spec, success_of
 

@@ -15,10 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .report import wilson_interval
 from .results import load_results, metric_names
 from .run import SPEC_FILE
 from .spec import SpecError, load_spec
+from .stats import wilson_interval
 
 
 def rank_correlation(a, b) -> float:

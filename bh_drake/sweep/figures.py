@@ -19,8 +19,8 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import FixedLocator, FuncFormatter, LogLocator, NullFormatter
 
-from .report import numeric_values, wilson_interval
 from .results import metric_names
+from .stats import numeric_values, wilson_interval
 
 METRIC_SUFFIX_UNITS = (("_mm", "mm"), ("_rad", "rad"), ("_nm", "N m"), ("_n", "N"),
                        ("_s", "s"), ("_fraction", "fraction"))
