@@ -18,7 +18,7 @@ from sweep_util import (
     write_spec,
 )
 
-from bh_drake.sweep.engine import ALLOWED_FAILURES, cluster_kwargs, has_dashboard_support
+from bh_drake.parallel import ALLOWED_FAILURES, cluster_kwargs, has_dashboard_support
 from bh_drake.sweep.results import load_results, results_dir
 
 HOOK = "sweep_hooks:crashing_hosm"
@@ -85,7 +85,7 @@ def test_retried_row_equals_a_run_in_this_process(tmp_path, crash_plan):
 
 def test_run_tasks_equals_a_serial_run(tmp_path):
     from bh_drake.config import load_config, to_dict
-    from bh_drake.sweep.engine import run_tasks
+    from bh_drake.parallel import run_tasks
     from bh_drake.sweep.task import run_experiment
     calls = [("joints", to_dict(load_config(None, ["duration=0.3", "joints.ramp_time=0.1",
                                                    f"uncertainty.mass_scale={s}"])),

@@ -3,7 +3,7 @@ disturbance frequency, and each law's final error against its chattering over
 a range of robust-term gains (``joints.studies``: envelope, gains).
 
 Each point is one joint run from a plain list of ``--set`` overrides, so the
-points run at once on the local Dask cluster (bh_drake.sweep.engine.run_tasks)
+points run at once on the local Dask cluster (bh_drake.parallel.run_tasks)
 and reproduce one by one.
 """
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 
 from .. import plots
 from ..config import Config, to_dict
-from ..sweep.engine import run_tasks
+from ..parallel import run_tasks
 
 ENVELOPE_MASS_SCALES = (0.5, 0.7, 1.0, 1.5, 2.0)
 ENVELOPE_FREQUENCIES = (0.5, 2.0, 5.0, 7.5, 10.0)      # Hz

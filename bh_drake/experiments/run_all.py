@@ -31,13 +31,13 @@ CONTROLLERS = {"joints": ("joints", "controllers"), "grasp": ("grasp", "controll
 
 def simulate_all(presets: dict, workers: int | None = None) -> dict:
     """Every (preset, experiment, controller) run at once on the local Dask
-    cluster (bh_drake.sweep.engine.run_tasks; each builds its own diagram from
+    cluster (bh_drake.parallel.run_tasks; each builds its own diagram from
     plain data, so the runs equal a serial loop's): {(preset, experiment):
     {controller: run}}. A preset's manipulate runs are one task, which
     simulates their shared part (until the hand-over) once
     (sample.simulate_plain_group). The longest tasks go first."""
     from ..config import to_dict
-    from ..sweep.engine import run_tasks
+    from ..parallel import run_tasks
     tasks = []
     for name in ("manipulate", "grasp", "joints"):
         for label, cfg in presets.items():

@@ -30,6 +30,6 @@ def __getattr__(name):
         from .replay import replay_sample
         return replay_sample
     if name == "run_tasks":
-        from .engine import run_tasks
+        from ..parallel import run_tasks
         return run_tasks
     raise AttributeError(name)

@@ -66,7 +66,8 @@ def _serial(plan) -> dict:
 
 
 def _on_cluster(plan, workers: int) -> dict:
-    from .engine import finished, open_client, submit_runs, token_of
+    from ..parallel import open_client, token_of
+    from .engine import finished, submit_runs
     runs, start, arrivals = plan.todo(), time.perf_counter(), []
     with open_client(workers, quiet=True) as client:
         client.wait_for_workers(workers, timeout=120)

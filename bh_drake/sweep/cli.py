@@ -101,7 +101,7 @@ def _argument_problem(args) -> str:
         return "--dashboard with --scheduler (allowed: --dashboard for the local " \
                "cluster; an existing cluster has its own)"
     if args.dashboard:
-        from .engine import has_dashboard_support
+        from ..parallel import has_dashboard_support
         if not has_dashboard_support():
             return "--dashboard needs the bokeh package (allowed: pip install " \
                    "'bokeh>=3.1', or run without --dashboard)"
@@ -109,7 +109,7 @@ def _argument_problem(args) -> str:
 
 
 def sweep_main(args) -> int:
-    from .engine import ClusterUnreachable
+    from ..parallel import ClusterUnreachable
     from .report import format_summary
     from .run import run_sweep
     from .spec import SpecError

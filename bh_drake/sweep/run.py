@@ -122,7 +122,8 @@ def run_sweep(spec, out, *, samples: int | None = None, workers: int | None = No
 
 def _execute(plan: SweepPlan, todo, workers, scheduler, dashboard, quiet, flush_rows,
              flush_s) -> SweepOutcome:
-    from .engine import finished, open_client, submit_runs, token_of
+    from ..parallel import open_client, token_of
+    from .engine import finished, submit_runs
     from .progress import SweepProgress
     from .task import versions
     spec, by_id = plan.spec, {s.sample_id: s for s in plan.samples}

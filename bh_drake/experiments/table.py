@@ -1,0 +1,117 @@
+"""The experiments, one table: what the CLI, ``bh-drake run`` and the sweeps
+know of each (its controllers' registry space and config key, the metrics its
+runs report, its title, how it simulates, runs and prints), and ``run_plain``,
+the one way to run an experiment from plain data (a sweep's worker, a
+``bh-drake run`` task, a replayed row).
+
+The breakaway demonstration is not here: it runs one fixed closing of the
+BH8-280 with no controller list, registry space or sweepable metrics
+(``bh-drake breakaway``, experiments/breakaway.py).
+"""
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from typing import Callable
+
+from .. import report
+from ..config import Config, from_dict
+from ..registry import SPACES
+from ..simulation import set_quiet
+from ..validation import validate
+from .common import ExperimentFailed, replay_path
+from .grasp import run_grasp, simulate_grasp
+from .joints import run_joints, simulate_joint_controller
+from .manipulate import run_manipulate, simulate_manipulation, simulate_manipulations
+
+
+@dataclass(frozen=True)
+class Experiment:
+    name: str
+    title: str                  # the heading of its summary table in ``bh-drake run``
+    space: str                  # the registry space of its controllers
+    metrics: tuple[str, ...]    # metrics.json's per-controller keys (a sweep's columns)
+    # (cfg, controller, meshcat=None, replay_path=None) -> its typed run
+    simulate: Callable
+    # (cfg, out=None, meshcat=None, runs=None) -> {controller: run}, outputs written
+    run: Callable
+    # ({controller: metrics}) -> None: the console table
+    print_table: Callable
+    # (cfg, controllers) -> {controller: run}, each equal to its own ``simulate``
+    # (None: one ``simulate`` each)
+    simulate_group: Callable | None = None
+
+    @property
+    def controllers_key(self) -> str:
+        """The dotted config key of its controller list ("joints.controllers")."""
+        return SPACES[self.space]
+
+    def controllers(self, cfg: Config) -> list[str]:
+        section, field = self.controllers_key.split(".")
+        return list(getattr(getattr(cfg, section), field))
+
+    def with_controllers(self, cfg: Config, controllers) -> Config:
+        """A copy of ``cfg`` whose controller list is ``controllers``."""
+        cfg = copy.deepcopy(cfg)
+        section, field = self.controllers_key.split(".")
+        setattr(getattr(cfg, section), field, list(controllers))
+        return cfg
+
+    def simulate_all(self, cfg: Config, controllers, meshcat=None, out=None) -> dict:
+        """{controller: run}; with a Meshcat each is shown and its replay written
+        where ``run`` would write it."""
+        if meshcat is None and self.simulate_group is not None:
+            return self.simulate_group(cfg, list(controllers))
+        return {c: self.simulate(cfg, c, meshcat, replay_path(out, meshcat, c))
+                for c in controllers}
+
+
+TORQUE_METRICS = ("peak_torque_nm", "saturated_fraction")
+
+EXPERIMENTS = {e.name: e for e in (
+    Experiment("joints", "joints (Figs 3-5)", "joint",
+               ("settling_time_s", "overshoot_rad", "final_error_rad", "rms_error_rad",
+                "torque_tv", *TORQUE_METRICS),
+               simulate_joint_controller, run_joints, report.print_joint_table),
+    Experiment("grasp", "grasp (Fig 8)", "grasp",
+               ("force_ss_error_n", "force_overshoot_n", "force_rise_time_s",
+                "object_dropped", "min_friction_margin_n", "object_drift_mm",
+                "support_removed_drift_mm", *TORQUE_METRICS),
+               simulate_grasp, run_grasp, report.print_grasp_table),
+    Experiment("manipulate", "manipulate (Figs 6-7)", "object",
+               ("pos_rms_mm", "pos_final_mm", "ori_rms_rad", "ori_final_rad",
+                "object_dropped", "min_friction_margin_n", "force_ss_error_n",
+                *TORQUE_METRICS),
+               simulate_manipulation, run_manipulate, report.print_manipulation_table,
+               simulate_manipulations),
+)}
+
+
+def run_plain(experiment: str, config: dict, controllers=None, out=None, meshcat=None,
+              quiet: bool = False) -> dict:
+    """{controller: typed run} of ``controllers`` (default: the config's list)
+    in ``experiment``, from ``config`` as plain data (``config.to_dict``),
+    checked here with only those controllers in its list. With ``out`` the
+    experiment's figures and metrics.json are written there too (also when a
+    run stopped early: that is in its run's status). ``quiet``: no progress
+    bars in this process (a worker's)."""
+    if quiet:
+        set_quiet(True)
+    exp = EXPERIMENTS[experiment]
+    cfg = from_dict(config)
+    cfg = exp.with_controllers(cfg, exp.controllers(cfg) if controllers is None
+                               else controllers)
+    validate(cfg)
+    runs = exp.simulate_all(cfg, exp.controllers(cfg), meshcat, out)
+    if out is not None:
+        try:
+            exp.run(cfg, out, meshcat, runs=runs)
+        except ExperimentFailed:      # its outputs are written; the runs say why
+            pass
+    return runs
+
+
+def outcome(run) -> dict:
+    """{"ok", "message", "wall_s", **metrics} of one typed run."""
+    return {"ok": run.status.ok, "message": run.status.message,
+            "wall_s": run.status.wall_time, **run.metrics}
