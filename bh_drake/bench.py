@@ -2,6 +2,7 @@
 
 Speed is measured here, never asserted in tests.
 """
+import copy
 import json
 import os
 import platform
@@ -10,9 +11,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import Config, to_dict
-from .diagrams import build_joint_tracking_diagram
-from .simulation import simulate
+from .config import Config, load_config, to_dict
+from .diagrams import AddPedestalWithdrawal, build_joint_tracking_diagram
+from .experiments.grasp import simulate_grasp
+from .experiments.manipulate import simulate_manipulation
+from .experiments.table import run_plain
+from .simulation import set_quiet, simulate
+from .station import AddHandStation, ObjectPlacement
+from .sweep.bench import bench_sweep
 
 
 def _best_wall(cfg, repeats, controller, replay=None):
@@ -61,8 +67,6 @@ def build_replay_diagram(cfg: Config, setup, t, tau, manipulation: bool = True):
     from pydrake.systems.primitives import TrajectorySource
     from pydrake.trajectories import PiecewisePolynomial
 
-    from .diagrams import AddPedestalWithdrawal
-    from .station import AddHandStation, ObjectPlacement
     builder = DiagramBuilder()
     placement = ObjectPlacement(setup.object_size, setup.plan.p_WO, setup.pedestal_height)
     station = AddHandStation(builder, cfg, placement)
@@ -93,7 +97,6 @@ def bench_pipeline(cfg: Config, repeats: int = 2) -> dict:
     """Time per simulated second of the approach -> grasp -> manipulate pipeline
     (HOSM + AFIM) against its floor, the same plant replaying the pipeline's
     logged actuation; and the contact query's share of a plant step."""
-    from .experiments.manipulate import simulate_manipulation
     walls, run = [], None
     for _ in range(repeats):
         run = simulate_manipulation(cfg, "hosm")
@@ -128,9 +131,6 @@ def bench_pipeline(cfg: Config, repeats: int = 2) -> dict:
 
 def bench_resolution(cfg: Config, hints=(0.003, 0.005, 0.008)) -> dict:
     """Grasp (AFIM) wall time and force error against the fingers' mesh resolution."""
-    import copy
-
-    from .experiments.grasp import simulate_grasp
     rows = {}
     for hint in hints:
         c = copy.deepcopy(cfg)
@@ -148,8 +148,6 @@ def bench_fast(cfg: Config, out: Path) -> dict:
     """Grasp (AFIM, the sweep's 2 s hold) wall time at ``cfg`` and on the fast
     preset (point contact) over it; ``success_agreement`` is read from
     OUT/fast_agreement.json (benchmarks/bench_fast_agreement.py) if present."""
-    from .config import load_config
-    from .experiments.grasp import simulate_grasp
     rows = {}
     for name, c in (("default", cfg), ("fast", load_config("fast", base=cfg))):
         c = load_config(None, ["grasp.hold_time=2.0"], base=c)
@@ -169,8 +167,6 @@ def bench_overhead(cfg: Config, repeats: int = 3) -> dict:
     """A sweep task's wall time outside the simulation (config, checks, planning,
     diagram build), as a share of the task: joints and grasp, after a first
     task that pays the imports."""
-    from .experiments.sample import run_sample
-    from .simulation import set_quiet
     set_quiet(True)
     doc = {}
     for experiment, controller in (("joints", "hosm"), ("grasp", "afim")):
@@ -178,8 +174,8 @@ def bench_overhead(cfg: Config, repeats: int = 3) -> dict:
         shares = []
         for _ in range(repeats + 1):
             start = time.perf_counter()
-            result = run_sample(experiment, plain, controller)
-            shares.append(1.0 - result["wall_s"] / (time.perf_counter() - start))
+            run = run_plain(experiment, plain, [controller])[controller]
+            shares.append(1.0 - run.status.wall_time / (time.perf_counter() - start))
         doc[experiment] = {"first_task": shares[0], "overhead_share": max(shares[1:])}
     set_quiet(False)
     doc["overhead_share"] = max(doc[e]["overhead_share"] for e in ("joints", "grasp"))
@@ -188,7 +184,6 @@ def bench_overhead(cfg: Config, repeats: int = 3) -> dict:
 
 def bench_sweep_rates() -> dict:
     """The sweep bench's samples per minute on 1 and 2 local workers."""
-    from .sweep.bench import bench_sweep
     res = bench_sweep(None, workers=(1, 2), serial=False)
     return {"samples_per_minute": {w: res["results"][f"workers_{w}"]["samples_per_min"]
                                    for w in (1, 2)},

@@ -9,7 +9,12 @@ import argparse
 import sys
 from pathlib import Path
 
+from . import report
+from .bench import run_bench
 from .config import ConfigError, load_config
+from .experiments.breakaway import run_breakaway
+from .experiments.run_all import run_all
+from .experiments.table import EXPERIMENTS
 from .sweep.cli import add_sweep_commands
 
 HELP = {"joints": "free-space joint tracking, HOSM vs SMC vs CTC (Figs 3-5)",
@@ -79,25 +84,14 @@ def _load(args):
 
 
 def _run(command: str, cfg, out: Path, meshcat, paper=None) -> None:
-    from . import report
-    if command == "joints":
-        from .experiments.joints import run_joints
-        report.print_joint_table({k: r.metrics for k, r in run_joints(cfg, out, meshcat).items()})
-    elif command == "grasp":
-        from .experiments.grasp import run_grasp
-        report.print_grasp_table({k: r.metrics for k, r in run_grasp(cfg, out, meshcat).items()})
-    elif command == "manipulate":
-        from .experiments.manipulate import run_manipulate
-        report.print_manipulation_table(
-            {k: r.metrics for k, r in run_manipulate(cfg, out, meshcat).items()})
+    if command in EXPERIMENTS:
+        exp = EXPERIMENTS[command]
+        exp.print_table({k: r.metrics for k, r in exp.run(cfg, out, meshcat).items()})
     elif command == "run":
-        from .experiments.run_all import run_all
         run_all(cfg, out, meshcat, paper)
     elif command == "bench":
-        from .bench import run_bench
         run_bench(cfg, out)
     elif command == "breakaway":
-        from .experiments.breakaway import run_breakaway
         report.print_breakaway_table(run_breakaway(cfg, out, meshcat).metrics)
 
 

@@ -24,7 +24,7 @@ from sweep_util import (
     write_spec,
 )
 
-from bh_drake.experiments.sample import METRICS
+from bh_drake.experiments.table import EXPERIMENTS
 from bh_drake.sweep.results import columns, load_results, part_paths
 from bh_drake.sweep.spec import parse_spec
 
@@ -57,7 +57,7 @@ def test_replay_reproduces_the_stored_metrics_exactly(local_sweep):
     doc = replay_sample(local_sweep, 5, "ctc")
     assert doc["match"] and doc["differ"] == []
     compared = 0
-    for m in METRICS["joints"]:
+    for m in EXPERIMENTS["joints"].metrics:
         if doc["replayed"][m] is not None:
             assert doc["replayed"][m] == stored[m], m          # bit for bit
             compared += 1

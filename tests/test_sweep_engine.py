@@ -83,16 +83,23 @@ def test_retried_row_equals_a_run_in_this_process(tmp_path, crash_plan):
             assert stored[m] == here["values"][m], m
 
 
+def plain(results) -> list:
+    """Each run_plain result's metrics and status, as plain data."""
+    return [{"metrics": {k: r.metrics for k, r in runs.items()},
+             "status": {k: r.status.message for k, r in runs.items()}} for runs in results]
+
+
 def test_run_tasks_equals_a_serial_run(tmp_path):
     from bh_drake.config import load_config, to_dict
     from bh_drake.parallel import run_tasks
-    from bh_drake.sweep.task import run_experiment
+    from bh_drake.experiments.table import run_plain
     calls = [("joints", to_dict(load_config(None, ["duration=0.3", "joints.ramp_time=0.1",
                                                    f"uncertainty.mass_scale={s}"])),
-              str(tmp_path / f"{where}{s}"))
+              None, str(tmp_path / f"{where}{s}"))
              for s in (0.9, 1.4) for where in ("parallel", "serial")]
-    parallel = run_tasks("bh_drake.sweep.task:run_experiment", calls[0::2], workers=2)
-    serial = [run_experiment(*c) for c in calls[1::2]]
+    parallel = plain(run_tasks("bh_drake.experiments.table:run_plain", calls[0::2],
+                               workers=2))
+    serial = plain([run_plain(*c) for c in calls[1::2]])
     assert parallel == serial
     assert all(set(r["metrics"]) == {"hosm", "smc", "ctc"} for r in parallel)
     assert (tmp_path / "parallel0.9" / "fig5_f3_torque_smc_vs_hosm.png").is_file()

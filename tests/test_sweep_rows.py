@@ -60,11 +60,11 @@ def test_error_and_crashed_rows():
 
 
 def test_run_task_turns_an_exception_into_one_line(monkeypatch):
-    import bh_drake.experiments.sample as sample
+    import bh_drake.experiments.table as table
 
     def boom(*args, **kwargs):
         raise ValueError("bad thing\nsecond line")
-    monkeypatch.setattr(sample, "run_sample", boom)
+    monkeypatch.setattr(table, "run_plain", boom)
     out = task.run_task("joints", {"joints": {"controllers": []}}, "hosm")
     assert out["status"] == "error" and out["message"] == "ValueError: bad thing"
     assert out["wall_s"] >= 0 and out["values"] == {}

@@ -10,7 +10,7 @@ import yaml
 from sweep_util import ROOT, bh_drake, joints_spec, subprocess_env, write_spec
 
 from bh_drake import cli
-from bh_drake.experiments.sample import METRICS
+from bh_drake.experiments.table import EXPERIMENTS
 from bh_drake.sweep.stats import wilson_interval
 from bh_drake.sweep.sampling import draw_samples, grid_cells, sample_configs
 from bh_drake.sweep.spec import SpecError, load_spec, parse_spec, success_of
@@ -196,7 +196,7 @@ def test_unknown_metric_names_the_experiments_metrics(tmp_path, capsys):
     path = write_spec(tmp_path / "bad.yaml", joints_spec(success={"nope": {"max": 1}}))
     assert cli.main(["sweep", str(path), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
-    assert all(m in err for m in METRICS["joints"])
+    assert all(m in err for m in EXPERIMENTS["joints"].metrics)
 
 
 def test_bad_arguments_exit_2(tmp_path, capsys):

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from bh_drake.experiments.sample import SPACE
+from bh_drake.experiments.table import EXPERIMENTS
 from bh_drake.registry import REGISTRY, is_dotted
 from bh_drake.sweep.sampling import check_controllers, check_spec_config, draw_samples, \
     sample_configs
@@ -26,7 +26,7 @@ def test_all_studies_exist():
 def test_study_is_a_valid_spec(name):
     data = yaml.safe_load((SWEEPS / f"{name}.yaml").read_text())
     known = [c for c in data["controllers"]
-             if c in REGISTRY[SPACE[data["experiment"]]] or is_dotted(c)]
+             if c in REGISTRY[EXPERIMENTS[data["experiment"]].space] or is_dotted(c)]
     assert known, f"{name}: none of {data['controllers']} is in the registry"
     spec = parse_spec({**data, "controllers": known}, name)
     check_spec_config(spec, name)

@@ -5,17 +5,15 @@ import sys
 import time
 from pathlib import Path
 
-from ..config import Config
+from ..config import Config, to_dict
+from ..parallel import run_tasks
 from ..report import print_side_by_side
 from .common import ExperimentFailed
-from .grasp import run_grasp
-from .joints import run_joints
-from .manipulate import run_manipulate
 from .pipeline import run_pipeline
+from .table import EXPERIMENTS
 
-EXPERIMENTS = (("joints", "joints (Figs 3-5)", run_joints),
-               ("grasp", "grasp (Fig 8)", run_grasp),
-               ("manipulate", "manipulate (Figs 6-7)", run_manipulate))
+# The longest tasks go first.
+ORDER = ("manipulate", "grasp", "joints")
 
 
 def _finished(name: str, start: float, out: Path, error: str = "") -> None:
@@ -25,27 +23,23 @@ def _finished(name: str, start: float, out: Path, error: str = "") -> None:
           file=sys.stderr, flush=True)
 
 
-CONTROLLERS = {"joints": ("joints", "controllers"), "grasp": ("grasp", "controllers"),
-               "manipulate": ("manipulation", "controllers")}
-
-
 def simulate_all(presets: dict, workers: int | None = None) -> dict:
     """Every (preset, experiment, controller) run at once on the local Dask
     cluster (bh_drake.parallel.run_tasks; each builds its own diagram from
     plain data, so the runs equal a serial loop's): {(preset, experiment):
     {controller: run}}. A preset's manipulate runs are one task, which
-    simulates their shared part (until the hand-over) once
-    (sample.simulate_plain_group). The longest tasks go first."""
-    from ..config import to_dict
-    from ..parallel import run_tasks
+    simulates their shared part (until the hand-over) once (the table's
+    ``simulate_group``)."""
     tasks = []
-    for name in ("manipulate", "grasp", "joints"):
+    for name in ORDER:
+        exp = EXPERIMENTS[name]
         for label, cfg in presets.items():
-            names = list(getattr(getattr(cfg, CONTROLLERS[name][0]), CONTROLLERS[name][1]))
-            groups = [names] if name == "manipulate" else [[c] for c in names]
+            names = exp.controllers(cfg)
+            groups = [names] if exp.simulate_group is not None else [[c] for c in names]
             tasks += [(label, name, group, to_dict(cfg)) for group in groups]
-    results = run_tasks("bh_drake.experiments.sample:simulate_plain_group",
-                        [(name, config, group) for _, name, group, config in tasks], workers)
+    results = run_tasks("bh_drake.experiments.table:run_plain",
+                        [(name, config, group, None, None, True)
+                         for _, name, group, config in tasks], workers)
     runs = {}
     for (label, name, _, _), group_runs in zip(tasks, results):
         runs.setdefault((label, name), {}).update(group_runs)
@@ -57,11 +51,11 @@ def _run_preset(cfg: Config, out: Path, meshcat, label: str,
     """The three experiments of one preset, written (from ``simulated`` runs if
     given): (metrics docs, runs, failures)."""
     docs, runs, failures = {}, {}, []
-    for name, _, run in EXPERIMENTS:
+    for name, exp in EXPERIMENTS.items():
         start = time.perf_counter()
         given = None if simulated is None else simulated[(label, name)]
         try:
-            runs[name] = run(cfg, out / name, meshcat, runs=given)
+            runs[name] = exp.run(cfg, out / name, meshcat, runs=given)
             _finished(f"{label} {name}", start, out / name)
         except ExperimentFailed as e:
             failures.append(f"{name}: {e}")
@@ -96,8 +90,8 @@ def run_all(cfg: Config, out: Path, meshcat=None, paper: Config | None = None,
                                                     simulated)
         results["paper"] = paper_docs
         results["paper_status"] = paper_failures or "ok"
-    for name, title, _ in EXPERIMENTS:
-        print(f"== {title} ==")
+    for name, exp in EXPERIMENTS.items():
+        print(f"== {exp.title} ==")
         print_side_by_side(name, results[name]["controllers"],
                            paper_docs[name]["controllers"] if paper_docs else None)
     print("== pipeline: approach -> grasp -> manipulate (one diagram) ==")

@@ -11,9 +11,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from ..config import ConfigError, to_dict
+from ..experiments.table import run_plain
 from .results import cell, is_missing, metric_names, read_table
 from .sampling import draw_sample, n_samples, sample_config
 from .spec import SpecError, load_spec
+from .task import one_line, with_controller
 
 
 def stored_row(out, sample_id: int, controller: str) -> dict | None:
@@ -43,20 +46,18 @@ def compare(stored: dict | None, replayed: dict, keys) -> list[str]:
 
 def _run(spec, sample, controller: str, meshcat, dest: Path) -> dict:
     """{"status", "message", **metrics} of the rerun (status error if it raised)."""
-    from ..config import ConfigError, to_dict
-    from ..experiments.sample import run_sample
-    from .task import one_line, with_controller
     try:
         cfg = sample_config(spec, sample)
     except ConfigError as e:
         raise SpecError(f"sample {sample.sample_id}: {e}") from None
     config = with_controller(spec.experiment, to_dict(cfg), controller)
     try:
-        result = run_sample(spec.experiment, config, controller, meshcat=meshcat, out=dest)
+        run = run_plain(spec.experiment, config, [controller], out=dest,
+                        meshcat=meshcat)[controller]
     except Exception as e:          # the row may be an error row: compare its message
         return {"status": "error", "message": one_line(e)}
-    return {"status": "ok", "message": str(result.get("message", "")),
-            **{m: cell(result.get(m)) for m in metric_names(spec.experiment)}}
+    return {"status": "ok", "message": str(run.status.message),
+            **{m: cell(run.metrics.get(m)) for m in metric_names(spec.experiment)}}
 
 
 def replay_sample(out, sample_id: int, controller: str | None = None, meshcat=None) -> dict:

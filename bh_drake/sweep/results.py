@@ -4,7 +4,7 @@ One row per (sample, controller), columns in this order: ``sample_id``,
 ``seed`` (the spec's; with sample_id it reproduces the draw), each sampled
 parameter under its dotted config key, ``controller``, ``status`` (ok |
 error | crashed), ``success``, every metric of the experiment
-(``bh_drake.experiments.sample.METRICS``; float64, true/false as 1.0/0.0,
+(``bh_drake.experiments.table.EXPERIMENTS``' metrics; float64, true/false as 1.0/0.0,
 null when the run has none),
 ``wall_s`` (s, the task's wall time on its worker; null if it crashed),
 ``message``, ``bh_drake_version``, ``drake_version``, ``git_sha``.
@@ -20,7 +20,8 @@ import os
 import time
 from pathlib import Path
 
-from .spec import Spec, success_of
+from ..experiments.table import EXPERIMENTS
+from .spec import Spec, load_spec, success_of
 
 STATUSES = ("ok", "error", "crashed")
 VERSION_COLUMNS = ("bh_drake_version", "drake_version", "git_sha")
@@ -28,8 +29,7 @@ RESULTS = "results"
 
 
 def metric_names(experiment: str) -> tuple[str, ...]:
-    from ..experiments.sample import METRICS
-    return tuple(METRICS[experiment])
+    return EXPERIMENTS[experiment].metrics
 
 
 def columns(spec: Spec) -> list[str]:
@@ -181,7 +181,6 @@ def _empty_table(out):
     import pyarrow as pa
     spec_path = Path(out) / "spec.yaml"
     if spec_path.is_file():
-        from .spec import load_spec
         return schema(load_spec(spec_path)).empty_table()
     return pa.table({"sample_id": pa.array([], pa.int64()),
                      "controller": pa.array([], pa.string()),

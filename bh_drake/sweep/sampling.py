@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..config import ConfigError, load_config, to_dict
+from ..experiments.table import EXPERIMENTS
 from .spec import Spec, SpecError
 
 
@@ -77,7 +79,6 @@ def sample_overrides(spec: Spec, sample: Sample) -> list[str]:
 
 def sample_config(spec: Spec, sample: Sample):
     """The checked Config of one sample (ConfigError if the config refuses it)."""
-    from ..config import load_config
     return load_config(spec.config, sample_overrides(spec, sample))
 
 
@@ -105,7 +106,6 @@ def check_spec_config(spec: Spec, source: str) -> None:
     loaded into the config: SpecError naming the spec's key for an unknown
     key or a value the config refuses. A value valid only in combination
     with other parameters is left to the per-sample check."""
-    from ..config import ConfigError, load_config
     base = base_overrides(spec)
     try:
         load_config(spec.config, base)
@@ -124,12 +124,10 @@ def check_spec_config(spec: Spec, source: str) -> None:
 def check_controllers(spec: Spec, sample: Sample, source: str) -> None:
     """The spec's controllers in ``sample``'s config (a dotted path is
     imported and its system's ports checked): SpecError if refused."""
-    from ..config import ConfigError, load_config
-    from ..experiments.sample import controllers_key
     names = ", ".join(spec.controllers)
     try:
         load_config(spec.config, sample_overrides(spec, sample)
-                    + [f"{controllers_key(spec.experiment)}=[{names}]"])
+                    + [f"{EXPERIMENTS[spec.experiment].controllers_key}=[{names}]"])
     except ConfigError as e:
         raise SpecError(f"{source}: controllers: {e}") from None
 
@@ -145,7 +143,6 @@ def _probe_values(p) -> tuple:
 def sample_configs(spec: Spec, samples: list[Sample], source: str) -> list[dict]:
     """Every sample's config as plain data (``to_dict``), each checked; a
     refused one raises SpecError naming the sample and the config's key."""
-    from ..config import ConfigError, to_dict
     out = []
     for s in samples:
         try:

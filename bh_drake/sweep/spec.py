@@ -24,6 +24,11 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from ..config import ConfigError
+from ..experiments.table import EXPERIMENTS
+from ..registry import entry
+from ..resources import preset_names
+
 KINDS = ("uniform", "loguniform", "normal", "choice", "grid")
 TOP_KEYS = ("experiment", "controllers", "samples", "seed", "config", "base", "parameters",
             "success")
@@ -163,23 +168,18 @@ def _parse(data) -> Spec:
 
 def _config(value) -> str:
     """A preset name: the layer under ``base`` of every sample's config."""
-    from ..resources import preset_names
     if not isinstance(value, str) or value not in preset_names():
         raise SpecError(f"config: {value!r} (allowed: one of the presets {preset_names()})")
     return value
 
 
 def _experiment(value) -> str:
-    from ..experiments.sample import EXPERIMENTS
     if value not in EXPERIMENTS:
         raise SpecError(f"experiment: {value!r} (allowed: {', '.join(EXPERIMENTS)})")
     return value
 
 
 def _controllers(experiment: str, value) -> tuple[str, ...]:
-    from ..config import ConfigError
-    from ..experiments.sample import SPACE
-    from ..registry import entry
     if not isinstance(value, list) or not value or \
             not all(isinstance(v, str) and v for v in value):
         raise SpecError(f"controllers: {value!r} (allowed: a non-empty list of registry "
@@ -188,7 +188,7 @@ def _controllers(experiment: str, value) -> tuple[str, ...]:
         raise SpecError(f"controllers: {value!r} (allowed: each name once)")
     for name in value:
         try:
-            entry(SPACE[experiment], name)
+            entry(EXPERIMENTS[experiment].space, name)
         except ConfigError as e:
             raise SpecError(f"controllers: {name!r} is not a {experiment} controller "
                             f"(allowed: {e.allowed})") from None
@@ -228,8 +228,7 @@ def _pair(where: str, value, what: str) -> tuple[float, float]:
 
 
 def _controllers_key_guard(experiment: str, where: str, key: str) -> None:
-    from ..experiments.sample import controllers_key
-    if key == controllers_key(experiment):
+    if key == EXPERIMENTS[experiment].controllers_key:
         raise SpecError(f"{where}: {key} (allowed: any config key but the controller "
                         "list, which is the spec's controllers)")
 
@@ -358,10 +357,9 @@ def _grid_range(where: str, value: dict) -> list[float]:
 
 
 def _success(experiment: str, value) -> dict:
-    from ..experiments.sample import METRICS
     if not isinstance(value, dict):
         raise SpecError(f"success: {value!r} (allowed: a mapping metric -> bound)")
-    names = METRICS[experiment]
+    names = EXPERIMENTS[experiment].metrics
     out = {}
     for metric, bound in value.items():
         where = f"success {metric}"

@@ -12,7 +12,13 @@ import copy
 import functools
 import subprocess
 import time
+from importlib import metadata
 from pathlib import Path
+
+import bh_drake
+
+from ..experiments import table
+from ..experiments.table import EXPERIMENTS
 
 
 def one_line(e: BaseException) -> str:
@@ -25,8 +31,7 @@ def one_line(e: BaseException) -> str:
 def with_controller(experiment: str, config: dict, controller: str) -> dict:
     """``config`` with the experiment's controller list set to [controller]:
     the run checks (and imports) only the controller it runs."""
-    from ..experiments.sample import controllers_key
-    section, field = controllers_key(experiment).split(".")
+    section, field = EXPERIMENTS[experiment].controllers_key.split(".")
     config = copy.deepcopy(config)
     config[section][field] = [controller]
     return config
@@ -38,19 +43,15 @@ def run_task(experiment: str, config: dict, controller: str) -> dict:
     build and simulation), "values": the run's metrics, "versions": {...}}.
     A run that stopped early (``ok`` False, e.g. the object dropped) is
     status ok with its metrics and message."""
-    from ..experiments.sample import run_sample
-    from ..simulation import set_quiet
-    set_quiet(True)
     start = time.perf_counter()
     try:
-        result = run_sample(experiment, with_controller(experiment, config, controller),
-                            controller)
+        run = table.run_plain(experiment, config, [controller], quiet=True)[controller]
     except Exception as e:        # any failure of one sample is that row's result
         return {"status": "error", "ok": False, "message": one_line(e),
                 "wall_s": time.perf_counter() - start, "values": {},
                 "versions": versions()}
-    values = {k: _plain(v) for k, v in result.items() if k not in ("ok", "message", "wall_s")}
-    return {"status": "ok", "ok": bool(result["ok"]), "message": str(result["message"]),
+    values = {k: _plain(v) for k, v in run.metrics.items()}
+    return {"status": "ok", "ok": bool(run.status.ok), "message": str(run.status.message),
             "wall_s": time.perf_counter() - start, "values": values, "versions": versions()}
 
 
@@ -63,8 +64,6 @@ def _plain(v):
 def versions() -> dict:
     """bh_drake's and drake's versions and the git sha of the bh_drake source
     tree ("" if it is not a git checkout; "-dirty" if its tracked files differ)."""
-    from importlib import metadata
-    import bh_drake
     try:
         drake = metadata.version("drake")
     except metadata.PackageNotFoundError:
@@ -74,8 +73,6 @@ def versions() -> dict:
 
 
 def _package_version() -> str:
-    from importlib import metadata
-    import bh_drake
     v = getattr(bh_drake, "__version__", None)
     if v:
         return str(v)
@@ -99,31 +96,3 @@ def _git_sha(package_dir: Path) -> str:
     except (OSError, subprocess.SubprocessError):
         return ""
     return head.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
-
-
-def run_experiment(experiment: str, config: dict, out: str | None = None) -> dict:
-    """One whole experiment (every controller of its list) from plain data,
-    writing its figures and metrics.json into ``out`` if given: what
-    ``bh-drake run`` can hand to ``engine.run_tasks`` to run its experiments
-    concurrently. Returns {"metrics": {controller: metrics}, "status":
-    {controller: "ok" or why it stopped}} (plain data)."""
-    from ..config import from_dict
-    from ..experiments.common import ExperimentFailed, run_status
-    from ..experiments.grasp import run_grasp
-    from ..experiments.joints import run_joints
-    from ..experiments.manipulate import run_manipulate
-    from ..simulation import set_quiet
-    from ..validation import validate
-    set_quiet(True)
-    cfg = from_dict(config)
-    validate(cfg)
-    run = {"joints": run_joints, "grasp": run_grasp, "manipulate": run_manipulate}[experiment]
-    try:
-        runs = run(cfg, out)
-    except ExperimentFailed:
-        import json
-        doc = json.loads((Path(out) / "metrics.json").read_text())
-        return {"metrics": doc["controllers"], "status": doc["status"]}
-    return {"metrics": {k: {m: _plain(v) for m, v in r.metrics.items()}
-                        for k, r in runs.items()},
-            "status": run_status(runs)}
