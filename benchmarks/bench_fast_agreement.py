@@ -19,7 +19,7 @@ from pathlib import Path
 import yaml
 
 from bh_drake.sweep.compare import compare_sweeps, format_comparison
-from bh_drake.sweep.run import run_sweep
+from bh_drake.sweep.run import SweepOptions, run_sweep
 
 SPEC = Path(__file__).resolve().parent.parent / "sweeps" / "grasp_robustness.yaml"
 
@@ -32,8 +32,8 @@ if __name__ == "__main__":
     if len(sys.argv) > 4:
         spec["controllers"] = sys.argv[4].split(",")
     if len(sys.argv) <= 3:
-        run_sweep(spec, default, samples=samples, resume=True, quiet=True)
-    run_sweep(spec, fast, samples=samples, resume=True, quiet=True, config="fast")
+        run_sweep(spec, default, SweepOptions(samples=samples, resume=True, quiet=True))
+    run_sweep(spec, fast, SweepOptions(samples=samples, resume=True, quiet=True, config="fast"))
     doc = compare_sweeps(default, fast)
     (out / "fast_agreement.json").write_text(json.dumps(doc, indent=2, default=float) + "\n")
     shutil.copy(out / "fast_agreement.json", fast / "compare_default.json")

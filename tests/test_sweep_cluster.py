@@ -33,9 +33,9 @@ SPEC = joints_spec(samples=2)         # 2 x 2 grid x 2 draws = 8 samples, 16 run
 
 @pytest.fixture(scope="module")
 def local_sweep(tmp_path_factory):
-    from bh_drake.sweep.run import run_sweep
+    from bh_drake.sweep.run import SweepOptions, run_sweep
     out = tmp_path_factory.mktemp("sweep") / "local"
-    outcome = run_sweep(SPEC, out, workers=2, quiet=True)
+    outcome = run_sweep(SPEC, out, SweepOptions(workers=2, quiet=True))
     assert outcome.written == 16 and outcome.statuses == {"ok": 16}
     return out
 

@@ -37,11 +37,11 @@ def crash_plan(tmp_path, monkeypatch):
 
 
 def test_worker_deaths_and_errors(tmp_path, crash_plan):
-    from bh_drake.sweep.run import run_sweep
+    from bh_drake.sweep.run import SweepOptions, run_sweep
     spec = joints_spec(controllers=[HOOK, "ctc"], success={},
                        parameters={"disturbance.frequency": {"grid": [1.0, 2.0, 3.0, 4.0]}})
     out = tmp_path / "sweep"
-    outcome = run_sweep(spec, out, workers=2, quiet=True, report=False)
+    outcome = run_sweep(spec, out, SweepOptions(workers=2, quiet=True, report=False))
     df = load_results(out, dedupe=False)
     assert len(df) == 8 and not df.duplicated(["sample_id", "controller"]).any()
     assert outcome.unfinished == 0 and outcome.written == 8
@@ -66,12 +66,12 @@ def test_worker_deaths_and_errors(tmp_path, crash_plan):
 def test_retried_row_equals_a_run_in_this_process(tmp_path, crash_plan):
     """The row of the task whose first worker died equals the same run here."""
     from bh_drake.sweep.results import metric_names
-    from bh_drake.sweep.run import plan_sweep, run_sweep
+    from bh_drake.sweep.run import SweepOptions, plan_sweep, run_sweep
     from bh_drake.sweep.task import run_task
     spec = joints_spec(controllers=[HOOK], success={}, samples=3,
                        parameters={"disturbance.frequency": {"grid": [1.0, 2.0]}})
     out = tmp_path / "sweep"
-    run_sweep(spec, out, workers=2, quiet=True, report=False)
+    run_sweep(spec, out, SweepOptions(workers=2, quiet=True, report=False))
     assert (crash_plan / "once-2.0").exists()
     plan = plan_sweep(spec, tmp_path / "fresh")
     df = load_results(out)

@@ -12,14 +12,15 @@ reruns one row. ``run`` ties these together; ``cli`` registers the
 Importing this package imports neither Dask nor Drake.
 """
 
-__all__ = ["run_sweep", "load_results", "build_report", "replay_sample", "run_tasks"]
+__all__ = ["run_sweep", "SweepOptions", "load_results", "build_report", "replay_sample", "run_tasks"]
 
 
 def __getattr__(name):
-    # Lazy: the CLI imports bh_drake.sweep.cli without paying for Dask.
-    if name == "run_sweep":
-        from .run import run_sweep
-        return run_sweep
+    # Lazy: every sweep module imports this package first; eager imports here
+    # would load all of them, and the experiments, into each.
+    if name in ("run_sweep", "SweepOptions"):
+        from . import run
+        return getattr(run, name)
     if name == "load_results":
         from .results import load_results
         return load_results

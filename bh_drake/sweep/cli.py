@@ -7,13 +7,22 @@
     bh-drake sweep-compare DIR_A DIR_B
 
 A bad spec, argument or folder exits with code 2 and one line on stderr
-before anything runs. Dask and Drake are imported only when a command runs.
+before anything runs. Dask is imported only when a sweep runs.
 """
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
+
+from .. import parallel
+from ..visualization import start_meshcat
+from .compare import format_comparison, write_comparison
+from .replay import describe, replay_sample
+from .report import build_report, format_summary
+from .run import SweepOptions, run_sweep
+from .spec import SpecError
 
 HELP = {"sweep": "Monte Carlo robustness sweep of an experiment on Dask (a YAML spec)",
         "sweep-report": "rebuild a sweep's summary.json and figures from its Parquet rows",
@@ -101,35 +110,29 @@ def _argument_problem(args) -> str:
         return "--dashboard with --scheduler (allowed: --dashboard for the local " \
                "cluster; an existing cluster has its own)"
     if args.dashboard:
-        from ..parallel import has_dashboard_support
-        if not has_dashboard_support():
+        if not parallel.has_dashboard_support():
             return "--dashboard needs the bokeh package (allowed: pip install " \
                    "'bokeh>=3.1', or run without --dashboard)"
     return ""
 
 
 def sweep_main(args) -> int:
-    from ..parallel import ClusterUnreachable
-    from .report import format_summary
-    from .run import run_sweep
-    from .spec import SpecError
     problem = _argument_problem(args)
     if problem:
         return _error(problem)
     try:
-        outcome = run_sweep(args.spec, args.out, samples=args.samples, workers=args.workers,
-                            scheduler=args.scheduler, resume=args.resume,
-                            dashboard=args.dashboard, quiet=args.quiet,
-                            config=args.config)
+        outcome = run_sweep(args.spec, args.out, SweepOptions(
+            samples=args.samples, workers=args.workers, scheduler=args.scheduler,
+            resume=args.resume, dashboard=args.dashboard, quiet=args.quiet,
+            config=args.config))
     except SpecError as e:
         return _error(str(e))
-    except ClusterUnreachable as e:
+    except parallel.ClusterUnreachable as e:
         return _error(f"cannot reach the cluster {e}", 1)
     except KeyboardInterrupt:
         print(f"bh-drake: sweep interrupted; the rows that arrived are in {args.out} "
               "(bh-drake sweep --resume --out DIR finishes it)", file=sys.stderr)
         return 130
-    import json
     doc = json.loads((Path(args.out) / "summary.json").read_text())
     print(format_summary(doc))
     if outcome.unfinished:
@@ -141,8 +144,6 @@ def sweep_main(args) -> int:
 
 
 def report_main(args) -> int:
-    from .report import build_report, format_summary
-    from .spec import SpecError
     try:
         doc = build_report(args.dir)
     except SpecError as e:
@@ -153,12 +154,9 @@ def report_main(args) -> int:
 
 
 def replay_main(args) -> int:
-    from .replay import describe, replay_sample
-    from .spec import SpecError
     meshcat = None
     try:
         if args.meshcat:
-            from ..visualization import start_meshcat
             meshcat = start_meshcat()
         doc = replay_sample(args.dir, args.sample_id, args.controller, meshcat)
     except SpecError as e:
@@ -169,8 +167,6 @@ def replay_main(args) -> int:
 
 
 def compare_main(args) -> int:
-    from .compare import format_comparison, write_comparison
-    from .spec import SpecError
     try:
         doc, path = write_comparison(args.dir_a, args.dir_b)
     except SpecError as e:

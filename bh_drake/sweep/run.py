@@ -12,11 +12,31 @@ import sys
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from ..parallel import open_client, token_of
+from .engine import finished, submit_runs
+from .progress import SweepProgress
+from .report import build_report
 from .results import PartWriter, crashed_outcome, done_rows, make_row, part_paths, schema
 from .sampling import check_controllers, check_spec_config, draw_samples, sample_configs
 from .spec import Spec, SpecError, dump_spec, load_spec, parse_spec
+from .task import versions
 
 SPEC_FILE = "spec.yaml"
+
+
+@dataclass(frozen=True)
+class SweepOptions:
+    """How a sweep runs (none of it changes its rows)."""
+    samples: int | None = None     # random draws per grid cell (None: the spec's)
+    workers: int | None = None     # local worker processes (None: the cores)
+    scheduler: str | None = None   # an existing cluster, tcp://HOST:PORT
+    resume: bool = False           # run only the rows DIR does not have
+    dashboard: bool = False        # the local cluster's Dask dashboard
+    quiet: bool = False            # no progress bar, no summary line
+    report: bool = True            # DIR/summary.json and figures at the end
+    flush_rows: int = 20           # rows are written every flush_rows rows ...
+    flush_s: float = 30.0          # ... or every flush_s s, whichever comes first
+    config: str | None = None      # a preset under the spec's base (None: the spec's)
 
 
 @dataclass
@@ -94,41 +114,32 @@ def plan_sweep(spec, out, samples: int | None = None, resume: bool = False,
     return SweepPlan(spec, out, drawn, configs, done)
 
 
-def run_sweep(spec, out, *, samples: int | None = None, workers: int | None = None,
-              scheduler: str | None = None, resume: bool = False, dashboard: bool = False,
-              quiet: bool = False, report: bool = True, flush_rows: int = 20,
-              flush_s: float = 30.0, config: str | None = None) -> SweepOutcome:
+def run_sweep(spec, out, options: SweepOptions = SweepOptions()) -> SweepOutcome:
     """Runs the sweep ``spec`` (a path, plain data or Spec; None with
-    ``resume``: DIR/spec.yaml) into ``out``. SpecError before anything runs
-    if anything is wrong. ``config``: a preset under the spec's base (the
-    spec's own ``config`` otherwise). Rows are written every ``flush_rows`` rows or
-    ``flush_s`` s; a killed driver loses only the unwritten ones."""
-    plan = plan_sweep(spec, out, samples, resume, config)
+    ``options.resume``: DIR/spec.yaml) into ``out``. SpecError before anything
+    runs if anything is wrong. A killed driver loses only the rows not yet
+    written (``options.flush_rows``, ``options.flush_s``)."""
+    o = options
+    plan = plan_sweep(spec, out, o.samples, o.resume, o.config)
     plan.out.mkdir(parents=True, exist_ok=True)
     dump_spec(plan.spec, plan.out / SPEC_FILE)
     todo = plan.todo()
     total = len(plan.samples) * len(plan.spec.controllers)
-    if not quiet:
+    if not o.quiet:
         print(f"sweep {plan.spec.experiment}: {total} runs ({len(plan.samples)} samples x "
               f"{len(plan.spec.controllers)} controllers), {len(plan.done)} already done, "
               f"running {len(todo)}", file=sys.stderr, flush=True)
-    outcome = _execute(plan, todo, workers, scheduler, dashboard, quiet, flush_rows, flush_s)
+    outcome = _execute(plan, todo, o)
     outcome.total, outcome.skipped = total, len(plan.done)
-    if report:
-        from .report import build_report
+    if o.report:
         build_report(plan.out)
     return outcome
 
 
-def _execute(plan: SweepPlan, todo, workers, scheduler, dashboard, quiet, flush_rows,
-             flush_s) -> SweepOutcome:
-    from ..parallel import open_client, token_of
-    from .engine import finished, submit_runs
-    from .progress import SweepProgress
-    from .task import versions
+def _execute(plan: SweepPlan, todo, o: SweepOptions) -> SweepOutcome:
     spec, by_id = plan.spec, {s.sample_id: s for s in plan.samples}
-    writer = PartWriter(plan.out, schema(spec), flush_rows, flush_s)
-    progress = SweepProgress(spec.controllers, len(plan.samples), plan.done, quiet)
+    writer = PartWriter(plan.out, schema(spec), o.flush_rows, o.flush_s)
+    progress = SweepProgress(spec.controllers, len(plan.samples), plan.done, o.quiet)
     outcome = SweepOutcome(plan.out, 0, 0, 0, 0, {})
     driver_versions = versions()
 
@@ -137,7 +148,7 @@ def _execute(plan: SweepPlan, todo, workers, scheduler, dashboard, quiet, flush_
         progress.refresh()
     try:
         if todo:
-            with open_client(workers, scheduler, dashboard, quiet) as client:
+            with open_client(o.workers, o.scheduler, o.dashboard, o.quiet) as client:
                 token = token_of(repr(spec.to_yaml()) + str(plan.out.resolve()))
                 futures, runs = submit_runs(client, spec.experiment, todo, token)
                 for fut, result, error in finished(futures, idle):
@@ -163,6 +174,7 @@ def _outcome(result, error, driver_versions) -> dict | None:
     so ``--resume`` runs it again."""
     if error is None:
         return result
+    # distributed is imported only once a sweep has run on it.
     from distributed import KilledWorker
     if isinstance(error, KilledWorker):
         return crashed_outcome(error.allowed_failures, driver_versions)
