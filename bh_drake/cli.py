@@ -13,6 +13,7 @@ from . import report
 from .bench import run_bench
 from .config import ConfigError, load_config
 from .experiments.breakaway import run_breakaway
+from .experiments.joint_studies import run_with_studies
 from .experiments.run_all import run_all
 from .experiments.table import EXPERIMENTS
 from .sweep.cli import add_sweep_commands
@@ -86,7 +87,8 @@ def _load(args):
 def _run(command: str, cfg, out: Path, meshcat, paper=None) -> None:
     if command in EXPERIMENTS:
         exp = EXPERIMENTS[command]
-        exp.print_table({k: r.metrics for k, r in exp.run(cfg, out, meshcat).items()})
+        exp.print_table({k: r.metrics for k, r in
+                         run_with_studies(exp, cfg, out, meshcat).items()})
     elif command == "run":
         run_all(cfg, out, meshcat, paper)
     elif command == "bench":

@@ -1,86 +1,136 @@
-"""Studies of the joint experiment: the robustness envelope over model error x
-disturbance frequency, and each law's final error against its chattering over
-a range of robust-term gains (``joints.studies``: envelope, gains).
+"""Studies of the joint experiment (``joints.studies``): the robustness envelope
+over model error x disturbance frequency (``envelope``), and each law's final
+error against its chattering over a range of robust-term gains (``gains``).
 
-Each point is one joint run from a plain list of ``--set`` overrides, so the
-points run at once on the local Dask cluster (bh_drake.parallel.run_tasks)
-and reproduce one by one.
+Each study is a sweep of the repository's ``sweeps/`` (joints_envelope.yaml,
+gain_pareto.yaml): their grids, controllers and success bound, one run per
+grid cell on the study's own config (the specs' random draws are left out, so
+the cells are the config's points), run by the sweep engine into
+DIR/<study>/ (a sweep folder: rows, summary, figures, ``sweep-replay``). The
+study's JSON and figure are made from those rows.
+
+This module sits above the sweeps (which read the experiment table), so the
+joints experiment cannot call it: whoever runs an experiment for a user
+(the CLI, ``bh-drake run``) calls ``run_with_studies``.
 """
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from .. import plots
-from ..config import Config, to_dict
-from ..parallel import run_tasks
+from ..config import Config, ConfigError, load_config, to_dict
+from ..sweep.results import load_results
+from ..sweep.run import SweepOptions, run_sweep
+from ..sweep.spec import parse_spec
+from .common import ExperimentFailed
+from .table import Experiment
 
-ENVELOPE_MASS_SCALES = (0.5, 0.7, 1.0, 1.5, 2.0)
-ENVELOPE_FREQUENCIES = (0.5, 2.0, 5.0, 7.5, 10.0)      # Hz
-ENVELOPE_CONTROLLERS = ("hosm", "hosm_fixed", "smc", "ctc")
-GAIN_ALPHAS = tuple(float(a) for a in np.geomspace(100.0, 30000.0, 8))   # rad/s^2
-GAIN_LAWS = ("smc", "hosm_fixed", "hosm_qc")
+SWEEPS = Path(__file__).resolve().parents[2] / "sweeps"
+STUDY_SPECS = {"envelope": "joints_envelope.yaml", "gains": "gain_pareto.yaml"}
 TV_BUDGET = 1e3        # N m/s, the chattering budget of the gain study
-ERROR_TARGET = 1e-3    # rad, the envelope's final-error target
 TV_SHARE = 0.05        # the envelope's torque-TV limit, as a share of SMC's
+# Config keys a study's base never sets: the config's own name, the
+# controller list (the spec's controllers) and the studies themselves.
+NOT_IN_BASE = ("preset", "joints.controllers", "joints.studies")
 
 
-POINT = "bh_drake.experiments.joint_studies:point"
+def _leaves(doc: dict, prefix: str = "") -> dict:
+    out = {}
+    for key, value in doc.items():
+        if isinstance(value, dict):
+            out.update(_leaves(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
 
 
-def point(base: dict, overrides: list, controller: str) -> dict:
-    """One joint run (a worker's task): its metrics."""
-    from ..config import from_dict, load_config
-    from ..simulation import set_quiet
-    from .joints import simulate_joint_controller
-    set_quiet(True)
-    cfg = load_config(overrides=overrides, check=False, base=from_dict(base))
-    run = simulate_joint_controller(cfg, controller)
-    return {"ok": run.status.ok, "message": run.status.message, **run.metrics}
+def study_spec(study: str, cfg: Config, controllers=None):
+    """The Spec of ``study``: its sweep's grid, controllers (or ``controllers``)
+    and success bound, one sample per cell, with the config keys where
+    ``cfg`` differs from the defaults as its base."""
+    path = SWEEPS / STUDY_SPECS[study]
+    if not path.is_file():
+        raise ConfigError("joints.studies", study,
+                          f"a study whose sweep spec {path} exists (the repository's sweeps/)")
+    data = yaml.safe_load(path.read_text())
+    grid = {k: d for k, d in data["parameters"].items() if "grid" in d}
+    defaults = _leaves(to_dict(load_config()))
+    base = {k: v for k, v in _leaves(to_dict(cfg)).items()
+            if k not in NOT_IN_BASE and k not in grid and v != defaults.get(k)}
+    data.update(parameters=grid, samples=1, base=base,
+                controllers=list(controllers or data["controllers"]))
+    return parse_spec(data, str(path))
 
 
-def envelope(cfg: Config, workers: int | None = None,
-             controllers=ENVELOPE_CONTROLLERS) -> dict:
-    """Every controller (hosm and smc among them) at every (mass_scale, frequency)."""
-    base = to_dict(cfg)
-    tasks = [(base, [f"uncertainty.mass_scale={m}", f"disturbance.frequency={f}"], c)
-             for m in ENVELOPE_MASS_SCALES for f in ENVELOPE_FREQUENCIES
-             for c in controllers]
-    results = run_tasks(POINT, tasks, workers)
-    grid = {c: np.full((len(ENVELOPE_MASS_SCALES), len(ENVELOPE_FREQUENCIES)), np.nan)
-            for c in controllers}
-    tv = {c: grid[c].copy() for c in controllers}
-    for (_, overrides, c), r in zip(tasks, results):
-        i = ENVELOPE_MASS_SCALES.index(float(overrides[0].split("=")[1]))
-        j = ENVELOPE_FREQUENCIES.index(float(overrides[1].split("=")[1]))
-        grid[c][i, j], tv[c][i, j] = r["final_error_rad"], r["torque_tv"]
-    hosm_ok = (grid["hosm"] < ERROR_TARGET) & (tv["hosm"] <= TV_SHARE * tv["smc"])
-    return {"mass_scales": list(ENVELOPE_MASS_SCALES),
-            "frequencies_hz": list(ENVELOPE_FREQUENCIES),
+def run_study(study: str, cfg: Config, out: Path, workers: int | None = None,
+              controllers=None):
+    """Runs ``study``'s sweep afresh into ``out``: (its Spec, its rows)."""
+    spec = study_spec(study, cfg, controllers)
+    shutil.rmtree(out, ignore_errors=True)
+    run_sweep(spec, out, SweepOptions(workers=workers, quiet=True))
+    rows = load_results(out)
+    failed = rows[rows["status"] != "ok"]
+    if len(failed) or len(rows) != len(spec.controllers) * _cells(spec):
+        why = failed["message"].iloc[0] if len(failed) else "runs got no result"
+        raise ExperimentFailed(f"{study} study: {len(failed)} of {len(rows)} runs failed "
+                               f"({why}); its rows are in {out}")
+    return spec, rows
+
+
+def _cells(spec) -> int:
+    return int(np.prod([len(p.values) for p in spec.grid]))
+
+
+def _cell(rows, controller: str, where: dict, metric: str) -> float:
+    """``metric`` of ``controller``'s run at grid point ``where`` (key -> value)."""
+    mask = rows["controller"] == controller
+    for key, value in where.items():
+        mask &= rows[key] == value
+    return float(rows[mask][metric].iloc[0])
+
+
+def envelope(cfg: Config, out: Path, workers: int | None = None, controllers=None) -> dict:
+    """Every controller of the envelope at every (mass_scale, frequency) of
+    sweeps/joints_envelope.yaml, at ``cfg``'s disturbance amplitude."""
+    spec, rows = run_study("envelope", cfg, Path(out) / "envelope", workers, controllers)
+    ms, fs = (p.values for p in spec.grid)
+    grid = {c: np.array([[_cell(rows, c, {spec.grid[0].key: m, spec.grid[1].key: f},
+                                "final_error_rad") for f in fs] for m in ms])
+            for c in spec.controllers}
+    tv = {c: np.array([[_cell(rows, c, {spec.grid[0].key: m, spec.grid[1].key: f},
+                              "torque_tv") for f in fs] for m in ms])
+          for c in spec.controllers}
+    target = spec.success["final_error_rad"]["max"]
+    hosm_ok = None       # without both HOSM and SMC there is no share to meet
+    if {"hosm", "smc"} <= set(grid):
+        hosm_ok = ((grid["hosm"] < target) & (tv["hosm"] <= TV_SHARE * tv["smc"])).tolist()
+    return {"mass_scales": list(ms), "frequencies_hz": list(fs),
             "amplitude_nm": cfg.disturbance.amplitude,
             "final_error_rad": {c: g.tolist() for c, g in grid.items()},
             "torque_tv": {c: g.tolist() for c, g in tv.items()},
-            "hosm_meets_targets": hosm_ok.tolist(),
-            "targets": {"final_error_rad": ERROR_TARGET, "tv_share_of_smc": TV_SHARE}}
+            "hosm_meets_targets": hosm_ok,
+            "targets": {"final_error_rad": target, "tv_share_of_smc": TV_SHARE}}
 
 
-def gain_study(cfg: Config, workers: int | None = None) -> dict:
-    """Final error and torque TV of each law of GAIN_LAWS at each alpha of
-    GAIN_ALPHAS, and each law's best final error within TV_BUDGET."""
-    base = to_dict(cfg)
-    tasks = [(base, [f"joint_hosm.alpha={a}"], law) for law in GAIN_LAWS for a in GAIN_ALPHAS]
-    results = run_tasks(POINT, tasks, workers)
-    rows = {law: [] for law in GAIN_LAWS}
-    for (_, overrides, law), r in zip(tasks, results):
-        rows[law].append({"alpha": float(overrides[0].split("=")[1]),
-                          "final_error_rad": r["final_error_rad"], "torque_tv": r["torque_tv"]})
+def gain_study(cfg: Config, out: Path, workers: int | None = None) -> dict:
+    """Final error and torque TV of each law of sweeps/gain_pareto.yaml at each
+    of its alphas, and each law's best final error within TV_BUDGET."""
+    spec, rows = run_study("gains", cfg, Path(out) / "gains", workers)
+    (alpha,) = spec.grid
+    laws = {law: [{"alpha": float(a),
+                   "final_error_rad": _cell(rows, law, {alpha.key: a}, "final_error_rad"),
+                   "torque_tv": _cell(rows, law, {alpha.key: a}, "torque_tv")}
+                  for a in alpha.values] for law in spec.controllers}
     best = {}
-    for law, points in rows.items():
+    for law, points in laws.items():
         within = [p for p in points if p["torque_tv"] <= TV_BUDGET]
         best[law] = min(within, key=lambda p: p["final_error_rad"]) if within else None
-    return {"alphas": list(GAIN_ALPHAS), "laws": rows, "tv_budget": TV_BUDGET,
+    return {"alphas": list(alpha.values), "laws": laws, "tv_budget": TV_BUDGET,
             "best_within_budget": best}
 
 
@@ -90,11 +140,27 @@ def run_studies(cfg: Config, out: Path, studies, workers: int | None = None) -> 
     out.mkdir(parents=True, exist_ok=True)
     done = {}
     if "envelope" in studies:
-        done["envelope"] = envelope(cfg, workers)
+        done["envelope"] = envelope(cfg, out, workers)
         (out / "envelope.json").write_text(json.dumps(done["envelope"], indent=2) + "\n")
         plots.envelope_heatmaps(done["envelope"], out)
     if "gains" in studies:
-        done["gains"] = gain_study(cfg, workers)
+        done["gains"] = gain_study(cfg, out, workers)
         (out / "gain_study.json").write_text(json.dumps(done["gains"], indent=2) + "\n")
         plots.gain_study(done["gains"], out)
     return done
+
+
+def run_with_studies(exp: Experiment, cfg: Config, out, meshcat=None, runs=None) -> dict:
+    """``exp.run`` and then, for the joints experiment, the studies of
+    ``joints.studies`` into ``out`` (also when a run stopped early: the
+    studies do not depend on its runs; its ExperimentFailed is raised after)."""
+    failed = None
+    try:
+        runs = exp.run(cfg, out, meshcat, runs=runs)
+    except ExperimentFailed as e:
+        failed = e
+    if exp.name == "joints" and cfg.joints.studies and out is not None:
+        run_studies(cfg, out, cfg.joints.studies)
+    if failed is not None:
+        raise failed
+    return runs

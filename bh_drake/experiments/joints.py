@@ -72,7 +72,9 @@ def run_joints(cfg: Config, out: Path | str | None = None, meshcat=None,
     (``replay.html``: the first controller's).
     Raises ExperimentFailed (after writing what it has) if a run diverged.
     ``runs`` ({name: JointRun}, e.g. simulated elsewhere) are written instead
-    of simulating.
+    of simulating. ``joints.studies`` are not run here but by
+    joint_studies.run_with_studies (they run on the sweep engine, which reads
+    the experiment table, which holds this function).
     """
     names = cfg.joints.controllers
     runs = runs or {name: simulate_joint_controller(cfg, name, meshcat,
@@ -92,8 +94,5 @@ def run_joints(cfg: Config, out: Path | str | None = None, meshcat=None,
     plots.fig4(pair, q_target, out)
     if "smc" in runs and "hosm" in runs:
         plots.fig5(runs, out)
-    if cfg.joints.studies:
-        from .joint_studies import run_studies
-        run_studies(cfg, out, cfg.joints.studies)
     raise_if_failed(runs)
     return runs

@@ -9,6 +9,7 @@ from ..config import Config, to_dict
 from ..parallel import run_tasks
 from ..report import print_side_by_side
 from .common import ExperimentFailed
+from .joint_studies import run_with_studies
 from .pipeline import run_pipeline
 from .table import EXPERIMENTS
 
@@ -55,7 +56,7 @@ def _run_preset(cfg: Config, out: Path, meshcat, label: str,
         start = time.perf_counter()
         given = None if simulated is None else simulated[(label, name)]
         try:
-            runs[name] = exp.run(cfg, out / name, meshcat, runs=given)
+            runs[name] = run_with_studies(exp, cfg, out / name, meshcat, runs=given)
             _finished(f"{label} {name}", start, out / name)
         except ExperimentFailed as e:
             failures.append(f"{name}: {e}")
