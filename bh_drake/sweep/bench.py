@@ -14,6 +14,11 @@ import tempfile
 import time
 from pathlib import Path
 
+from ..parallel import open_client, token_of
+from .engine import finished, submit_runs
+from .run import plan_sweep
+from .task import run_task
+
 # The bench's sweep: joints, 3 controllers, a 2 x 2 grid, 0.6 s simulated a run.
 BENCH_SPEC = {"experiment": "joints", "controllers": ["hosm", "smc", "ctc"], "samples": 4,
               "seed": 1, "base": {"duration": 0.6, "joints.ramp_time": 0.2},
@@ -56,7 +61,6 @@ def _rates(n_runs: int, n_controllers: int, total_s: float, arrivals: list[float
 
 
 def _serial(plan) -> dict:
-    from .task import run_task
     runs, start, arrivals = plan.todo(), time.perf_counter(), []
     for _, ctrl, cfg in runs:
         run_task(plan.spec.experiment, cfg, ctrl)
@@ -66,8 +70,6 @@ def _serial(plan) -> dict:
 
 
 def _on_cluster(plan, workers: int) -> dict:
-    from ..parallel import open_client, token_of
-    from .engine import finished, submit_runs
     runs, start, arrivals = plan.todo(), time.perf_counter(), []
     with open_client(workers, quiet=True) as client:
         client.wait_for_workers(workers, timeout=120)
@@ -88,7 +90,6 @@ def bench_sweep(out=None, workers=(1, 2), samples: int | None = None,
                 serial: bool = True) -> dict:
     """Throughput of BENCH_SPEC (``samples`` draws per grid cell) serially
     and on each worker count; written to OUT/bench_sweep.json if ``out``."""
-    from .run import plan_sweep
     with tempfile.TemporaryDirectory() as tmp:
         plan = plan_sweep(BENCH_SPEC, Path(tmp) / "bench", samples)
     doc = {"machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
