@@ -17,8 +17,8 @@ from pathlib import Path
 
 import bh_drake
 
+# The module, not its names: a test replaces table.run_plain.
 from ..experiments import table
-from ..experiments.table import EXPERIMENTS
 
 
 def one_line(e: BaseException) -> str:
@@ -31,7 +31,7 @@ def one_line(e: BaseException) -> str:
 def with_controller(experiment: str, config: dict, controller: str) -> dict:
     """``config`` with the experiment's controller list set to [controller]:
     the run checks (and imports) only the controller it runs."""
-    section, field = EXPERIMENTS[experiment].controllers_key.split(".")
+    section, field = table.EXPERIMENTS[experiment].controllers_key.split(".")
     config = copy.deepcopy(config)
     config[section][field] = [controller]
     return config
