@@ -9,11 +9,20 @@ import argparse
 import sys
 from pathlib import Path
 
+from . import report
+from .bench import run_bench
 from .config import ConfigError
+from .experiments.common import ExperimentFailed
+from .experiments.joint_studies import run_with_studies
+from .experiments.run_all import run_all
+from .experiments.table import EXPERIMENTS
 from .grasp_setup import make_grasp_setup
 from .hands import hand_names, hand_of
 from .load import load_config
+from .simulation import set_quiet
+from .sweep.cli import HELP as SWEEP_HELP
 from .sweep.cli import add_sweep_commands
+from .visualization import start_meshcat
 
 HELP = {"joints": "free-space joint tracking, HOSM vs SMC vs CTC (Figs 3-5)",
         "grasp": "grasp force control, AFIM vs IMC (Fig 8)",
@@ -23,7 +32,6 @@ HELP = {"joints": "free-space joint tracking, HOSM vs SMC vs CTC (Figs 3-5)",
         "breakaway": "the real hand closing on a cylinder: breakaway clutches and their reset"}
 SUBCOMMANDS = tuple(HELP)
 NEEDS_GRASP = ("grasp", "manipulate", "run")
-RUN_EXPERIMENTS = ("joints", "grasp", "manipulate")
 HAND_EXPERIMENTS = ("breakaway",)     # experiments of a hand of its own (bh_drake.hands)
 
 
@@ -32,7 +40,6 @@ class _Parser(argparse.ArgumentParser):
         # One line, no usage block: the message names what was wrong.
         if "invalid choice" in message:
             bad = message.split("invalid choice:")[1].split("(")[0].strip().strip("'")
-            from .sweep.cli import HELP as SWEEP_HELP
             allowed = ", ".join(SUBCOMMANDS + tuple(SWEEP_HELP))
             message = f"unknown subcommand {bad!r} (allowed: {allowed})"
         print(f"bh-drake: error: {message}", file=sys.stderr)
@@ -82,28 +89,19 @@ def _load(args):
         paper = load_config("paper", args.overrides)
     if args.command in NEEDS_GRASP:
         setup = make_grasp_setup(cfg)     # an ungraspable object is bad input, found now
-        for experiment in RUN_EXPERIMENTS if args.command == "run" else (args.command,):
+        for experiment in EXPERIMENTS if args.command == "run" else (args.command,):
             hand.check_experiment(cfg, experiment, setup)    # what the hand cannot run
     return cfg, paper
 
 
 def _run(command: str, cfg, out: Path, meshcat, paper=None) -> None:
-    from . import report
-    if command == "joints":
-        from .experiments.joints import run_joints
-        report.print_joint_table({k: r.metrics for k, r in run_joints(cfg, out, meshcat).items()})
-    elif command == "grasp":
-        from .experiments.grasp import run_grasp
-        report.print_grasp_table({k: r.metrics for k, r in run_grasp(cfg, out, meshcat).items()})
-    elif command == "manipulate":
-        from .experiments.manipulate import run_manipulate
-        report.print_manipulation_table(
-            {k: r.metrics for k, r in run_manipulate(cfg, out, meshcat).items()})
+    if command in EXPERIMENTS:
+        exp = EXPERIMENTS[command]
+        exp.print_table({k: r.metrics for k, r in
+                         run_with_studies(exp, cfg, out, meshcat).items()})
     elif command == "run":
-        from .experiments.run_all import run_all
         run_all(cfg, out, meshcat, paper)
     elif command == "bench":
-        from .bench import run_bench
         run_bench(cfg, out)
     elif command in HAND_EXPERIMENTS:
         run = hand_of(cfg).own_experiments()[command]
@@ -123,12 +121,9 @@ def main(argv=None) -> int:
     except ConfigError as e:
         print(f"bh-drake: error: {e}", file=sys.stderr)
         return 2
-    from .experiments.common import ExperimentFailed
-    from .simulation import set_quiet
     set_quiet(args.quiet)
     meshcat = None
     if args.meshcat:
-        from .visualization import start_meshcat
         meshcat = start_meshcat()
     try:
         _run(args.command, cfg, args.out, meshcat, paper)

@@ -18,7 +18,7 @@ from sweep_util import (
     write_spec,
 )
 
-from bh_drake.sweep.engine import ALLOWED_FAILURES, cluster_kwargs, has_dashboard_support
+from bh_drake.parallel import ALLOWED_FAILURES, cluster_kwargs, has_dashboard_support
 from bh_drake.sweep.results import load_results, results_dir
 
 HOOK = "sweep_hooks:crashing_hosm"
@@ -37,11 +37,11 @@ def crash_plan(tmp_path, monkeypatch):
 
 
 def test_worker_deaths_and_errors(tmp_path, crash_plan):
-    from bh_drake.sweep.run import run_sweep
+    from bh_drake.sweep.run import SweepOptions, run_sweep
     spec = joints_spec(controllers=[HOOK, "ctc"], success={},
                        parameters={"disturbance.frequency": {"grid": [1.0, 2.0, 3.0, 4.0]}})
     out = tmp_path / "sweep"
-    outcome = run_sweep(spec, out, workers=2, quiet=True, report=False)
+    outcome = run_sweep(spec, out, SweepOptions(workers=2, quiet=True, report=False))
     df = load_results(out, dedupe=False)
     assert len(df) == 8 and not df.duplicated(["sample_id", "controller"]).any()
     assert outcome.unfinished == 0 and outcome.written == 8
@@ -66,12 +66,12 @@ def test_worker_deaths_and_errors(tmp_path, crash_plan):
 def test_retried_row_equals_a_run_in_this_process(tmp_path, crash_plan):
     """The row of the task whose first worker died equals the same run here."""
     from bh_drake.sweep.results import metric_names
-    from bh_drake.sweep.run import plan_sweep, run_sweep
+    from bh_drake.sweep.run import SweepOptions, plan_sweep, run_sweep
     from bh_drake.sweep.task import run_task
     spec = joints_spec(controllers=[HOOK], success={}, samples=3,
                        parameters={"disturbance.frequency": {"grid": [1.0, 2.0]}})
     out = tmp_path / "sweep"
-    run_sweep(spec, out, workers=2, quiet=True, report=False)
+    run_sweep(spec, out, SweepOptions(workers=2, quiet=True, report=False))
     assert (crash_plan / "once-2.0").exists()
     plan = plan_sweep(spec, tmp_path / "fresh")
     df = load_results(out)
@@ -83,17 +83,24 @@ def test_retried_row_equals_a_run_in_this_process(tmp_path, crash_plan):
             assert stored[m] == here["values"][m], m
 
 
+def plain(results) -> list:
+    """Each run_plain result's metrics and status, as plain data."""
+    return [{"metrics": {k: r.metrics for k, r in runs.items()},
+             "status": {k: r.status.message for k, r in runs.items()}} for runs in results]
+
+
 def test_run_tasks_equals_a_serial_run(tmp_path):
     from bh_drake.config import to_dict
     from bh_drake.load import load_config
-    from bh_drake.sweep.engine import run_tasks
-    from bh_drake.sweep.task import run_experiment
+    from bh_drake.parallel import run_tasks
+    from bh_drake.experiments.table import run_plain
     calls = [("joints", to_dict(load_config(None, ["duration=0.3", "joints.ramp_time=0.1",
                                                    f"uncertainty.mass_scale={s}"])),
-              str(tmp_path / f"{where}{s}"))
+              None, str(tmp_path / f"{where}{s}"))
              for s in (0.9, 1.4) for where in ("parallel", "serial")]
-    parallel = run_tasks("bh_drake.sweep.task:run_experiment", calls[0::2], workers=2)
-    serial = [run_experiment(*c) for c in calls[1::2]]
+    parallel = plain(run_tasks("bh_drake.experiments.table:run_plain", calls[0::2],
+                               workers=2))
+    serial = plain([run_plain(*c) for c in calls[1::2]])
     assert parallel == serial
     assert all(set(r["metrics"]) == {"hosm", "smc", "ctc"} for r in parallel)
     assert (tmp_path / "parallel0.9" / "fig5_f3_torque_smc_vs_hosm.png").is_file()
