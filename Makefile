@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: setup run test bench sweep constraints clean
+.PHONY: setup run test bench sweep docs docs-check constraints clean
 
 setup: $(STAMP)
 
@@ -30,6 +30,22 @@ bench: setup
 # minute on 2 cores); --resume: a second `make sweep` only rebuilds the report.
 sweep: setup
 	$(PY) -m bh_drake sweep sweeps/smoke.yaml --out out/sweep/smoke --workers 2 --resume
+
+# make docs: the run README shows (bh-drake run and the joint studies), its numbers into
+# docs/results.json and its figures into docs/, then README's generated blocks and
+# docs/config.md. make docs-check: the same runs, compared with docs/results.json (CI).
+DOCS_RUNS = $(PY) -m bh_drake run --out $(1) --quiet && \
+	$(PY) -m bh_drake joints --out $(1)/studies --set "joints.studies=[envelope,gains]" --quiet
+
+docs: setup
+	$(call DOCS_RUNS,out/docs)
+	$(PY) -m bh_drake.docs collect out/docs
+	$(PY) -m bh_drake.docs render
+
+docs-check: setup
+	$(call DOCS_RUNS,out/docs-check)
+	$(PY) -m bh_drake.docs collect out/docs-check --check
+	$(PY) -m bh_drake.docs render --check
 
 constraints:
 	$(PY) -m pip freeze --all --exclude-editable | grep -v -E '^(pip)==' > constraints.txt

@@ -46,6 +46,11 @@ def _cell(v) -> str:
     return f"{v:>11.4g}" if num else f"{str(v):>11}"
 
 
+def format_value(v) -> str:
+    """A metric as the console tables print it (4 significant digits)."""
+    return _cell(v).strip()
+
+
 def format_table(metrics: dict, claims: dict) -> str:
     """Rows: the claims' metrics; columns: ``metrics``' keys (controllers)."""
     names = list(metrics)

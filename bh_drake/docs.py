@@ -1,0 +1,241 @@
+"""The numbers a user reads, generated: README's result blocks, docs/*.png and
+docs/config.md, from the run ``make docs`` makes (its metrics in
+docs/results.json) and from the config's dataclasses.
+
+    python -m bh_drake.docs collect RUN_DIR [--check]   # RUN_DIR of `bh-drake run` (+ studies/)
+    python -m bh_drake.docs render [--check]            # README blocks, docs/config.md
+
+``collect`` writes docs/results.json and copies the run's figures into docs/
+(with ``--check`` it writes nothing and exits 1 if the run's numbers differ
+from the file's: ``make docs-check``, the CI step that the file is current);
+``render`` rewrites the blocks between ``<!-- generated:NAME -->`` and
+``<!-- end generated:NAME -->`` in README.md and writes docs/config.md; with
+``--check`` it writes nothing and exits 1 naming what differs. Every number is
+printed with the console tables' format (bh_drake.report.format_value), so
+README quotes them to the digits ``make run`` shows.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+from . import config_doc, report
+
+RESULTS = Path("docs/results.json")
+README = Path("README.md")
+CONFIG_MD = Path("docs/config.md")
+# The run's figures the README shows (experiment folder, file).
+FIGURES = (("joints", "fig3_joint_q2_sp1.png"), ("joints", "fig4_joint_q3_sp2.png"),
+           ("joints", "fig5_f3_torque_smc_vs_hosm.png"),
+           ("grasp", "fig8_normal_forces_afim_vs_imc.png"),
+           ("manipulate", "fig6_object_position_error.png"),
+           ("manipulate", "fig7_object_orientation_error.png"),
+           ("pipeline", "pipeline_overview.png"))
+EXPERIMENTS = ("joints", "grasp", "manipulate")
+
+
+def collect(run_dir: Path, docs: Path = Path("docs")) -> dict:
+    """docs/results.json from ``bh-drake run``'s RUN_DIR (and the joint studies
+    in RUN_DIR/studies, if there): each experiment's metrics by controller,
+    both presets, the pipeline's phases, the studies; the figures copied."""
+    run = json.loads((run_dir / "metrics.json").read_text())
+    results = {name: {"controllers": run[name]["controllers"], "status": run[name]["status"]}
+               for name in EXPERIMENTS}
+    results["pipeline"] = run["pipeline"]["controllers"]["hosm+afim"]
+    results["paper"] = {name: {"controllers": run["paper"][name]["controllers"],
+                               "status": run["paper"][name]["status"]} for name in EXPERIMENTS}
+    studies = run_dir / "studies"
+    for study, file in (("envelope", "envelope.json"), ("gains", "gain_study.json")):
+        path = studies / file
+        if path.exists():
+            results[study] = json.loads(path.read_text())
+    docs.mkdir(parents=True, exist_ok=True)
+    for folder, name in FIGURES:
+        src = run_dir / folder / name
+        if src.exists():
+            shutil.copyfile(src, docs / name)
+    for name in ("fig_envelope_final_error.png", "fig_gain_study.png"):
+        if (studies / name).exists():
+            shutil.copyfile(studies / name, docs / name)
+    return results
+
+
+def v(x) -> str:
+    """A number as the console tables print it."""
+    return report.format_value(x)
+
+
+def _m(results, experiment, controller, metric):
+    return v(results[experiment]["controllers"][controller][metric])
+
+
+def tour_block(r: dict) -> str:
+    j, g, m = "joints", "grasp", "manipulate"
+    return "\n".join([
+        "| | |", "|---|---|",
+        "| ![Fig 3](docs/fig3_joint_q2_sp1.png) | ![Fig 5](docs/fig5_f3_torque_smc_vs_hosm.png) |",
+        f"| Figs 3-4: joints from rest to the paper's targets under 1.3x model mass and a sine "
+        f"torque disturbance. `final_error_rad`: HOSM {_m(r, j, 'hosm', 'final_error_rad')}, "
+        f"SMC {_m(r, j, 'smc', 'final_error_rad')}, CTC (same poles) "
+        f"{_m(r, j, 'ctc', 'final_error_rad')}; `settling_time_s`: HOSM "
+        f"{_m(r, j, 'hosm', 'settling_time_s')}. "
+        f"| Fig 5: F3's torque. `torque_tv` (N m/s): SMC {_m(r, j, 'smc', 'torque_tv')}, "
+        f"HOSM at the same robust-term amplitude {_m(r, j, 'hosm', 'torque_tv')}. |",
+        "| ![Fig 8](docs/fig8_normal_forces_afim_vs_imc.png) | "
+        "![Fig 6](docs/fig6_object_position_error.png) |",
+        f"| Fig 8: normal forces. `force_ss_error_n`: AFIM {_m(r, g, 'afim', 'force_ss_error_n')}"
+        f", fair IMC {_m(r, g, 'imc', 'force_ss_error_n')}, the paper's IMC (`imc_surface`) "
+        f"{_m(r, g, 'imc_surface', 'force_ss_error_n')}. "
+        f"| Figs 6-7: lifting the box and rolling it. `pos_final_mm` / `ori_final_rad`: HOSM "
+        f"{_m(r, m, 'hosm', 'pos_final_mm')} / {_m(r, m, 'hosm', 'ori_final_rad')}, CTC (same "
+        f"poles) {_m(r, m, 'ctc', 'pos_final_mm')} / {_m(r, m, 'ctc', 'ori_final_rad')}. |",
+    ])
+
+
+def _envelope_row(r: dict) -> str:
+    if "envelope" not in r:
+        return ""
+    env = r["envelope"]
+    worst = {c: max(x for row in grid for x in row) for c, grid in env["final_error_rad"].items()}
+    n = sum(len(row) for row in env["hosm_meets_targets"])
+    met = sum(bool(x) for row in env["hosm_meets_targets"] for x in row)
+    text = ", ".join(f"{c} {v(x)}" for c, x in worst.items())
+    return (f"| HOSM tracks joints under model error and disturbance, over a range | the "
+            f"joint envelope ({n} points: mass_scale x disturbance frequency) | worst "
+            f"`final_error_rad`: {text} | HOSM meets its targets at {met} of {n} points |")
+
+
+def _gains_row(r: dict) -> str:
+    if "gains" not in r:
+        return ""
+    best = r["gains"]["best_within_budget"]
+    text = ", ".join(f"{law} {v(p['final_error_rad']) if p else 'none'}"
+                     for law, p in best.items())
+    return (f"| HOSM does not chatter (Fig 5) | each law at its best robust-term gain within "
+            f"a torque-TV budget of {v(r['gains']['tv_budget'])} N m/s | best "
+            f"`final_error_rad`: {text} | (the laws' trade-off, docs/fig_gain_study.png) |")
+
+
+def _holds(ok: bool) -> str:
+    return "holds" if ok else "does not hold"
+
+
+def _metric(r, experiment, controller, metric):
+    return r[experiment]["controllers"][controller][metric]
+
+
+def claims_block(r: dict) -> str:
+    """The claims table: each claim, what it is compared with, the numbers and
+    a verdict computed from them."""
+    j, g, m, p = "joints", "grasp", "manipulate", r["paper"]
+    err = {c: _metric(r, j, c, "final_error_rad") for c in ("hosm", "smc", "ctc")}
+    tv = {c: _metric(r, j, c, "torque_tv") for c in ("hosm", "smc")}
+    fss = {c: _metric(r, g, c, "force_ss_error_n") for c in ("afim", "imc", "imc_surface")}
+    pos = {c: _metric(r, m, c, "pos_final_mm") for c in ("hosm", "ctc")}
+    ori = {c: _metric(r, m, c, "ori_final_rad") for c in ("hosm", "ctc")}
+    paper_err = ", ".join(f"{c} {v(p[j]['controllers'][c]['final_error_rad'])}"
+                          for c in ("hosm", "smc", "ctc") if c in p[j]["controllers"])
+    paper_failed = {f"{e} {c}": s for e in (j, g, m) for c, s in p[e]["status"].items()
+                    if s != "ok"}
+    paper_text = "; ".join(f"{k}: {s}" for k, s in paper_failed.items()) or "every run ok"
+    rows = [
+        "| claim of the paper | compared with | measured here (metric: value) | verdict |",
+        "|---|---|---|---|",
+        f"| HOSM tracks joints better than CTC and SMC (Figs 3-4) | SMC and CTC, same poles, "
+        f"same robust-term amplitude | `final_error_rad`: HOSM {v(err['hosm'])}, SMC "
+        f"{v(err['smc'])}, CTC {v(err['ctc'])} | {_holds(err['hosm'] < min(err['smc'], err['ctc']))} |",
+        _envelope_row(r),
+        f"| HOSM chattering eliminated (Fig 5) | SMC at the same amplitude | `torque_tv` (N m/s): "
+        f"HOSM {v(tv['hosm'])}, SMC {v(tv['smc'])} | {_holds(tv['hosm'] < 0.01 * tv['smc'])}"
+        f" (HOSM below 1% of SMC's) |",
+        _gains_row(r),
+        f"| AFIM holds F_d, IMC does not (Fig 8) | IMC with AFIM's knowledge (`imc`); the "
+        f"paper's reading (`imc_surface`) | `force_ss_error_n`: AFIM {v(fss['afim'])}, IMC "
+        f"{v(fss['imc'])}, `imc_surface` {v(fss['imc_surface'])} | "
+        f"{_holds(fss['afim'] < min(fss['imc'], fss['imc_surface']))} |",
+        f"| object HOSM tracks better than CTC (Figs 6-7) | object-space CTC, same grasp model "
+        f"and poles | `pos_final_mm`: HOSM {v(pos['hosm'])}, CTC {v(pos['ctc'])}; "
+        f"`ori_final_rad`: HOSM {v(ori['hosm'])}, CTC {v(ori['ctc'])} | "
+        f"{_holds(pos['hosm'] < pos['ctc'] and ori['hosm'] < ori['ctc'])} |",
+        f"| the paper's own gains give these results | the `paper` preset | joints "
+        f"`final_error_rad`: {paper_err}; {paper_text} | "
+        f"{'does not reproduce' if paper_failed or max(x['final_error_rad'] for x in p[j]['controllers'].values()) > 0.01 else 'reproduces'} |",
+    ]
+    return "\n".join(row for row in rows if row)
+
+
+def blocks(results: dict) -> dict:
+    return {"tour": tour_block(results), "claims": claims_block(results)}
+
+
+def apply_blocks(text: str, new: dict) -> str:
+    """``text`` with each ``<!-- generated:NAME -->`` ... ``<!-- end generated:NAME -->``
+    block's body replaced by ``new[NAME]``; KeyError for a block it lacks."""
+    for name, body in new.items():
+        pattern = re.compile(rf"(<!-- generated:{name} -->\n).*?(<!-- end generated:{name} -->)",
+                             re.S)
+        if not pattern.search(text):
+            raise KeyError(f"README has no block {name!r}")
+        text = pattern.sub(lambda mt: mt.group(1) + body + "\n" + mt.group(2), text)
+    return text
+
+
+def rendered(results: dict) -> dict:
+    """{path: the text it must have}: README.md and docs/config.md."""
+    return {README: apply_blocks(README.read_text(), blocks(results)),
+            CONFIG_MD: config_doc.markdown()}
+
+
+def results_text(results: dict) -> str:
+    return json.dumps(results, indent=1, sort_keys=True) + "\n"
+
+
+def _collect(run_dir: Path, check: bool) -> int:
+    if not check:
+        RESULTS.write_text(results_text(collect(run_dir)))
+        print(f"wrote {RESULTS} and the figures")
+        return 0
+    with tempfile.TemporaryDirectory() as tmp:
+        fresh = json.loads(results_text(collect(run_dir, Path(tmp))))
+    stored = json.loads(RESULTS.read_text())
+    differ = [k for k in sorted(set(fresh) | set(stored)) if fresh.get(k) != stored.get(k)]
+    if differ:
+        print(f"{RESULTS} differs from the run in {run_dir} at: {', '.join(differ)} "
+              "(run: make docs)", file=sys.stderr)
+        return 1
+    print(f"{RESULTS} equals the run in {run_dir}")
+    return 0
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m bh_drake.docs", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    c = sub.add_parser("collect", help="docs/results.json and figures from a run folder")
+    c.add_argument("run_dir", type=Path)
+    c.add_argument("--check", action="store_true",
+                   help="write nothing; exit 1 if the run's numbers differ from the file's")
+    r = sub.add_parser("render", help="README blocks and docs/config.md from the files")
+    r.add_argument("--check", action="store_true", help="write nothing; exit 1 on a difference")
+    args = p.parse_args(argv)
+    if args.command == "collect":
+        return _collect(args.run_dir, args.check)
+    want = rendered(json.loads(RESULTS.read_text()))
+    stale = [str(path) for path, text in want.items()
+             if not path.exists() or path.read_text() != text]
+    if args.check:
+        if stale:
+            print(f"out of date: {', '.join(stale)} (run: make docs)", file=sys.stderr)
+        return 1 if stale else 0
+    for path, text in want.items():
+        path.write_text(text)
+    print(f"wrote {', '.join(map(str, want))}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

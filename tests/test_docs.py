@@ -1,0 +1,47 @@
+"""The numbers a user reads come from the code: README's generated blocks and
+docs/config.md are what the generator writes from docs/results.json and the
+config's dataclasses (docs/results.json itself is compared with a fresh run
+by `make docs-check`, a CI step)."""
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+from bh_drake import config_doc, docs
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture
+def in_repo(monkeypatch):
+    monkeypatch.chdir(ROOT)
+
+
+def test_readme_blocks_are_what_the_generator_writes(in_repo):
+    results = json.loads(docs.RESULTS.read_text())
+    assert docs.README.read_text() == docs.apply_blocks(docs.README.read_text(),
+                                                        docs.blocks(results))
+
+
+def test_config_md_is_current(in_repo):
+    assert docs.CONFIG_MD.read_text() == config_doc.markdown()
+
+
+def test_a_changed_number_makes_the_check_fail(in_repo, tmp_path):
+    results = json.loads(docs.RESULTS.read_text())
+    results["grasp"]["controllers"]["afim"]["force_ss_error_n"] += 1.0
+    text = docs.apply_blocks(docs.README.read_text(), docs.blocks(results))
+    assert text != docs.README.read_text()
+
+
+def test_readme_is_a_users_document(in_repo):
+    text = docs.README.read_text()
+    assert len(text.splitlines()) <= 200
+    assert "make run" in "\n".join(text.splitlines()[:5])
+    # Outside the generated blocks no result is quoted: no decimal number in prose.
+    outside = re.sub(r"<!-- generated:(\w+) -->.*?<!-- end generated:\1 -->", "", text,
+                     flags=re.S)
+    prose = "\n".join(line for line in outside.splitlines()
+                      if not line.startswith("    ") and "python" not in line.lower())
+    assert not re.findall(r"(?<![\w.])\d+\.\d+(?![\w.])", prose)
