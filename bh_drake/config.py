@@ -127,6 +127,10 @@ class JointHosmConfig:
     alpha_max: float = 3e4                  # rad/s^3, ceiling of L
 
 
+# The studies joints.studies may name, and the sweep spec (sweeps/) each runs.
+JOINT_STUDY_SPECS = {"envelope": "joints_envelope.yaml", "gains": "gain_pareto.yaml"}
+
+
 @dc.dataclass
 class JointsExperimentConfig:
     # Paper's targets [sp, q2, q3] (rad); F3 takes [q2, q3].

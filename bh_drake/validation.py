@@ -10,7 +10,7 @@ import math
 
 from . import registry
 from .checks import choice, positive
-from .config import Config, ConfigError
+from .config import JOINT_STUDY_SPECS, Config, ConfigError
 from .grasp_planning import GEOMETRIES, object_size
 from .grasp_setup import make_grasp_setup
 from .hands import hand_of
@@ -18,7 +18,6 @@ from .hands import hand_of
 CONTACT_MODELS = ("hydroelastic", "point", "hydroelastic_with_fallback")
 APPROXIMATIONS = ("sap", "tamsi", "similar", "lagged")
 SHAPES = {"box": 3, "sphere": 1, "cylinder": 2}
-JOINT_STUDIES = ("envelope", "gains")
 GEOMETRY_CHOICES = ("auto", "two_against_one", "pinch", "radial")
 HOSM_VARIANTS = ("adaptive_super_twisting", "super_twisting", "quasi_continuous")
 
@@ -108,7 +107,7 @@ def _check_joints(cfg: Config) -> None:
             raise ConfigError(f"joints.target[{i}]", t, "a finite angle in rad")
     positive("joints.ramp_time", j.ramp_time, True)
     for study in j.studies:
-        choice("joints.studies", study, JOINT_STUDIES)
+        choice("joints.studies", study, tuple(JOINT_STUDY_SPECS))
     if j.ramp_time >= cfg.duration:
         raise ConfigError("joints.ramp_time", j.ramp_time, f"less than duration={cfg.duration}")
 

@@ -23,7 +23,7 @@ import numpy as np
 import yaml
 
 from .. import plots
-from ..config import Config, ConfigError, to_dict
+from ..config import JOINT_STUDY_SPECS, Config, ConfigError, to_dict
 from ..load import load_config
 from ..sweep.results import load_results
 from ..sweep.run import SweepOptions, run_sweep
@@ -32,7 +32,6 @@ from .common import ExperimentFailed
 from .table import Experiment
 
 SWEEPS = Path(__file__).resolve().parents[2] / "sweeps"
-STUDY_SPECS = {"envelope": "joints_envelope.yaml", "gains": "gain_pareto.yaml"}
 TV_BUDGET = 1e3        # N m/s, the chattering budget of the gain study
 TV_SHARE = 0.05        # the envelope's torque-TV limit, as a share of SMC's
 # Config keys a study's base never sets: the config's own name, the
@@ -54,7 +53,7 @@ def study_spec(study: str, cfg: Config, controllers=None):
     """The Spec of ``study``: its sweep's grid, controllers (or ``controllers``)
     and success bound, one sample per cell, with the config keys where
     ``cfg`` differs from the defaults as its base."""
-    path = SWEEPS / STUDY_SPECS[study]
+    path = SWEEPS / JOINT_STUDY_SPECS[study]
     if not path.is_file():
         raise ConfigError("joints.studies", study,
                           f"a study whose sweep spec {path} exists (the repository's sweeps/)")

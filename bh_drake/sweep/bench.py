@@ -10,6 +10,8 @@ from __future__ import annotations
 import json
 import os
 import platform
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -35,8 +37,6 @@ def parallel_capacity() -> dict:
     """How many cores this process tree gets now: the wall time of one
     CPU-bound Python process, and of two at once (2 free cores: ratio ~1;
     one core taken by another job: ~2)."""
-    import subprocess
-    import sys
 
     def spin(n: int) -> float:
         start = time.perf_counter()

@@ -24,6 +24,7 @@ from .stats import wilson_interval
 def rank_correlation(a, b) -> float:
     """Spearman's rho: Pearson's r of the average ranks (NaN below 3 pairs or
     when either side is constant)."""
+    # pandas is a heavy import, paid only when sweeps are compared.
     import pandas as pd
     a, b = pd.Series(a, dtype=float), pd.Series(b, dtype=float)
     keep = a.notna().to_numpy() & b.notna().to_numpy()

@@ -25,7 +25,7 @@ class SweepProgress:
         self.bar = None if quiet or not sys.stderr.isatty() else self._open()
 
     def _open(self):
-        from tqdm import tqdm
+        from tqdm import tqdm                 # only when a bar is shown
         bar = tqdm(total=self.total, initial=sum(self.runs.values()), unit="run",
                    file=sys.stderr, dynamic_ncols=True, desc=self._desc())
         bar.set_postfix_str(self._postfix(), refresh=False)

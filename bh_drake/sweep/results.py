@@ -48,7 +48,7 @@ def cell(v):
 
 
 def _parameter_type(p):
-    import pyarrow as pa
+    import pyarrow as pa                  # heavy: only when rows are read or written
     if p.kind not in ("choice", "grid"):
         return pa.float64()
     if all(isinstance(v, bool) for v in p.values):
@@ -63,7 +63,7 @@ def _parameter_type(p):
 def schema(spec: Spec):
     """The rows' Arrow schema, fixed by the spec: every part file has it, so
     any Parquet reader (pandas.read_parquet of DIR/results) reads them as one."""
-    import pyarrow as pa
+    import pyarrow as pa                  # heavy: only when rows are read or written
     fields = [("sample_id", pa.int64()), ("seed", pa.int64())]
     fields += [(p.key, _parameter_type(p)) for p in spec.parameters]
     fields += [("controller", pa.string()), ("status", pa.string()), ("success", pa.bool_())]
@@ -134,8 +134,8 @@ class PartWriter:
         self._last = time.monotonic()
         if not self.rows:
             return None
-        import pyarrow as pa
-        import pyarrow.parquet as pq
+        import pyarrow as pa                  # heavy: only when rows are read or written
+        import pyarrow.parquet as pq          # heavy: only when rows are read or written
         table = pa.Table.from_pylist(self.rows, schema=self.schema)
         path = self.dir / f"part-{self._index:06d}.parquet"
         tmp = self.dir / f".{path.name}.tmp"
@@ -156,8 +156,8 @@ def _next_index(directory: Path) -> int:
 
 def read_table(out):
     """Every part file's rows as one pyarrow Table (None if there are none)."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
+    import pyarrow as pa                  # heavy: only when rows are read or written
+    import pyarrow.parquet as pq          # heavy: only when rows are read or written
     tables = [pq.read_table(p) for p in part_paths(out)]
     if not tables:
         return None
@@ -178,7 +178,7 @@ def load_results(out, dedupe: bool = True):
 
 def _empty_table(out):
     """No rows, with the columns of DIR/spec.yaml's sweep (or the fixed ones)."""
-    import pyarrow as pa
+    import pyarrow as pa                  # heavy: only when rows are read or written
     spec_path = Path(out) / "spec.yaml"
     if spec_path.is_file():
         return schema(load_spec(spec_path)).empty_table()
@@ -189,7 +189,7 @@ def _empty_table(out):
 
 def done_rows(out) -> list[tuple[int, str, bool]]:
     """(sample_id, controller, success) of every row written."""
-    import pyarrow.parquet as pq
+    import pyarrow.parquet as pq          # heavy: only when rows are read or written
     rows = []
     for p in part_paths(out):
         t = pq.read_table(p, columns=["sample_id", "controller", "success"])

@@ -24,6 +24,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ..config import ConfigError
 from ..experiments.table import EXPERIMENTS
 from ..registry import entry
@@ -114,7 +116,7 @@ class Spec:
 
 def load_spec(path) -> Spec:
     """The checked Spec of a YAML file (SpecError if it is missing or bad)."""
-    import yaml
+    import yaml                           # PyYAML's line numbers; only for specs
     path = Path(path)
     try:
         text = path.read_text()
@@ -131,7 +133,7 @@ def load_spec(path) -> Spec:
 
 def dump_spec(spec: Spec, path) -> None:
     """Writes ``spec`` as YAML (the spec as run), atomically."""
-    import yaml
+    import yaml                           # PyYAML's line numbers; only for specs
     path = Path(path)
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text(yaml.safe_dump(spec.to_yaml(), sort_keys=False))
@@ -341,7 +343,6 @@ def _scalar_kind(v) -> str | None:
 
 
 def _grid_range(where: str, value: dict) -> list[float]:
-    import numpy as np
     if len(value) != 1 or next(iter(value)) not in GRID_RANGES:
         raise SpecError(f"{where}: {value!r} (allowed: a list, or one of "
                         f"{', '.join(GRID_RANGES)}: [start, stop, num])")
