@@ -66,6 +66,17 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def check_out(out: Path) -> None:
+    """ConfigError (--out) if the output folder cannot be one: it, or a folder
+    above it, is an existing file. Checked before anything is loaded or
+    simulated, not when the first output is written."""
+    for path in (out, *out.parents):
+        if path.exists() and not path.is_dir():
+            what = "is" if path == out else f"is inside {path}, which is"
+            raise ConfigError("--out", str(out), f"a folder, new or existing (this {what} "
+                              "a file)")
+
+
 def _load(args):
     """The checked config (and, for the grasp experiments, a grasp plan); for
     ``run`` also the paper preset with the same overrides (None if it is the config)."""
@@ -117,6 +128,7 @@ def main(argv=None) -> int:
               "grasp, manipulate, run; benchmarks run without visualization)", file=sys.stderr)
         return 2
     try:
+        check_out(args.out)
         cfg, paper = _load(args)
     except ConfigError as e:
         print(f"bh-drake: error: {e}", file=sys.stderr)

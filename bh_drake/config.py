@@ -21,6 +21,7 @@ import typing
 from pathlib import Path
 from typing import Any
 
+import yaml
 from pydrake.common.yaml import yaml_dump, yaml_dump_typed, yaml_load_data, yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
@@ -31,9 +32,11 @@ from . import resources
 class ConfigError(ValueError):
     """A config key has a value outside what is allowed."""
 
-    def __init__(self, key: str, value: Any, allowed: str):
-        self.key, self.value, self.allowed = key, value, allowed
-        super().__init__(f"invalid config: {key}={value!r} (allowed: {allowed})")
+    def __init__(self, key: str, value: Any, allowed: str, where: str = ""):
+        # ``where``: FILE:LINE of a config file's key, when the problem is in one.
+        self.key, self.value, self.allowed, self.where = key, value, allowed, where
+        at = f" at {where}" if where else ""
+        super().__init__(f"invalid config: {key}={value!r}{at} (allowed: {allowed})")
 
 
 def default_plant_config() -> MultibodyPlantConfig:
@@ -269,11 +272,12 @@ class Config:
 
 
 def preset_yaml(name_or_path: str) -> tuple[str, str]:
-    """A preset name (``paper``) or a YAML path -> (label, YAML text)."""
+    """A preset name (``paper``) or a YAML path -> (label, YAML text); the label
+    is the path as given, so a message about the file names the file."""
     if name_or_path.endswith((".yaml", ".yml")):
         p = Path(name_or_path)
         if p.is_file():
-            return p.name, p.read_text()
+            return name_or_path, p.read_text()
     elif name_or_path in resources.preset_names():
         return f"{name_or_path}.yaml", resources.preset_text(name_or_path)
     raise ConfigError("--config", name_or_path,
@@ -287,6 +291,7 @@ def read_config(config: str | None = None, overrides: list[str] = (),
     cfg = Config() if base is None else copy.deepcopy(base)
     if config:
         label, text = preset_yaml(config)
+        check_yaml_shape(label, text, cfg)
         try:
             cfg = yaml_load_typed(schema=Config, data=text, defaults=cfg)
         except (RuntimeError, ValueError, TypeError) as e:
@@ -295,6 +300,52 @@ def read_config(config: str | None = None, overrides: list[str] = (),
     for item in overrides:
         cfg = apply_override(cfg, item)
     return cfg
+
+
+def check_yaml_shape(label: str, text: str, cfg: Config) -> None:
+    """ConfigError naming the file and line of what pydrake's loader would
+    report without either (a traceback, an AssertionError or a TypeError): a
+    YAML syntax error, an empty file, a document that is not a mapping, an
+    unknown key, a section given a scalar. The YAML is composed, not
+    constructed, so the config's tags (``!ClutchDriver``) need no loader."""
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.MarkedYAMLError as e:
+        mark = e.problem_mark or e.context_mark
+        where = f"{label}:{mark.line + 1}" if mark else label
+        context = f" {e.context} from line {e.context_mark.line + 1}" if e.context_mark \
+            and e.context else ""
+        raise ConfigError("--config", label, f"YAML syntax: {e.problem}{context}",
+                          where) from None
+    except yaml.YAMLError as e:
+        raise ConfigError("--config", label, f"YAML syntax: {_first_line(e)}") from None
+    if root is None:
+        raise ConfigError("--config", label, "a YAML mapping of config sections, e.g. "
+                          "'object: {mass: 0.2}'; the file is empty")
+    _check_node(label, root, cfg, "")
+
+
+def _check_node(label: str, node, target, prefix: str) -> None:
+    """``node`` (a composed YAML node) against the config struct ``target``."""
+    fields = _fields(target)
+    where = f"{label}:{node.start_mark.line + 1}"
+    if not isinstance(node, yaml.MappingNode):
+        raise ConfigError(prefix[:-1] or "--config", _node_text(node) if prefix else label,
+                          f"a mapping of its keys: {', '.join(fields)}", where)
+    for key_node, value_node in node.value:
+        key = f"{prefix}{key_node.value}"
+        if key_node.value not in fields:
+            raise ConfigError(key, _node_text(value_node), f"known keys at "
+                              f"{prefix[:-1] or 'the top level'}: {', '.join(fields)}",
+                              f"{label}:{key_node.start_mark.line + 1}")
+        child = getattr(target, key_node.value)
+        # A variant field (hand.driver) is checked by the typed loader: its tag picks the type.
+        if _fields(child) and not _variants(_fields(target)[key_node.value]):
+            _check_node(label, value_node, child, key + ".")
+
+
+def _node_text(node) -> str:
+    return node.value if isinstance(node, yaml.ScalarNode) else f"a {node.id}"
 
 
 def _first_line(e: Exception) -> str:
