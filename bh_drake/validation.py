@@ -106,6 +106,7 @@ def _check_joints(cfg: Config) -> None:
     for i, t in enumerate(j.target):
         if not math.isfinite(t):
             raise ConfigError(f"joints.target[{i}]", t, "a finite angle in rad")
+    hand_of(cfg).check_joint_targets(cfg)
     positive("joints.ramp_time", j.ramp_time, True)
     for study in j.studies:
         choice("joints.studies", study, JOINT_STUDIES)

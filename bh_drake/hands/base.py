@@ -105,6 +105,18 @@ def edit_sdf(text: str, mass_scale: float = 1.0, friction: float | None = None,
     return ET.tostring(root, encoding="unicode")
 
 
+def check_targets(hand: str, targets, limits) -> None:
+    """ConfigError naming the first joints.target[i] outside ``limits`` ((name,
+    (low, high)) per target, rad; None: the hand ignores that target)."""
+    for i, (t, limit) in enumerate(zip(targets, limits)):
+        if limit is None:
+            continue
+        name, (lo, hi) = limit
+        if not lo <= t <= hi:
+            raise ConfigError(f"joints.target[{i}]", t, f"the {hand} hand's {name} joint "
+                              f"limits [{lo:g}, {hi:g}] rad")
+
+
 class Hand:
     """One hand. ``name`` is its hand.model value; ``model_file`` its SDF in
     bh_drake.models (or override ``model_text``); ``geometry`` its lengths and
@@ -189,6 +201,13 @@ class Hand:
         q[list(kin.FINGER_JOINTS["f3"])] = [q2, q3]
         return q, q
 
+    def check_joint_targets(self, cfg: Config) -> None:
+        """ConfigError naming joints.target[i] if it is beyond this hand's joint
+        limits: [sp, q2, q3] against the spread, proximal and distal limits."""
+        g = self.geometry
+        limits = (("spread", g.lim_spread), ("proximal", g.lim_prox), ("distal", g.lim_dist))
+        check_targets(self.name, cfg.joints.target, limits)
+
     # --- kinematics ---
     def tip_centers(self, q) -> np.ndarray:
         """Tip-sphere centres p_WT (3 x 3, m, W) at joint angles q."""
@@ -223,6 +242,12 @@ class Hand:
     def check_grip(self, cfg: Config, plan: GraspPlan, targets) -> None:
         """ConfigError if the grip at ``targets`` (3, N) exceeds what the hand's
         actuators (and clutches) carry."""
+        raise NotImplementedError
+
+    def grip_effort(self, cfg: Config, plan: GraspPlan, forces) -> np.ndarray:
+        """(k,) per row of contact forces ``forces`` (k x 9, N, W) at the touch
+        pose: the largest of the actuators' torques as a share of what the grip
+        may take of them (check_grip refuses above 1)."""
         raise NotImplementedError
 
     def manipulable(self, plan: GraspPlan) -> np.ndarray:

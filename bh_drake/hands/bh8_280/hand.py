@@ -10,7 +10,7 @@ import numpy as np
 from ... import kinematics as kin
 from ...checks import positive
 from ...config import ClutchDriver, Config, ConfigError
-from ..base import ActuatorMap, Driver, Hand
+from ..base import ActuatorMap, Driver, Hand, check_targets
 from . import grasp
 from . import transmission as bh8
 from .breakaway import run_breakaway
@@ -77,6 +77,14 @@ class Bh8Hand(Hand):
         w = np.array([sp, q2, q2, q2])
         return w, bh8.joint_positions(w)
 
+    def check_joint_targets(self, cfg: Config) -> None:
+        """The spread and the flexion motor's proximal q2 against their limits;
+        q3 is not used (joint_targets), and the distal's q2 / 3 is within its
+        limit wherever q2 is within the proximal's."""
+        g = self.geometry
+        check_targets(self.name, cfg.joints.target,
+                      (("spread", g.lim_spread), ("proximal", g.lim_prox), None))
+
     # --- kinematics, on a plant of its SDF ---
     @functools.cached_property
     def _kinematics(self) -> grasp.Bh8Kinematics:
@@ -96,6 +104,9 @@ class Bh8Hand(Hand):
         """The motors' effort limit, then the clutches' breakaway torque."""
         grasp.check_effort(self, cfg, plan, targets)
         grasp.check_clutch(self, cfg, plan)
+
+    def grip_effort(self, cfg: Config, plan, forces) -> np.ndarray:
+        return grasp.grip_effort(self, cfg, plan, forces)
 
     def manipulable(self, plan) -> np.ndarray:
         return grasp.manipulable(self, plan)[0]
