@@ -10,7 +10,8 @@ It reads ``cfg`` and never writes into it; the diagram builders take the value.
 
 It also refuses, fast and with one line, what no simulation could do: an
 object the hand cannot span, targets beyond what the hand's actuators (and
-clutches) carry (``Hand.check_grip``), and contact so stiff
+clutches) carry (``Hand.check_grip``), an object whose weight no grip within
+them and the friction carries (``check_carry``), and contact so stiff
 for the object's mass that its time constant is below the plant's step.
 """
 from __future__ import annotations
@@ -20,12 +21,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kinematics as kin
-from .config import Config, ConfigError
+from .config import Config, ConfigError, ObjectConfig
 from .grasp_analysis import internal_forces
 from .grasp_planning import GraspPlan, contact_force_coefficient, \
     effective_normal_stiffness, object_size
-from .grip import friction_margin, object_motion, press_depth
+from .grip import MIN_FRICTION_MARGIN, carried_forces, carry_margins, friction_margin, \
+    load_forces, max_desired_force, object_motion, press_depth
 from .hands import hand_of
+
+# F_d values (0, the hand's largest] at which a grip that cannot carry the
+# object is tried; a friction coefficient above which none is looked for.
+CARRY_GRID = 400
+MAX_FRICTION = 10.0
 
 __all__ = ["GraspSetup", "make_grasp_setup", "plan_for", "grip_projection", "object_motion",
            "press_depth"]
@@ -93,6 +100,56 @@ def _check_time_constant(cfg: Config, stiffness) -> None:
                       f"{why}; a modulus <= {e_max:.3g} Pa for {o.mass} kg)")
 
 
+def _carried(cfg: Config, plan, forces, mass: float, mu: float) -> np.ndarray:
+    """Per F_d of ``forces``, whether the grip carrying ``mass`` keeps every
+    finger inside its friction cone and the actuators within the grip's share."""
+    f = carried_forces(plan, forces, mass)
+    return (carry_margins(plan, f, mu).min(axis=1) > MIN_FRICTION_MARGIN) \
+        & (hand_of(cfg).grip_effort(cfg, plan, f) <= 1.0)
+
+
+def _bisect(ok, good: float, bad: float, steps: int = 50) -> float:
+    """The boundary between ``good`` (ok) and ``bad`` (not ok), on the good side."""
+    for _ in range(steps):
+        mid = 0.5 * (good + bad)
+        good, bad = (mid, bad) if ok(mid) else (good, mid)
+    return good
+
+
+def check_carry(cfg: Config, plan: GraspPlan) -> None:
+    """ConfigError if the grip at F_d = grasp.desired_force cannot carry the
+    object's weight within the friction and the actuators' effort (_carried):
+    naming grasp.desired_force and the range that can, if some F_d can; else
+    object.friction or object.mass (the one further, as a ratio, from its
+    default), with the smallest friction and the largest mass some F_d carries."""
+    o, f_d = cfg.object, cfg.grasp.desired_force
+    if _carried(cfg, plan, [f_d], o.mass, o.friction).all():
+        return
+    f_max = max_desired_force(hand_of(cfg), cfg, plan)
+    forces = np.linspace(f_max / CARRY_GRID, f_max, CARRY_GRID)
+    why = (f"the grip must carry the object's weight ({o.mass} kg) by friction "
+           f"(object.friction={o.friction}) within the actuators' effort, on the "
+           f"{plan.geometry} grasp's normals")
+    ok = _carried(cfg, plan, forces, o.mass, o.friction)
+    if ok.any():
+        raise ConfigError("grasp.desired_force", f_d,
+                          f"{forces[ok][0]:.3g} to {forces[ok][-1]:.3g} N: {why}")
+    def carries(mass, mu):
+        return _carried(cfg, plan, forces, mass, mu).any()
+    m_max = _bisect(lambda m: carries(m, o.friction), 0.0, o.mass)
+    mu_min = _bisect(lambda mu: carries(o.mass, mu), MAX_FRICTION, o.friction) \
+        if carries(o.mass, MAX_FRICTION) else None
+    friction = f"a friction of at least {mu_min:.3g}" if mu_min else "no friction"
+    mass = f"a mass of at most {m_max:.3g} kg"
+    default = ObjectConfig()
+    upto = f"with grasp.desired_force up to {f_max:.3g} N: {why}"
+    if mu_min and (m_max == 0.0 or default.friction / o.friction > o.mass / default.mass):
+        raise ConfigError("object.friction", o.friction,
+                          f"{friction} for this object ({mass} at this friction) {upto}")
+    raise ConfigError("object.mass", o.mass,
+                      f"{mass} at this friction ({friction} for this mass) {upto}")
+
+
 def make_grasp_setup(cfg: Config) -> GraspSetup:
     """The typed value the grasp diagram is built from (see the module
     docstring). Computed once per run, before wiring, and handed to whatever
@@ -103,6 +160,7 @@ def make_grasp_setup(cfg: Config) -> GraspSetup:
     plan, height = plan_for(cfg)
     targets = g.desired_force * plan.force_ratio
     hand.check_grip(cfg, plan, targets)
+    check_carry(cfg, plan)
     k_true = effective_normal_stiffness(o.hydroelastic_modulus, plan.pressure_depth, targets)
     _check_time_constant(cfg, k_true)
     # The controller's contact model F = c delta^2, c scaled so that its stiffness
@@ -141,9 +199,7 @@ def _carried_load(cfg: Config, G) -> np.ndarray:
     """Contact forces (9, N, W) that hold the object, as the controller
     estimates its mass (manipulation.object_mass_scale), against gravity:
     G f = [m g z; 0], minimum norm."""
-    m_est = cfg.manipulation.object_mass_scale * cfg.object.mass
-    wrench = np.array([0.0, 0.0, m_est * 9.81, 0.0, 0.0, 0.0])
-    return np.linalg.lstsq(G, wrench, rcond=None)[0]
+    return load_forces(G, cfg.manipulation.object_mass_scale * cfg.object.mass)
 
 
 def _timeline(cfg: Config) -> dict:

@@ -3,6 +3,8 @@ each, the analytic kinematics of bh_drake.kinematics and the planner of
 bh_drake.grasp_planning."""
 from __future__ import annotations
 
+import dataclasses as dc
+
 import numpy as np
 
 from .. import kinematics as kin
@@ -10,9 +12,14 @@ from ..config import Config, ConfigError
 from ..grasp_analysis import analyze_grasp, internal_forces
 from ..grasp_planning import GEOMETRIES, PEDESTAL_HEIGHTS, GraspPlan, penetration_at, \
     plan_grasp, pressure_depth
-from ..grip import MIN_FRICTION_MARGIN, friction_margin, object_motion, press_depth
+from ..grip import MIN_FRICTION_MARGIN, friction_margin, max_desired_force, object_motion, \
+    press_depth
 from ..systems.fingertip_reference import FingertipReference
 from .base import EFFORT_SHARE, Hand
+
+# N: a light grip, at which a grasp planned in vain at F_d is tried again, to
+# tell a force the tips cannot press to from an object they cannot grasp.
+LIGHT_GRIP = 1.0
 
 
 class PaperHand(Hand):
@@ -49,16 +56,44 @@ class PaperHand(Hand):
             return plan, height
         if slippery:
             raise ConfigError("object.friction", o.friction, "; ".join(slippery))
+        if cfg.grasp.desired_force > LIGHT_GRIP:
+            self._check_force_blamed(cfg, size)
         raise ConfigError("object.size", list(size),
                           f"a graspable object: {'; '.join(errors)}")
+
+    def _check_force_blamed(self, cfg: Config, size) -> None:
+        """ConfigError naming grasp.desired_force if the object's grasp is
+        planned at a light grip: the plan at F_d failed on what F_d sets (the
+        tips' press depth at 2 F_d, the contact patch at F_d), not on the object.
+        The grip's effort check comes first: its message names the largest F_d."""
+        f_d, best = cfg.grasp.desired_force, {}
+        geometries = GEOMETRIES[cfg.object.shape] if cfg.grasp.geometry == "auto" \
+            else (cfg.grasp.geometry,)
+        for geometry in geometries:
+            light = dc.replace(cfg, grasp=dc.replace(cfg.grasp, desired_force=LIGHT_GRIP,
+                                                     geometry=geometry))
+            try:
+                plan, _ = self.plan_grasp(light, size)
+            except ConfigError:
+                continue
+            best[geometry] = max_desired_force(self, cfg, plan)
+        if not best:
+            return                        # not graspable at any force: the object's
+        geometry = max(best, key=best.get)
+        if f_d > best[geometry]:
+            raise ConfigError("grasp.desired_force", f_d, f"at most about {best[geometry]:.1f} "
+                              f"N (the {geometry} grasp of this {cfg.object.shape}, planned at "
+                              f"{LIGHT_GRIP} N: its joint torques within {EFFORT_SHARE:.0%} of "
+                              f"the actuators' {self.geometry.effort_limit} N m)")
+        raise ConfigError("grasp.desired_force", f_d,
+                          f"a force this object's grasp is planned at (it is at {LIGHT_GRIP} "
+                          f"N, not at {f_d} N: the tips would press deeper, or their contact "
+                          "patch spread wider, than the grasp allows)")
 
     def check_grip(self, cfg: Config, plan: GraspPlan, targets) -> None:
         """The grip's joint torques J^T f at the touch pose within EFFORT_SHARE of
         the effort limits (ConfigError naming the largest F_d that is)."""
-        G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
-        f = internal_forces(G, plan.n_W, targets)
-        J = kin.hand_jacobian(plan.q_touch, offset=kin.L_TIP_CENTER)
-        worst = float(np.max(np.abs(J.T @ f)))
+        worst = _grip_torque(plan, targets)
         limit = self.geometry.effort_limit
         allowed = EFFORT_SHARE * limit
         if worst > allowed:
@@ -68,6 +103,12 @@ class PaperHand(Hand):
                               f"reach {worst:.2f} N m; the actuators give {limit} N m, "
                               f"{EFFORT_SHARE:.0%} of it for the grip)")
 
+    def grip_effort(self, cfg: Config, plan: GraspPlan, forces) -> np.ndarray:
+        """|J^T f| against EFFORT_SHARE of the effort limit (check_grip's bound)."""
+        J = kin.hand_jacobian(plan.q_touch, offset=kin.L_TIP_CENTER)
+        torques = np.atleast_2d(np.asarray(forces, float)) @ J
+        return np.max(np.abs(torques), axis=1) / (EFFORT_SHARE * self.geometry.effort_limit)
+
     def manipulable(self, plan: GraspPlan) -> np.ndarray:
         """Of the 8 joints (analyze_grasp)."""
         return analyze_grasp(plan.q_touch, plan.p_WC, plan.p_WO).manipulable
@@ -76,6 +117,14 @@ class PaperHand(Hand):
         g, plan = cfg.grasp, setup.plan
         return builder.AddNamedSystem("fingertip_reference", FingertipReference(
             plan.p_WT_touch, plan.n_W, (-2 * g.pregrasp_gap, setup.press_depth)))
+
+
+def _grip_torque(plan: GraspPlan, targets) -> float:
+    """The largest |J^T f| (N m) of the grip at normal-force ``targets`` at the touch pose."""
+    G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
+    f = internal_forces(G, plan.n_W, targets)
+    J = kin.hand_jacobian(plan.q_touch, offset=kin.L_TIP_CENTER)
+    return float(np.max(np.abs(J.T @ f)))
 
 
 def _first_height(cfg: Config, size, geometry: str):

@@ -172,12 +172,29 @@ def coupled_jacobian(hand, q, engaged=(True, True, True)) -> np.ndarray:
     return J @ bh8.motor_map(engaged)
 
 
+def motor_torque(hand, plan: GraspPlan, forces) -> float:
+    """The largest |(J T)^T f| (N m) of the grip at normal forces ``forces`` (3, N)."""
+    f = internal_forces(kin.grasp_matrix(plan.p_WC, plan.p_WO), plan.n_W, forces)
+    return float(np.max(np.abs(coupled_jacobian(hand, plan.q_touch).T @ f)))
+
+
+def grip_effort(hand, cfg: Config, plan: GraspPlan, forces) -> np.ndarray:
+    """(k,) per row of contact forces (k x 9, N): the larger of the motors'
+    |(J T)^T f| against EFFORT_SHARE of their effort limit (check_effort) and
+    the flexion motors' closing torque against CLUTCH_SHARE of the breakaway
+    torque (check_clutch)."""
+    torques = np.atleast_2d(np.asarray(forces, float)) @ coupled_jacobian(hand, plan.q_touch)
+    effort = np.max(np.abs(torques), axis=1) / (EFFORT_SHARE * hand.geometry.effort_limit)
+    clutch = np.max(torques[:, 1:], axis=1) / (
+        CLUTCH_SHARE * hand.driver_config(cfg).breakaway_torque)
+    return np.maximum(effort, clutch)
+
+
 def check_effort(hand, cfg: Config, plan: GraspPlan, forces) -> None:
     """The motor torques (J T)^T f of the grip at the touch pose within
     EFFORT_SHARE of the effort limit the motors give (ConfigError naming the
     largest F_d that fits)."""
-    f = internal_forces(kin.grasp_matrix(plan.p_WC, plan.p_WO), plan.n_W, forces)
-    worst = float(np.max(np.abs(coupled_jacobian(hand, plan.q_touch).T @ f)))
+    worst = motor_torque(hand, plan, forces)
     limit = hand.geometry.effort_limit
     allowed = EFFORT_SHARE * limit
     if worst > allowed:
