@@ -52,6 +52,12 @@ def settled_forces(t, fn, t_grasp) -> np.ndarray:
     return fh[th >= th[0] + 0.8 * (th[-1] - th[0])].mean(axis=0)
 
 
+def slipped(margin: float):
+    """Whether a friction margin (mu F_n - |f_t|, N) says a contact slipped: a
+    force outside its cone; nan if there is no margin to tell by."""
+    return float("nan") if np.isnan(margin) else bool(margin < 0)
+
+
 def grasp_metrics(t, fn, ft_norm, mu, desired_force, t_grasp, dropped: bool) -> dict:
     """Grasp-force metrics over the hold (t >= t_grasp, force control on).
 
@@ -69,6 +75,8 @@ def grasp_metrics(t, fn, ft_norm, mu, desired_force, t_grasp, dropped: bool) -> 
     - min_friction_margin_n: min of mu F_n - |f_t| over the fingers, from the
       rise time to the end (the established grasp).
     - object_dropped: whether the run stopped because the object left the grasp.
+    - slipped: whether a contact force left its friction cone (min_friction_margin_n
+      < 0); nan when the hold is too short to tell.
     """
     t, fn, ft_norm = np.asarray(t), np.asarray(fn), np.asarray(ft_norm)
     hold = t >= t_grasp
@@ -76,7 +84,7 @@ def grasp_metrics(t, fn, ft_norm, mu, desired_force, t_grasp, dropped: bool) -> 
     if th.size < 10:
         nan = float("nan")
         return {"force_ss_error_n": nan, "force_overshoot_n": nan, "force_rise_time_s": nan,
-                "object_dropped": bool(dropped), "min_friction_margin_n": nan}
+                "object_dropped": bool(dropped), "min_friction_margin_n": nan, "slipped": nan}
     settled = settled_forces(th, fh, t_grasp)
     ss = float(np.max(np.abs(settled - desired_force)))
     dt = max(float(np.median(np.diff(th))), 1e-9)
@@ -92,7 +100,8 @@ def grasp_metrics(t, fn, ft_norm, mu, desired_force, t_grasp, dropped: bool) -> 
     rise = float(th[k_rise] - t_grasp)
     margin = float(np.min(mu * fh[k_rise:] - fth[k_rise:]))
     return {"force_ss_error_n": ss, "force_overshoot_n": overshoot, "force_rise_time_s": rise,
-            "object_dropped": bool(dropped), "min_friction_margin_n": margin}
+            "object_dropped": bool(dropped), "min_friction_margin_n": margin,
+            "slipped": slipped(margin)}
 
 
 def object_tracking_errors(t, object_state, desired_motion, t_start):
@@ -115,23 +124,25 @@ def manipulation_metrics(t, e_p, e_R, fn, ft_norm, mu, desired_force, dropped) -
     pos_rms_mm / ori_rms_rad: RMS of |e_p| (mm) and |e_R| (rad);
     pos_final_mm / ori_final_rad: mean |e| over the last 10% (the hold);
     min_friction_margin_n: min of mu F_n - |f_t| over fingers and time;
+    slipped: whether that margin is < 0 (a contact force left its friction cone);
     force_ss_error_n: max over fingers of |mean F_n - F_d| over the last 20%."""
     t = np.asarray(t)
     if t.size < 10:
         nan = float("nan")
         return {"pos_rms_mm": nan, "pos_final_mm": nan, "ori_rms_rad": nan,
                 "ori_final_rad": nan, "object_dropped": bool(dropped),
-                "min_friction_margin_n": nan, "force_ss_error_n": nan}
+                "min_friction_margin_n": nan, "slipped": nan, "force_ss_error_n": nan}
     ep = np.linalg.norm(e_p, axis=1) * 1e3
     er = np.linalg.norm(e_R, axis=1)
     last10 = t >= t[0] + 0.9 * (t[-1] - t[0])
     last20 = t >= t[0] + 0.8 * (t[-1] - t[0])
+    margin = float(np.min(mu * fn - ft_norm))
     return {"pos_rms_mm": float(np.sqrt(np.mean(ep ** 2))),
             "pos_final_mm": float(np.mean(ep[last10])),
             "ori_rms_rad": float(np.sqrt(np.mean(er ** 2))),
             "ori_final_rad": float(np.mean(er[last10])),
             "object_dropped": bool(dropped),
-            "min_friction_margin_n": float(np.min(mu * fn - ft_norm)),
+            "min_friction_margin_n": margin, "slipped": slipped(margin),
             "force_ss_error_n": float(np.max(np.abs(fn[last20].mean(axis=0) - desired_force)))}
 
 

@@ -2,7 +2,8 @@
 # mass (kg), contact modulus (Pa, log-uniform), friction, shape, the desired
 # normal force (N) and the stiffness estimate's error (x true, log-uniform).
 # Success: every finger's settled force within 0.2 N of its target, the object
-# held, and held still (< 1 mm) once its support is withdrawn.
+# held, and held still (< 1 mm) once its support is withdrawn, and no contact
+# force outside its friction cone over the hold (slipped).
 # The planner picks each object's grasp (a box: two-against-one, which needs no
 # friction to balance; the weight rides on friction once the pedestal is gone);
 # a sample the grasp setup refuses (beyond the effort limits, say) is an error row.
@@ -23,3 +24,4 @@ success:
   force_ss_error_n: {max: 0.2}
   object_dropped: {equals: false}
   support_removed_drift_mm: {max: 1.0}
+  slipped: {equals: false}

@@ -2,7 +2,8 @@
 # model errors: the hand's link masses (uncertainty.mass_scale, x true) and the
 # object's mass and inertia as the controller believes them
 # (manipulation.object_mass_scale, x true).
-# Success: the object ends within 1 mm and 0.01 rad of its goal, not dropped.
+# Success: the object ends within 1 mm and 0.01 rad of its goal, not dropped,
+# no contact force outside its friction cone (slipped).
 experiment: manipulate
 controllers: [hosm, ctc]
 samples: 32
@@ -17,3 +18,4 @@ success:
   pos_final_mm: {max: 1.0}
   ori_final_rad: {max: 0.01}
   object_dropped: {equals: false}
+  slipped: {equals: false}
