@@ -85,10 +85,13 @@ class PaperHand(Hand):
                               f"N (the {geometry} grasp of this {cfg.object.shape}, planned at "
                               f"{LIGHT_GRIP} N: its joint torques within {EFFORT_SHARE:.0%} of "
                               f"the actuators' {self.geometry.effort_limit} N m)")
+        depth = press_depth(cfg, size, 2 * f_d)
         raise ConfigError("grasp.desired_force", f_d,
-                          f"a force this object's grasp is planned at (it is at {LIGHT_GRIP} "
-                          f"N, not at {f_d} N: the tips would press deeper, or their contact "
-                          "patch spread wider, than the grasp allows)")
+                          f"a force this object's grasp is planned at: it is at {LIGHT_GRIP} N, "
+                          f"not at {f_d:.4g} N, where the tips must be able to press "
+                          f"{1e3 * depth:.1f} mm into it (press depth at 2 F_d, object."
+                          f"hydroelastic_modulus={cfg.object.hydroelastic_modulus:.3g} Pa) and "
+                          "no such grasp is in reach; a smaller force or a stiffer object")
 
     def check_grip(self, cfg: Config, plan: GraspPlan, targets) -> None:
         """The grip's joint torques J^T f at the touch pose within EFFORT_SHARE of
