@@ -134,6 +134,7 @@ def check_carry(cfg: Config, plan: GraspPlan) -> None:
     if ok.any():
         raise ConfigError("grasp.desired_force", f_d,
                           f"{forces[ok][0]:.3g} to {forces[ok][-1]:.3g} N: {why}")
+
     def carries(mass, mu):
         return _carried(cfg, plan, forces, mass, mu).any()
     m_max = _bisect(lambda m: carries(m, o.friction), 0.0, o.mass)
