@@ -29,6 +29,8 @@ from . import config_doc, report
 RESULTS = Path("docs/results.json")
 README = Path("README.md")
 CONFIG_MD = Path("docs/config.md")
+PERFORMANCE_MD = Path("docs/performance.md")
+BENCHES = Path("docs/bench")          # one bench.json per machine and day: NAME.json
 # The run's figures the README shows (experiment folder, file).
 FIGURES = (("joints", "fig3_joint_q2_sp1.png"), ("joints", "fig4_joint_q3_sp2.png"),
            ("joints", "fig5_f3_torque_smc_vs_hosm.png"),
@@ -185,10 +187,60 @@ def apply_blocks(text: str, new: dict) -> str:
     return text
 
 
+# (label, path in bench.json, unit) of each row of a performance table.
+BENCH_ROWS = (
+    ("Python loop of 1e6 iterations (machine speed)", "machine.python_loop_1e6_s", "s"),
+    ("small numpy call (machine speed)", "machine.numpy_small_call_us", "us"),
+    ("load average, 1 min", "machine.load_average_1min", ""),
+    ("plant step, pipeline", "pipeline.plant_step_us", "us"),
+    ("Python per step, pipeline", "pipeline.python_us_per_step", "us"),
+    ("Python per step, approach", "pipeline.phases.approach.python_us_per_step", "us"),
+    ("Python per step, grasp", "pipeline.phases.grasp.python_us_per_step", "us"),
+    ("Python per step, manipulation", "pipeline.phases.manipulate.python_us_per_step", "us"),
+    ("pipeline wall / torque-replay floor", "pipeline.ratio_to_floor", ""),
+    ("joints HOSM controller per step", "joints.rows.hosm.controller_us_per_step", "us"),
+    ("joints HOSM wall / floor", "joints.rows.hosm.ratio_to_floor", ""),
+    ("joints SMC wall / floor", "joints.rows.smc.ratio_to_floor", ""),
+    ("fast preset speed-up (grasp)", "fast.speedup", ""),
+    ("fast preset success agreement", "fast.success_agreement", ""),
+    ("sweep samples per minute, 2 workers", "sweep.samples_per_minute.2", ""),
+)
+
+
+def _at(doc: dict, path: str):
+    for part in path.split("."):
+        if not isinstance(doc, dict) or part not in doc:
+            return None
+        doc = doc[part]
+    return doc
+
+
+def performance_md(bench_dir: Path = BENCHES) -> str:
+    """docs/performance.md: a table per bench.json in ``bench_dir``, with the
+    machine's speed (so benches from different days compare)."""
+    out = ["# Performance", "",
+           "Generated from `docs/bench/*.json` (each written by `bh-drake bench --out DIR`, "
+           "copied there under the machine's and the day's name) by `python -m bh_drake.docs "
+           "render`. Speed is measured by `bh-drake bench` and `benchmarks/`, never asserted in "
+           "tests; `benchmarks/profile_step.py` writes the per-phase profile.", ""]
+    for path in sorted(Path(bench_dir).glob("*.json")):
+        doc = json.loads(path.read_text())
+        m = doc.get("machine", {})
+        out += [f"## {path.stem}", "",
+                f"{m.get('cpus', '?')} cores, Python {m.get('python', '?')}, "
+                f"{m.get('platform', '?')}", "", "| measure | value | unit | `bench.json` key |",
+                "|---|---|---|---|"]
+        out += [f"| {label} | {v(_at(doc, key))} | {unit} | `{key}` |"
+                for label, key, unit in BENCH_ROWS if _at(doc, key) is not None]
+        out.append("")
+    return "\n".join(out)
+
+
 def rendered(results: dict) -> dict:
-    """{path: the text it must have}: README.md and docs/config.md."""
+    """{path: the text it must have}: README.md, docs/config.md and
+    docs/performance.md."""
     return {README: apply_blocks(README.read_text(), blocks(results)),
-            CONFIG_MD: config_doc.markdown()}
+            CONFIG_MD: config_doc.markdown(), PERFORMANCE_MD: performance_md()}
 
 
 def results_text(results: dict) -> str:
@@ -219,7 +271,7 @@ def main(argv=None) -> int:
     c.add_argument("run_dir", type=Path)
     c.add_argument("--check", action="store_true",
                    help="write nothing; exit 1 if the run's numbers differ from the file's")
-    r = sub.add_parser("render", help="README blocks and docs/config.md from the files")
+    r = sub.add_parser("render", help="README blocks, docs/config.md and docs/performance.md from the files")
     r.add_argument("--check", action="store_true", help="write nothing; exit 1 on a difference")
     args = p.parse_args(argv)
     if args.command == "collect":

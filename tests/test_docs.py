@@ -45,3 +45,13 @@ def test_readme_is_a_users_document(in_repo):
     prose = "\n".join(line for line in outside.splitlines()
                       if not line.startswith("    ") and "python" not in line.lower())
     assert not re.findall(r"(?<![\w.])\d+\.\d+(?![\w.])", prose)
+
+
+def test_performance_md_is_a_table_per_bench_json(in_repo):
+    assert docs.PERFORMANCE_MD.read_text() == docs.performance_md()
+    benches = sorted(docs.BENCHES.glob("*.json"))
+    assert benches, "docs/bench/ holds at least one bench.json"
+    text = docs.PERFORMANCE_MD.read_text()
+    for path in benches:
+        assert f"## {path.stem}" in text
+    assert "pipeline.python_us_per_step" in text
