@@ -16,6 +16,8 @@ def joint_metrics(t, q, q_target, q_desired, tau) -> dict:
     q_desired: (N, n) the reference the controller tracked; tau: (N, n) N m.
 
     - settling_time_s: last time any joint is outside 2% of its step (from q(0)).
+    - settled: whether the run ends inside that band; if not, settling_time_s
+      is the last sample's time (a lower bound, not a settling time).
     - overshoot_rad: largest excursion past any target, in the step's direction.
     - final_error_rad: max over joints of mean |q - q_target| over the last 10%.
     - rms_error_rad: RMS of q - q_desired over all joints and samples.
@@ -35,8 +37,9 @@ def joint_metrics(t, q, q_target, q_desired, tau) -> dict:
     rms = float(np.sqrt(np.mean((q - q_desired) ** 2)))
     span = max(t[-1] - t[0], 1e-12)
     tv = float(np.sum(np.abs(np.diff(tau, axis=0))) / span)
-    return {"settling_time_s": settling, "overshoot_rad": overshoot,
-            "final_error_rad": final, "rms_error_rad": rms, "torque_tv": tv}
+    return {"settling_time_s": settling, "settled": bool(not outside[-1]),
+            "overshoot_rad": overshoot, "final_error_rad": final, "rms_error_rad": rms,
+            "torque_tv": tv}
 
 
 def all_finite(metrics: dict) -> bool:

@@ -1,7 +1,10 @@
 """Console summaries: controller by metric, with the paper's claim beside it."""
 
+CLAIM_HEADER = "paper's claim"
+PRESET_PREFIX = "paper preset: "      # the paper preset's columns, not its claims
+
 TORQUE_CLAIMS = {
-    "peak_torque_nm": "(not given; the actuators give 3 N m)",
+    "peak_torque_nm": "(not given; at most the hand's effort limit)",
     "saturated_fraction": "(not given; share of steps at an effort limit)",
 }
 
@@ -41,55 +44,73 @@ PHASE_CLAIMS = {"approach": JOINT_CLAIMS, "grasp": GRASP_CLAIMS,
                 "manipulate": MANIPULATION_CLAIMS}
 
 
-def _cell(v) -> str:
+def _cell(metrics: dict, key: str) -> str:
+    """A metric's cell; a settling time that is the run's length when the run
+    never settled (``settled`` False) is shown as not reached."""
+    v = metrics.get(key)
+    if key == "settling_time_s" and metrics.get("settled") is False:
+        return f"> {v:.4g} (not settled)"
     num = isinstance(v, (int, float)) and not isinstance(v, bool)
-    return f"{v:>11.4g}" if num else f"{str(v):>11}"
+    return f"{v:.4g}" if num else str(v)
 
 
-def format_table(metrics: dict, claims: dict) -> str:
-    """Rows: the claims' metrics; columns: ``metrics``' keys (controllers)."""
+def format_table(metrics: dict, claims: dict, claim_header: str = CLAIM_HEADER) -> str:
+    """Rows: the claims' metrics; columns: ``metrics``' keys (controllers),
+    each as wide as its header and cells, then the claims under ``claim_header``."""
     names = list(metrics)
     w = max(len(k) for k in claims)
-    cw = max([11] + [len(n) for n in names])
-    lines = [f"{'metric':<{w}}  " + "  ".join(f"{n:>{cw}}" for n in names) + "  paper"]
-    for k in claims:
-        vals = [_cell(metrics[n].get(k)).rjust(cw) for n in names]
+    cells = {n: [_cell(metrics[n], k) for k in claims] for n in names}
+    cw = {n: max([11, len(n)] + [len(c) for c in cells[n]]) for n in names}
+    lines = [f"{'metric':<{w}}  " + "  ".join(f"{n:>{cw[n]}}" for n in names)
+             + f"  {claim_header}"]
+    for i, k in enumerate(claims):
+        vals = [cells[n][i].rjust(cw[n]) for n in names]
         lines.append(f"{k:<{w}}  " + "  ".join(vals) + f"  {claims[k]}")
     return "\n".join(lines)
 
 
-def print_table(experiment: str, metrics: dict) -> None:
-    print(format_table(metrics, CLAIMS[experiment]))
+def with_effort_limit(claims: dict, effort_limit: float | None) -> dict:
+    """``claims`` with the peak torque's note naming the hand's own effort limit
+    (N m; None: the note stays hand-neutral)."""
+    if effort_limit is None or "peak_torque_nm" not in claims:
+        return claims
+    return {**claims, "peak_torque_nm": f"(not given; the actuators give {effort_limit:g} N m)"}
 
 
-def print_joint_table(metrics: dict) -> None:
-    print_table("joints", metrics)
+def print_table(experiment: str, metrics: dict, effort_limit: float | None = None) -> None:
+    print(format_table(metrics, with_effort_limit(CLAIMS[experiment], effort_limit)))
 
 
-def print_grasp_table(metrics: dict) -> None:
-    print_table("grasp", metrics)
+def print_joint_table(metrics: dict, effort_limit: float | None = None) -> None:
+    print_table("joints", metrics, effort_limit)
 
 
-def print_manipulation_table(metrics: dict) -> None:
-    print_table("manipulate", metrics)
+def print_grasp_table(metrics: dict, effort_limit: float | None = None) -> None:
+    print_table("grasp", metrics, effort_limit)
 
 
-def print_pipeline_table(phases: dict) -> None:
+def print_manipulation_table(metrics: dict, effort_limit: float | None = None) -> None:
+    print_table("manipulate", metrics, effort_limit)
+
+
+def print_pipeline_table(phases: dict, effort_limit: float | None = None) -> None:
     """The pipeline's phases, each a metric column for the one controller chain."""
     for phase, metrics in phases.items():
         print(f"-- {phase} --")
-        print(format_table({"hosm+afim": metrics}, PHASE_CLAIMS[phase]))
+        print(format_table({"hosm+afim": metrics},
+                           with_effort_limit(PHASE_CLAIMS[phase], effort_limit)))
 
 
-def print_side_by_side(experiment: str, tuned: dict, paper: dict | None) -> None:
-    """The tuned preset's controllers, then the paper preset's (``paper:NAME``)."""
+def print_side_by_side(experiment: str, tuned: dict, paper: dict | None,
+                       effort_limit: float | None = None) -> None:
+    """The tuned preset's controllers, then the paper preset's (``paper preset: NAME``)."""
     if experiment == "pipeline":
-        print_pipeline_table(tuned)
+        print_pipeline_table(tuned, effort_limit)
         return
     columns = dict(tuned)
     if paper:
-        columns.update({f"paper:{k}": v for k, v in paper.items()})
-    print_table(experiment, columns)
+        columns.update({f"{PRESET_PREFIX}{k}": v for k, v in paper.items()})
+    print_table(experiment, columns, effort_limit)
 
 
 BREAKAWAY_CLAIMS = {
@@ -103,5 +124,6 @@ BREAKAWAY_CLAIMS = {
 
 
 def print_breakaway_table(metrics: dict) -> None:
-    """The breakaway demonstration: a column per finger."""
-    print(format_table(metrics, BREAKAWAY_CLAIMS))
+    """The breakaway demonstration: a column per finger. The paper has no
+    breakaway: the last column is what the clutch design should show."""
+    print(format_table(metrics, BREAKAWAY_CLAIMS, "expected of the clutches"))

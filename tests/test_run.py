@@ -33,5 +33,9 @@ def test_run_writes_both_presets_and_equals_a_serial_run(tmp_path, capsys):
         assert doc["config"]["preset"] == "paper"
     on_disk = json.loads((tmp_path / "par" / "metrics.json").read_text())
     assert _metrics(on_disk) == _metrics(parallel)
-    # The tables give both presets' columns side by side.
-    assert "paper:hosm" in printed and "paper:afim" in printed
+    # The tables give both presets' columns side by side, named apart from the
+    # paper's claims; the approach's peak torque is computed.
+    assert "paper preset: hosm" in printed and "paper preset: afim" in printed
+    assert "paper's claim" in printed and "paper:" not in printed
+    approach = parallel["pipeline"]["controllers"]["hosm+afim"]["approach"]
+    assert approach["peak_torque_nm"] > 0 and "settled" in approach

@@ -5,24 +5,24 @@ import numpy as np
 
 from .. import plots
 from ..config import Config
-from ..metrics import joint_metrics
+from ..metrics import joint_metrics, torque_metrics
 from ..trajectories import quintic_rise
 from .common import ExperimentFailed, write_metrics
 from .manipulate import ManipulationRun, simulate_manipulation
 
 
 def pipeline_metrics(run: ManipulationRun, cfg: Config) -> dict:
-    """Per phase: the approach's joint tracking (to the pre-grasp pose), the
-    grasp phase's force metrics, the manipulate phase's tracking metrics."""
+    """Per phase: the approach's joint tracking (to the pre-grasp pose) and its
+    torques, the grasp phase's force metrics, the manipulate phase's tracking metrics."""
     g = run.grasp
     approach = g.t < g.setup.t_grasp
     q = g.hand_state[approach, :8]
     plan = g.setup.plan
     traj = quintic_rise(np.zeros(8), plan.q_pregrasp, cfg.grasp.approach_time, g.setup.t_grasp)
     q_des = np.array([traj.value(ti).ravel() for ti in g.t[approach]])
-    return {"approach": joint_metrics(g.t[approach], q, plan.q_pregrasp, q_des,
-                                      g.torque[approach]),
-            "grasp": g.metrics, "manipulate": run.metrics}
+    metrics = joint_metrics(g.t[approach], q, plan.q_pregrasp, q_des, g.torque[approach])
+    metrics.update(torque_metrics(g.torque[approach], g.effort_limits))
+    return {"approach": metrics, "grasp": g.metrics, "manipulate": run.metrics}
 
 
 def write_pipeline(run: ManipulationRun, cfg: Config, out: Path) -> dict:

@@ -6,6 +6,7 @@ import time
 from pathlib import Path
 
 from ..config import Config, to_dict
+from ..hands import hand_of
 from ..parallel import run_tasks
 from ..report import print_side_by_side
 from .common import ExperimentFailed
@@ -17,9 +18,12 @@ from .table import EXPERIMENTS
 ORDER = ("manipulate", "grasp", "joints")
 
 
-def _finished(name: str, start: float, out: Path, error: str = "") -> None:
-    """The line ``run`` prints as each experiment finishes (stderr, with the bars)."""
-    what = f"stopped early: {error}" if error else "done"
+def _finished(name: str, start: float, out: Path, error: str = "",
+              done: str = "done") -> None:
+    """The line ``run`` prints as each experiment finishes (stderr, with the bars);
+    ``done`` says what the time measured ("written": the write-up of runs
+    simulated before, so a reader does not take it for the simulation's time)."""
+    what = f"stopped early: {error}" if error else done
     print(f"[run] {name} {what} in {time.perf_counter() - start:.1f} s -> {out}",
           file=sys.stderr, flush=True)
 
@@ -52,15 +56,16 @@ def _run_preset(cfg: Config, out: Path, meshcat, label: str,
     """The three experiments of one preset, written (from ``simulated`` runs if
     given): (metrics docs, runs, failures)."""
     docs, runs, failures = {}, {}, []
+    done = "done" if simulated is None else "written"
     for name, exp in EXPERIMENTS.items():
         start = time.perf_counter()
         given = None if simulated is None else simulated[(label, name)]
         try:
             runs[name] = run_with_studies(exp, cfg, out / name, meshcat, runs=given)
-            _finished(f"{label} {name}", start, out / name)
+            _finished(f"{label} {name}", start, out / name, done=done)
         except ExperimentFailed as e:
             failures.append(f"{name}: {e}")
-            _finished(f"{label} {name}", start, out / name, str(e))
+            _finished(f"{label} {name}", start, out / name, str(e), done)
         docs[name] = json.loads((out / name / "metrics.json").read_text())
     return docs, runs, failures
 
@@ -91,12 +96,16 @@ def run_all(cfg: Config, out: Path, meshcat=None, paper: Config | None = None,
                                                     simulated)
         results["paper"] = paper_docs
         results["paper_status"] = paper_failures or "ok"
+    # The peak torque's note names the hands' effort limit only when both presets share it.
+    limits = {hand_of(c).geometry.effort_limit for c in presets.values()}
+    limit = limits.pop() if len(limits) == 1 else None
     for name, exp in EXPERIMENTS.items():
         print(f"== {exp.title} ==")
         print_side_by_side(name, results[name]["controllers"],
-                           paper_docs[name]["controllers"] if paper_docs else None)
+                           paper_docs[name]["controllers"] if paper_docs else None, limit)
     print("== pipeline: approach -> grasp -> manipulate (one diagram) ==")
-    print_side_by_side("pipeline", results["pipeline"]["controllers"]["hosm+afim"], None)
+    print_side_by_side("pipeline", results["pipeline"]["controllers"]["hosm+afim"], None,
+                       limit)
     (out / "metrics.json").write_text(json.dumps(results, indent=2) + "\n")
     if paper is not None and results["paper_status"] != "ok":
         print("[run] the paper preset stopped early (a result, not a failure): "
@@ -110,12 +119,13 @@ def _pipeline(cfg, out, meshcat, all_runs, failures) -> dict:
     """The pipeline is the manipulate experiment's HOSM diagram: that run is reused."""
     hosm = all_runs.get("manipulate", {}).get("hosm")
     start = time.perf_counter()
+    done = "done" if hosm is None else "written"
     try:
         run_pipeline(cfg, out / "pipeline", meshcat, run=hosm)
-        _finished("tuned pipeline", start, out / "pipeline")
+        _finished("tuned pipeline", start, out / "pipeline", done=done)
     except ExperimentFailed as e:
         failures.append(f"pipeline: {e}")
-        _finished("tuned pipeline", start, out / "pipeline", str(e))
+        _finished("tuned pipeline", start, out / "pipeline", str(e), done)
     if hosm is not None and (out / "manipulate" / "replay_hosm.html").exists():
         (out / "pipeline" / "replay.html").write_text(
             (out / "manipulate" / "replay_hosm.html").read_text())

@@ -35,7 +35,7 @@ class Experiment:
     simulate: Callable
     # (cfg, out=None, meshcat=None, runs=None) -> {controller: run}, outputs written
     run: Callable
-    # ({controller: metrics}) -> None: the console table
+    # ({controller: metrics}, effort_limit=None) -> None: the console table
     print_table: Callable
     # (cfg, controllers) -> {controller: run}, each equal to its own ``simulate``
     # (None: one ``simulate`` each)

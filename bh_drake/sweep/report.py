@@ -58,10 +58,10 @@ def format_summary(doc: dict) -> str:
     """A short table: per controller, rows, successes and the rate with its interval."""
     lines = [f"{doc['experiment']}: {doc['rows']}/{doc['expected_rows']} rows "
              f"({', '.join(f'{k} {v}' for k, v in doc['status'].items())})",
-             f"{'controller':<28} {'n':>5} {'ok':>5} {'success':>8}  95% interval"]
+             f"{'controller':<28} {'n':>5} {'successes':>9} {'rate':>8}  95% interval"]
     for name, c in doc["controllers"].items():
         rate = "-" if c["success_rate"] is None else f"{c['success_rate']:.3f}"
         lo, hi = c["success_ci95"]
-        lines.append(f"{name:<28} {c['n']:>5} {c['successes']:>5} {rate:>8}  "
+        lines.append(f"{name:<28} {c['n']:>5} {c['successes']:>9} {rate:>8}  "
                      f"[{lo:.3f}, {hi:.3f}]")
     return "\n".join(lines)
