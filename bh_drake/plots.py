@@ -1,6 +1,7 @@
 """Figures of the paper, drawn from logs only (matplotlib, Agg backend)."""
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -14,8 +15,17 @@ from .kinematics import JOINT_NAMES
 from .metrics import settled_forces
 
 
+# Chattering torque switches sign every plant step: drawn as a line at a few
+# samples per pixel it aliases into white gaps. It is drawn as its range over
+# bins of this many per figure (about a pixel each) with the bins' mean.
+ENVELOPE_BINS = 600
+
+
 def save(fig, path: Path) -> Path:
-    fig.tight_layout()
+    # A figure with its own layout engine (constrained: legends outside the axes,
+    # aligned y labels) is laid out by it; tight_layout would replace it.
+    if fig.get_layout_engine() is None:
+        fig.tight_layout()
     fig.savefig(path, dpi=110)
     return path
 
@@ -26,25 +36,56 @@ def _style(space: str, name: str) -> dict:
     return {"color": color, "ls": ls, "label": registry.label(space, name)}
 
 
-def _panels(n: int, height: float):
-    fig = Figure(figsize=(7, height))
-    return fig, fig.subplots(n, 1, sharex=True)
+def compared(space: str, names) -> str:
+    """"HOSM vs SMC vs CTC": what a figure draws, named as in its legend."""
+    return " vs ".join(registry.label(space, n) for n in names) or "no run"
 
 
-def _finish(fig, axes, title: str, xlabel: str, path: Path, legend_loc: str) -> Path:
-    if axes[0].get_legend_handles_labels()[0]:
-        axes[0].legend(loc=legend_loc, fontsize=8)
+def _title(fig, axes, text: str) -> None:
+    # Long comparisons (five laws and a plug-in) wrap rather than run off the figure.
+    chars = int(10.5 * fig.get_figwidth())     # about a line of 10 pt text
+    axes[0].set_title("\n".join(textwrap.wrap(text, chars)), fontsize=10)
+
+
+def _panels(n: int, height: float, width: float = 7.0):
+    fig = Figure(figsize=(width, height), layout="constrained")
+    return fig, np.atleast_1d(fig.subplots(n, 1, sharex=True))
+
+
+def _legend_below(fig, axes, ncol: int = 3) -> None:
+    """One legend under the axes (the lines fill them: no corner is free)."""
+    handles, labels = axes[0].get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="outside lower center", ncol=min(ncol, len(handles)),
+                   fontsize=8)
+
+
+def _say_missing(ax, missing: dict, space: str, empty: bool, what: str = "not drawn") -> None:
+    """Names the runs not drawn, with why ({name: reason}): a legend entry (the
+    legend is beside the data, so the note covers none) or, when no run is
+    drawn (``empty``), a box in the middle of ``ax``."""
+    if not missing:
+        return
+    text = f"{what}: " + "; ".join(f"{registry.label(space, n)} ({why})"
+                                   for n, why in missing.items())
+    if not empty:
+        ax.plot([], [], ls="none", label="\n".join(textwrap.wrap(text, 70)))
     else:
-        axes[0].text(0.5, 0.5, "no run reached this phase", transform=axes[0].transAxes,
-                     ha="center", va="center")
-    axes[0].set_title(title)
+        ax.text(0.5, 0.5, "\n".join(textwrap.wrap(text, 80)), transform=ax.transAxes,
+                ha="center", va="center", fontsize=8,
+                bbox={"facecolor": "w", "edgecolor": "0.6", "alpha": 0.9})
+
+
+def _finish(fig, axes, title: str, xlabel: str, path: Path) -> Path:
+    _title(fig, axes, title)
     axes[-1].set_xlabel(xlabel)
     fig.align_ylabels(axes)
+    _legend_below(fig, axes)
     return save(fig, path)
 
 
 def _joint_panels(runs, q_target, joints, title, path: Path):
-    fig, axes = _panels(len(joints), 2.2 * len(joints))
+    fig, axes = _panels(len(joints), 2.2 * len(joints) + 0.6)
     for ax, name in zip(axes, joints):
         j = JOINT_NAMES.index(name)
         for ctrl, run in runs.items():
@@ -52,52 +93,85 @@ def _joint_panels(runs, q_target, joints, title, path: Path):
         ax.axhline(q_target[j], color="k", lw=0.8, ls=":", label="target")
         ax.set_ylabel(f"{name} (rad)")
         ax.grid(alpha=0.3)
-    return _finish(fig, axes, title, "time (s)", path, "lower right")
+    _say_missing(axes[0], {} if runs else {"joints.controllers": "empty"}, "joint", not runs)
+    return _finish(fig, axes, f"{title}, {compared('joint', runs)}", "time (s)", path)
 
 
 def fig3(runs, q_target, out: Path):
-    """Fig 3: the first revolute joint q2 of all fingers and F1's spread."""
+    """Fig 3: the first revolute joint q2 of all fingers and F1's spread, every run."""
     return _joint_panels(runs, q_target, ["f1_spread", "f1_proximal", "f2_proximal",
                                           "f3_proximal"],
-                         "Fig 3: spread sp1 and proximal q2, HOSM vs CTC",
-                         out / "fig3_joint_q2_sp1.png")
+                         "Fig 3: spread sp1 and proximal q2", out / "fig3_joint_q2_sp1.png")
 
 
 def fig4(runs, q_target, out: Path):
-    """Fig 4: the second revolute joint q3 of all fingers and F2's spread."""
+    """Fig 4: the second revolute joint q3 of all fingers and F2's spread, every run."""
     return _joint_panels(runs, q_target, ["f2_spread", "f1_distal", "f2_distal",
                                           "f3_distal"],
-                         "Fig 4: spread sp2 and distal q3, HOSM vs CTC",
-                         out / "fig4_joint_q3_sp2.png")
+                         "Fig 4: spread sp2 and distal q3", out / "fig4_joint_q3_sp2.png")
+
+
+def envelope(t, y, bins: int = ENVELOPE_BINS):
+    """(bin mid-times, min, max, mean) of ``y`` over about ``bins`` equal runs of
+    samples (a short last run merged into the one before). The mean is of the
+    two-step averages (y_k + y_k+1) / 2: a sign flip every step cancels in
+    each, so a bin of odd length does not leave a mean that flips too."""
+    t, y = np.asarray(t), np.asarray(y)
+    width = max(1, round(t.size / bins))
+    start = np.arange(0, t.size, width)
+    if start.size > 1 and t.size - start[-1] < width:
+        start = start[:-1]
+    count = np.diff(np.append(start, t.size))
+    pairs = (y[:-1] + y[1:]) / 2 if y.size > 1 else y
+    pairs = np.append(pairs, pairs[-1:])
+    mid = np.add.reduceat(t, start) / count
+    return (mid, np.minimum.reduceat(y, start), np.maximum.reduceat(y, start),
+            np.add.reduceat(pairs, start) / count)
+
+
+def _torque_band(ax, run, name: str, color: str) -> None:
+    j = JOINT_NAMES.index(name)
+    mid, lo, hi, mean = envelope(run.t, run.tau[:, j])
+    ax.fill_between(mid, lo, hi, color=color, alpha=0.35, lw=0)
+    width = (mid[1] - mid[0]) if mid.size > 1 else 0.0
+    ax.plot(mid, mean, color=color, lw=0.9, label=f"{name} (band: range, line: mean, "
+            f"over each {1e3 * width:.2g} ms)")
+
+
+FIG5_PAPER = ("smc", "hosm")      # the paper's Fig 5 compares these two
 
 
 def fig5(runs, out: Path):
-    """Fig 5: F3's joint torques, SMC (top) and HOSM (bottom); each panel has its own
-    torque scale so the HOSM torque's shape is visible (the TV in the titles compares them)."""
-    fig = Figure(figsize=(7, 5))
-    axes = fig.subplots(2, 1, sharex=True)
-    for ax, ctrl in zip(axes, ("smc", "hosm")):
+    """Fig 5: F3's joint torques of every run, a panel each with its own torque
+    scale so the HOSM torque's shape is visible (the TV in the titles compares
+    them). The paper's figure is SMC vs HOSM: one of them not run is said."""
+    names = list(runs)
+    fig, axes = _panels(max(1, len(names)), 1.9 * max(1, len(names)) + 1.0)
+    for ax, ctrl in zip(axes, names):
         run = runs[ctrl]
         for name, color in (("f3_proximal", "tab:blue"), ("f3_distal", "tab:green")):
-            j = JOINT_NAMES.index(name)
-            ax.plot(run.t, run.tau[:, j], color=color, lw=0.8, label=name)
+            _torque_band(ax, run, name, color)
+        tv = run.metrics.get("torque_tv", float("nan"))
         ax.set_title(f"{registry.label('joint', ctrl)}: F3 joint torque "
-                     f"(torque TV {run.metrics['torque_tv']:.3g} N m/s, all joints)")
+                     f"(torque TV {tv:.3g} N m/s, all joints)", fontsize=9)
         ax.set_ylabel("torque (N m)")
         ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
+    not_run = {c: "not in joints.controllers" for c in FIG5_PAPER if c not in runs}
+    _say_missing(axes[0], not_run, "joint", not names, what="not run")
+    fig.suptitle(f"Fig 5: F3 joint torques, {compared('joint', names)}"
+                 + (" (the paper compares SMC and HOSM)" if not_run else ""), fontsize=10)
     axes[-1].set_xlabel("time (s)")
+    fig.align_ylabels(axes)
+    _legend_below(fig, axes, ncol=1)
     return save(fig, out / "fig5_f3_torque_smc_vs_hosm.png")
 
 
-def fig8(runs, out: Path):
+def fig8(runs, setup, out: Path):
     """Fig 8: normal contact force of each finger vs time for each grasp law,
-    each finger's target F_d,i and the pedestal's withdrawal marked; the legend
-    gives each law's steady-state error over the supported hold."""
-    fig = Figure(figsize=(7, 7.5))
-    axes = fig.subplots(3, 1, sharex=True)
-    any_run = next(iter(runs.values()))
-    setup = any_run.setup
+    each finger's target F_d,i and the pedestal's withdrawal marked; each
+    panel's legend (right of it) gives each law's steady-state error over the
+    supported hold."""
+    fig, axes = _panels(3, 8.0, width=10.0)
     for i, ax in enumerate(axes):
         for name, run in runs.items():
             style = _style("grasp", name)
@@ -106,46 +180,54 @@ def fig8(runs, out: Path):
             hold = run.t < setup.t_withdraw
             err = abs(settled_forces(run.t[hold], run.normal_forces[hold], setup.t_grasp)[i]
                       - setup.force_targets[i])
-            style["label"] += f" (steady-state error {err:.3g} N)"
+            style["label"] += f"\n(steady-state error {err:.3g} N)"
             ax.plot(t[keep], run.normal_forces[keep, i], lw=1.2, **style)
         ax.axhline(setup.force_targets[i], color="k", ls=":", lw=0.9,
                    label=f"target {setup.force_targets[i]:.3g} N")
-        ax.axvspan(setup.t_withdraw - setup.t_grasp, any_run.t[-1] - setup.t_grasp,
+        t_end = max([r.t[-1] for r in runs.values() if r.t.size] or [setup.t_withdraw])
+        ax.axvspan(setup.t_withdraw - setup.t_grasp, t_end - setup.t_grasp,
                    color="0.92", zorder=0, label="pedestal withdrawn")
         ax.set_ylabel(f"F{i + 1} normal force (N)")
         ax.grid(alpha=0.3)
-        ax.legend(loc="lower right", fontsize=7)
-    axes[0].set_title(f"Fig 8: normal contact forces ({setup.plan.geometry} grasp)")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
+    _say_missing(axes[0], {} if runs else {"grasp.controllers": "empty"}, "grasp", not runs)
+    _title(fig, axes, f"Fig 8: normal contact forces ({setup.plan.geometry} grasp), "
+           f"{compared('grasp', runs)}")
     axes[-1].set_xlabel("time since force control started (s)")
+    fig.align_ylabels(axes)
     return save(fig, out / "fig8_normal_forces_afim_vs_imc.png")
 
 
 def _error_panels(runs, key, scale, unit, title, fname, out: Path):
-    fig, axes = _panels(3, 6.5)
+    fig, axes = _panels(3, 7.0)
+    # A run that stopped before the manipulate phase has no window to draw.
+    drawn = {n: r for n, r in runs.items() if r.t.size}
+    missing = {n: "stopped before the manipulate phase: " + (r.status.message or "no data")
+               for n, r in runs.items() if n not in drawn}
     for i, (ax, axis) in enumerate(zip(axes, "xyz")):
-        for name, run in runs.items():
-            if run.t.size == 0:         # stopped before the manipulate phase
-                continue
+        for name, run in drawn.items():
             ax.plot(run.t - run.t[0], scale * getattr(run, key)[:, i], lw=1.2,
                     **_style("object", name))
         ax.axhline(0.0, color="k", lw=0.6)
         ax.set_ylabel(f"{axis} error ({unit})")
         ax.grid(alpha=0.3)
-    return _finish(fig, axes, title, "time since the manipulate phase started (s)",
-                   out / fname, "upper right")
+    _say_missing(axes[0], missing if runs else {"manipulation.controllers": "empty"},
+                 "object", not drawn)
+    what = compared("object", drawn) if drawn else "no law reached the manipulate phase"
+    return _finish(fig, axes, f"{title}, {what}",
+                   "time since the manipulate phase started (s)", out / fname)
 
 
 def fig6(runs, out: Path):
-    """Fig 6: object position error per W axis, HOSM vs CTC."""
-    return _error_panels(runs, "e_p", 1e3, "mm",
-                         "Fig 6: object position error, HOSM vs CTC",
+    """Fig 6: object position error per W axis, every law that reached the phase."""
+    return _error_panels(runs, "e_p", 1e3, "mm", "Fig 6: object position error",
                          "fig6_object_position_error.png", out)
 
 
 def fig7(runs, out: Path):
     """Fig 7: object orientation error per W axis (rotation vector of R R_d^T)."""
     return _error_panels(runs, "e_R", 1.0, "rad",
-                         "Fig 7: object orientation error (rotation vector), HOSM vs CTC",
+                         "Fig 7: object orientation error (rotation vector)",
                          "fig7_object_orientation_error.png", out)
 
 

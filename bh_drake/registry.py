@@ -165,7 +165,13 @@ REGISTRY: dict[str, dict[str, ControllerEntry]] = {
     ]),
 }
 
-_PLUGIN_COLORS = ("tab:green", "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray")
+# Colours no built-in controller uses, so a plug-in's line stands apart from them.
+_PLUGIN_COLORS = ("tab:green", "tab:brown", "tab:pink", "tab:olive", "tab:gray", "gold")
+
+
+def _plugin_color(name: str) -> str:
+    """A user controller's colour: fixed by its name, the same in every figure."""
+    return _PLUGIN_COLORS[sum(map(ord, name)) % len(_PLUGIN_COLORS)]
 
 
 def is_dotted(name: str) -> bool:
@@ -193,9 +199,8 @@ def entry(space: str, name: str) -> ControllerEntry:
     if not is_dotted(name):
         raise ConfigError(SPACES[space], name, "one of " + ", ".join(REGISTRY[space])
                           + " or a dotted path package.module:factory")
-    color = _PLUGIN_COLORS[sum(map(ord, name)) % len(_PLUGIN_COLORS)]
     return ControllerEntry(name, space, _import_factory(space, name), name,
-                           "user controller", color, "-.")
+                           "user controller", _plugin_color(name), "-.")
 
 
 def label(space: str, name: str) -> str:
@@ -205,7 +210,7 @@ def label(space: str, name: str) -> str:
 
 def style(space: str, name: str) -> tuple[str, str]:
     e = REGISTRY[space].get(name)
-    return (e.color, e.linestyle) if e else ("tab:green", "-.")
+    return (e.color, e.linestyle) if e else (_plugin_color(name), "-.")
 
 
 def port_problem(system, space: str, hand: Hand | None = None) -> str:

@@ -175,7 +175,7 @@ def run_grasp(cfg: Config, out: Path | str | None = None, meshcat=None,
              "object_position_m": setup.plan.p_WO.tolist(), "setup": setup_summary(setup)}
     write_metrics(out, "grasp", cfg, {k: r.metrics for k, r in runs.items()}, extra)
     save_logs(out, runs, GRASP_SAVED, t_grasp=setup.t_grasp)
-    plots.fig8(runs, out)
+    plots.fig8(runs, setup, out)
     raise_if_failed(runs)
     return runs
 

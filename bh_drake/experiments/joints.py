@@ -65,8 +65,9 @@ def simulate_joint_controller(cfg: Config, controller: str | None, meshcat=None,
 def run_joints(cfg: Config, out: Path | str | None = None, meshcat=None,
                runs: dict | None = None) -> dict:
     """Runs every controller of ``cfg.joints.controllers`` and writes, into ``out``:
-    metrics.json, fig3_*.png and fig4_*.png (HOSM vs CTC), fig5_*.png (SMC vs
-    HOSM torques of F3, when both ran) and log.npz. Returns {name: JointRun}.
+    metrics.json, fig3_*.png and fig4_*.png (every run's joints), fig5_*.png
+    (every run's F3 torques; the paper's SMC and HOSM, one not run is said in it)
+    and log.npz. Returns {name: JointRun}.
 
     With a Meshcat, each run is shown and written to ``replay_<name>.html``
     (``replay.html``: the first controller's).
@@ -89,10 +90,8 @@ def run_joints(cfg: Config, out: Path | str | None = None, meshcat=None,
                   {"status": run_status(runs)})
     q_target = next(iter(runs.values())).q_target
     save_logs(out, runs, ("t", "q", "v", "q_desired", "tau"), q_target=q_target)
-    pair = {k: runs[k] for k in ("hosm", "ctc") if k in runs} or runs
-    plots.fig3(pair, q_target, out)
-    plots.fig4(pair, q_target, out)
-    if "smc" in runs and "hosm" in runs:
-        plots.fig5(runs, out)
+    plots.fig3(runs, q_target, out)
+    plots.fig4(runs, q_target, out)
+    plots.fig5(runs, out)
     raise_if_failed(runs)
     return runs
