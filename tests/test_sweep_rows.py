@@ -159,3 +159,53 @@ def test_log_axes_label_ticks_inside_the_data(lo, hi, least):
     labels = [t.get_text() for t in ax.get_xticklabels() if t.get_text()]
     assert len(inside) >= least
     assert len(labels) >= least
+
+
+def _synthetic_sweep(tmp_path, samples=4):
+    """A joints sweep's report from made-up rows: hosm succeeds, ctc never does."""
+    from bh_drake.sweep.report import build_report
+    from bh_drake.sweep.spec import dump_spec
+    spec = parse_spec(joints_spec(samples=samples))
+    dump_spec(spec, tmp_path / "spec.yaml")
+    writer = PartWriter(tmp_path, schema(spec), flush_rows=1000)
+    for s in draw_samples(spec):
+        for c, err in (("hosm", 1e-4), ("ctc", 1e-2)):
+            writer.add(make_row(spec, s, c, _outcome(final_error_rad=err, torque_tv=1.0)))
+    writer.flush()
+    return build_report(tmp_path)
+
+
+def test_summary_names_successes_and_rate(tmp_path):
+    from bh_drake.sweep.report import format_summary
+    text = format_summary(_synthetic_sweep(tmp_path))
+    header = text.splitlines()[1].split()
+    assert header[:4] == ["controller", "n", "successes", "rate"] and "ok" not in header
+    hosm = next(line for line in text.splitlines() if line.startswith("hosm")).split()
+    assert hosm[1:4] == ["16", "16", "1.000"]
+
+
+@pytest.mark.parametrize("rate, color", [(0.0, "w"), (0.5, "k"), (1.0, "w"), (0.75, "k")])
+def test_robustness_map_text_reads_on_its_cell(rate, color):
+    from matplotlib import colormaps
+    from bh_drake.sweep.figures import text_color
+    assert text_color(colormaps["RdYlGn"](rate)) == color
+    assert text_color((1.0, 1.0, 1.0, 1.0)) == "k" and text_color((0, 0, 0, 1)) == "w"
+
+
+def test_metric_box_plot_draws_the_success_bound(tmp_path, monkeypatch):
+    import bh_drake.sweep.figures as figures
+    drawn = {}
+    save = figures._save
+
+    def keep(fig, path):
+        drawn[path.name] = fig
+        return save(fig, path)
+    monkeypatch.setattr(figures, "_save", keep)
+    _synthetic_sweep(tmp_path, samples=1)
+    ax = drawn["metric_final_error_rad.png"].axes[0]
+    bound = [line for line in ax.lines if line.get_label().startswith("success: <=")]
+    assert len(bound) == 1 and bound[0].get_ydata()[0] == 1e-3
+    assert not [line for line in drawn["metric_torque_tv.png"].axes[0].lines
+                if line.get_label().startswith("success")]
+    ax = drawn["robustness_map_ctc.png"].axes[0]       # 0/1 on dark red: white text
+    assert {t.get_color() for t in ax.texts} == {"w"}

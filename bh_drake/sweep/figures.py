@@ -74,6 +74,30 @@ def _save(fig: Figure, path: Path) -> Path:
     return path
 
 
+def text_color(rgba) -> str:
+    """Black or white, whichever reads better on the colour ``rgba``: by its
+    relative luminance (WCAG 2, linearised sRGB), black above 0.179, where
+    both give the same contrast."""
+    lin = [c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in rgba[:3]]
+    luminance = 0.2126 * lin[0] + 0.7152 * lin[1] + 0.0722 * lin[2]
+    return "k" if luminance > 0.179 else "w"
+
+
+def _draw_bound(ax, spec, metric: str) -> str:
+    """Draws the spec's success bounds of ``metric`` (max and/or min) as lines;
+    returns their words for the title (which covers no data, as a legend
+    could). An ``equals`` bound (a flag) has no line."""
+    bound = spec.success.get(metric, {})
+    words = []
+    for key, word in (("max", "<="), ("min", ">=")):
+        if key in bound and np.isfinite(bound[key]) and \
+                (ax.get_yscale() != "log" or bound[key] > 0):
+            ax.axhline(bound[key], color="tab:red", ls="--", lw=1.0,
+                       label=f"success: {word} {bound[key]:g}")
+            words.append(f"{word} {bound[key]:g}")
+    return f" (dashed: success if {' and '.join(words)})" if words else ""
+
+
 def _success_counts(rows) -> tuple[int, int]:
     return int(rows["success"].fillna(False).astype(bool).sum()), int(len(rows))
 
@@ -117,11 +141,12 @@ def metric_figure(spec, df, metric: str, path: Path) -> Path | None:
     values = np.concatenate([data[i] for i in present])
     if values.min() > 0 and values.max() / values.min() > 1e3:
         ax.set_yscale("log")
+    bound = _draw_bound(ax, spec, metric)
     ax.set_xticks(range(len(spec.controllers)), spec.controllers, rotation=15)
     ax.set_xlim(-0.6, len(spec.controllers) - 0.4)
     ax.set_xlabel("controller")
     ax.set_ylabel(metric_label(metric))
-    ax.set_title(f"{spec.experiment}: {metric}")
+    ax.set_title(f"{spec.experiment}: {metric}{bound}", fontsize=10 if bound else 12)
     ax.grid(axis="y", alpha=0.3)
     return _save(fig, path)
 
@@ -217,7 +242,9 @@ def robustness_map_figure(spec, df, controller: str, path: Path) -> Path:
     ax = fig.subplots()
     im = ax.imshow(rate, origin="lower", vmin=0, vmax=1, cmap="RdYlGn", aspect="auto")
     for (i, j), t in text.items():
-        ax.text(j, i, t, ha="center", va="center", fontsize=7)
+        # An empty cell (no runs, NaN) shows the white axes behind it.
+        back = (1.0, 1.0, 1.0) if np.isnan(rate[i, j]) else im.cmap(im.norm(rate[i, j]))
+        ax.text(j, i, t, ha="center", va="center", fontsize=7, color=text_color(back))
     ax.set_xticks(range(len(gx.values)), [f"{v:g}" if _is_numeric([v]) else str(v)
                                           for v in gx.values])
     ax.set_yticks(range(len(gy.values)), [f"{v:g}" if _is_numeric([v]) else str(v)
