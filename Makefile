@@ -14,7 +14,7 @@ setup: $(STAMP)
 $(STAMP): pyproject.toml constraints.txt
 	python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -c constraints.txt -e '.[notebooks,test]'
+	$(PY) -m pip install -q -c constraints.txt -e '.[notebooks,test,dashboard]'
 	touch $(STAMP)
 
 run: setup

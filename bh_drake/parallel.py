@@ -57,7 +57,7 @@ def default_workers() -> int:
 
 
 def has_dashboard_support() -> bool:
-    """Dask's dashboard needs bokeh (not a dependency of bh_drake)."""
+    """Dask's dashboard needs bokeh (the extra bh_drake[dashboard])."""
     return importlib.util.find_spec("bokeh") is not None
 
 

@@ -211,7 +211,7 @@ def test_bad_arguments_exit_2(tmp_path, capsys):
 
 
 def test_dashboard_without_bokeh_is_refused(tmp_path, capsys, monkeypatch):
-    """bokeh is a dependency; where it is missing anyway, --dashboard is one line."""
+    """bokeh is the opt-in extra bh_drake[dashboard]; without it --dashboard is one line."""
     import bh_drake.parallel as parallel
     monkeypatch.setattr(parallel, "has_dashboard_support", lambda: False)
     path = write_spec(tmp_path / "s.yaml", joints_spec())

@@ -112,7 +112,7 @@ def _argument_problem(args) -> str:
     if args.dashboard:
         if not parallel.has_dashboard_support():
             return "--dashboard needs the bokeh package (allowed: pip install " \
-                   "'bokeh>=3.1', or run without --dashboard)"
+                   "'bh_drake[dashboard]' or 'bokeh>=3.1', or run without --dashboard)"
     return ""
 
 
