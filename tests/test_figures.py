@@ -1,6 +1,7 @@
 """The experiments' figures draw every run given them, plug-ins included, name
 what they draw in their titles, and say in the figure what is missing.
 Synthetic runs: the figures read logs only (bh_drake/plots.py)."""
+import itertools
 from types import SimpleNamespace as NS
 
 import numpy as np
@@ -114,3 +115,22 @@ def test_fig8_draws_every_grasp_law_with_legends_beside_the_axes(tmp_path, drawn
     for ax in fig.axes:                   # each legend starts right of its axes
         fig.canvas.draw()
         assert ax.get_legend().get_window_extent().x0 >= ax.get_window_extent().x1
+
+
+def test_the_camera_sees_every_corner_of_the_scene():
+    """bh_drake.visualization.camera_pose: each corner of the scene's box is in
+    front of the camera and inside Meshcat's field of view, on a 4:3 page."""
+    from bh_drake import visualization as vis
+    lo, hi = np.array([-0.1, -0.2, 0.0]), np.array([0.1, 0.2, 0.17])
+    camera, target = vis.camera_pose(lo, hi)
+    forward = (target - camera) / np.linalg.norm(target - camera)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    tan_up = np.tan(np.radians(vis.FIELD_OF_VIEW_DEG / 2))
+    for corner in itertools.product(*zip(lo, hi)):
+        d = np.asarray(corner) - camera
+        depth = d @ forward
+        assert depth > 0
+        assert abs(d @ up) <= tan_up * depth and abs(d @ right) <= vis.ASPECT * tan_up * depth
+    assert camera[2] > hi[2]                   # from above: the grid is not edge-on

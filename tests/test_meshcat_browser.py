@@ -191,18 +191,36 @@ def test_meshcat_listens_on_loopback_only(meshcat):
     assert all(bu.is_loopback(addr) for addr, _ in found), found
 
 
+def _control_page(path: Path, cfg, fixture=None) -> None:
+    """An empty scene seen from the camera the run's replay was framed with
+    (the same plant's extent), so grid and background match."""
+    from pydrake.systems.framework import DiagramBuilder
+
+    from bh_drake.plant import add_plant
+    from bh_drake.visualization import frame_scene, start_meshcat
+    plant, scene_graph, _, _ = add_plant(DiagramBuilder(), cfg, None, fixture)
+    control = start_meshcat()
+    frame_scene(control, plant, scene_graph)
+    path.write_text(control.StaticHtml())
+
+
+def _on_border(changed: np.ndarray) -> int:
+    """How many pixels of the screenshot's outermost ring show the scene."""
+    return int(changed[0].sum() + changed[-1].sum() + changed[:, 0].sum()
+               + changed[:, -1].sum())
+
+
 def test_replay_opens_framed_on_the_hand(browser, tmp_path):
-    """The replay's default view is the hand's camera: the hand covers >= 10% of
-    a 640 x 480 screenshot, against a control page (an empty scene seen from the
-    same camera, so grid and background match)."""
-    from bh_drake.visualization import frame_hand, start_meshcat
+    """The replay's default view is framed on the scene: no part of the hand is
+    cut off at a 640 x 480 screenshot's edges (against a control page), and it
+    is not a speck: >= 4% of the view (the open hand, fingers flat, is 0.4 m
+    long and thin; a closer camera cut a finger off)."""
+    from bh_drake.load import load_config
     p = subprocess.run([sys.executable, "-m", "bh_drake", "joints", "--out", str(tmp_path),
                         "--meshcat", "--set", "duration=0.3", "--set", "joints.ramp_time=0.1"],
                        cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert p.returncode == 0, p.stderr[-2000:]
-    control = start_meshcat()
-    frame_hand(control)
-    (tmp_path / "empty.html").write_text(control.StaticHtml())
+    _control_page(tmp_path / "empty.html", load_config())
     shots = {}
     for name in ("replay", "empty"):
         page = bu.new_page(browser, offline=True)
@@ -215,4 +233,7 @@ def test_replay_opens_framed_on_the_hand(browser, tmp_path):
         page.context.close()
     share = bu.changed_pixels(shots["replay"], shots["empty"]) / shots["empty"][..., 0].size
     print(f"hand covers {100 * share:.1f}% of the replay's default view")
-    assert share >= 0.10, share
+    assert share >= 0.04, share
+    changed = np.any(np.abs(shots["replay"].astype(int) - shots["empty"].astype(int)) > 16,
+                     axis=-1)
+    assert _on_border(changed) == 0
