@@ -181,6 +181,10 @@ def fig8(runs, setup, out: Path):
             err = abs(settled_forces(run.t[hold], run.normal_forces[hold], setup.t_grasp)[i]
                       - setup.force_targets[i])
             style["label"] += f"\n(steady-state error {err:.3g} N)"
+            status = getattr(run, "status", None)
+            if status is not None and not status.ok:    # its line ends where it stopped
+                style["label"] += "\n" + "\n".join(textwrap.wrap(
+                    f"stopped early: {status.message}", 34))
             ax.plot(t[keep], run.normal_forces[keep, i], lw=1.2, **style)
         ax.axhline(setup.force_targets[i], color="k", ls=":", lw=0.9,
                    label=f"target {setup.force_targets[i]:.3g} N")
