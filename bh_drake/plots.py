@@ -16,8 +16,10 @@ from .metrics import settled_forces
 
 
 # Chattering torque switches sign every plant step: drawn as a line at a few
-# samples per pixel it aliases into white gaps. It is drawn as its range over
-# bins of this many per figure (about a pixel each) with the bins' mean.
+# samples per pixel it renders as a solid block whose real dips in amplitude
+# (SMC's F3 drops from 1.85 to 1.1 N m for ~25 ms at a time) show as white gaps
+# that read as missing data. It is drawn as its range (a band) and mean over
+# this many runs of samples per panel, about one a pixel.
 ENVELOPE_BINS = 600
 
 
