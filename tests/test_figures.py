@@ -134,3 +134,14 @@ def test_the_camera_sees_every_corner_of_the_scene():
         assert depth > 0
         assert abs(d @ up) <= tan_up * depth and abs(d @ right) <= vis.ASPECT * tan_up * depth
     assert camera[2] > hi[2]                   # from above: the grid is not edge-on
+
+
+def test_the_table_shows_a_run_that_never_settled_as_not_settled():
+    from bh_drake.report import format_table, with_effort_limit
+    claims = with_effort_limit({"settling_time_s": "c", "peak_torque_nm": "p"}, 2.5)
+    text = format_table({"a": {"settling_time_s": 0.4, "settled": True, "peak_torque_nm": 1},
+                         "b": {"settling_time_s": 3.0, "settled": False}}, claims)
+    header, settling, peak = text.splitlines()
+    assert header.split()[-2:] == ["paper's", "claim"]
+    assert "0.4" in settling and "> 3 (not settled)" in settling
+    assert peak.endswith("(not given; the actuators give 2.5 N m)")

@@ -85,7 +85,7 @@ def joint_runs(request):
 def test_every_run_completes_with_finite_metrics(joint_runs):
     for name, run in joint_runs.items():
         assert run.status.ok, (name, run.status.message)
-        assert set(run.metrics) == {"settling_time_s", "overshoot_rad",
+        assert set(run.metrics) == {"settling_time_s", "settled", "overshoot_rad",
                                        "final_error_rad", "rms_error_rad", "torque_tv",
                                        "peak_torque_nm", "saturated_fraction"}
         assert all_finite(run.metrics), (name, run.metrics)

@@ -16,7 +16,11 @@ def test_joint_metrics_on_a_known_response():
     tau = np.column_stack([np.sign(np.sin(100 * t)), np.zeros_like(t)])
     m = joint_metrics(t, q, target, np.tile(target, (t.size, 1)), tau)
     # 2% of the step 1.0: the envelope exp(-3 t) = 0.02 at t = 1.30 s
-    assert m["settling_time_s"] > 1.0 and m["settling_time_s"] < 1.31
+    assert m["settling_time_s"] > 1.0 and m["settling_time_s"] < 1.31 and m["settled"]
+    # A response still outside the band at the end: its "settling time" is the
+    # run's length, flagged not settled (the table shows "> 2 (not settled)").
+    late = joint_metrics(t, q * (t < 1.99)[:, None], target, q, tau)
+    assert late["settling_time_s"] == t[-1] and late["settled"] is False
     assert m["overshoot_rad"] == pytest.approx(np.max(q[:, 0] - 1.0), rel=1e-12)
     assert m["overshoot_rad"] > 0.3
     assert 1e-4 < m["final_error_rad"] < 5e-3
