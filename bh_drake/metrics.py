@@ -61,6 +61,12 @@ def slipped(margin: float):
     return float("nan") if np.isnan(margin) else bool(margin < 0)
 
 
+def finger_force_errors(t, fn, desired_force, t_grasp) -> np.ndarray:
+    """Per finger |mean F_n - F_d,i| (N) over the last 20% of the hold
+    (settled_forces): force_ss_error_n is their max."""
+    return np.abs(settled_forces(t, fn, t_grasp) - desired_force)
+
+
 def grasp_metrics(t, fn, ft_norm, mu, desired_force, t_grasp, dropped: bool) -> dict:
     """Grasp-force metrics over the hold (t >= t_grasp, force control on).
 
@@ -89,7 +95,7 @@ def grasp_metrics(t, fn, ft_norm, mu, desired_force, t_grasp, dropped: bool) -> 
         return {"force_ss_error_n": nan, "force_overshoot_n": nan, "force_rise_time_s": nan,
                 "object_dropped": bool(dropped), "min_friction_margin_n": nan, "slipped": nan}
     settled = settled_forces(th, fh, t_grasp)
-    ss = float(np.max(np.abs(settled - desired_force)))
+    ss = float(np.max(finger_force_errors(th, fh, desired_force, t_grasp)))
     dt = max(float(np.median(np.diff(th))), 1e-9)
     width = max(1, int(round(0.02 / dt)))
     kernel = np.ones(width) / width

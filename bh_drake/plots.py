@@ -12,7 +12,7 @@ from matplotlib.figure import Figure
 
 from . import registry
 from .kinematics import JOINT_NAMES
-from .metrics import settled_forces
+from .metrics import finger_force_errors
 
 
 # Chattering torque switches sign every plant step: drawn as a line at a few
@@ -171,18 +171,19 @@ def fig5(runs, out: Path):
 def fig8(runs, setup, out: Path):
     """Fig 8: normal contact force of each finger vs time for each grasp law,
     each finger's target F_d,i and the pedestal's withdrawal marked; each
-    panel's legend (right of it) gives each law's steady-state error over the
-    supported hold."""
+    panel's legend (right of it) gives each law's |F_n - F_d| of that finger in
+    force_ss_error_n (bh_drake.metrics.finger_force_errors, over the grip law's
+    window: the metric's max is over these)."""
     fig, axes = _panels(3, 8.0, width=10.0)
     for i, ax in enumerate(axes):
         for name, run in runs.items():
             style = _style("grasp", name)
             t = run.t - setup.t_grasp
             keep = t >= -0.05
-            hold = run.t < setup.t_withdraw
-            err = abs(settled_forces(run.t[hold], run.normal_forces[hold], setup.t_grasp)[i]
-                      - setup.force_targets[i])
-            style["label"] += f"\n(steady-state error {err:.3g} N)"
+            hold = run.t < getattr(run, "force_window_end", setup.t_withdraw)
+            err = finger_force_errors(run.t[hold], run.normal_forces[hold],
+                                      setup.force_targets, setup.t_grasp)[i]
+            style["label"] += f"\n(force_ss_error_n, F{i + 1}: {err:.4g} N)"
             status = getattr(run, "status", None)
             if status is not None and not status.ok:    # its line ends where it stopped
                 style["label"] += "\n" + "\n".join(textwrap.wrap(

@@ -51,6 +51,8 @@ class GraspRun:
     metrics: dict                  # the grasp's metrics (force over the supported hold)
     clutch_engaged: np.ndarray | None = None   # (N, 3), the hand's clutches (1 engaged)
     actuation: np.ndarray | None = None        # (N, m) N m, the command in its actuator space
+    # s: the grip law's metrics window ends here (t_grasp to it: force_ss_error_n's hold).
+    force_window_end: float = np.inf
 
 
 def object_drop_check(plan, drop_distance: float, t_held: float, tip_centers):
@@ -123,7 +125,16 @@ def grasp_run(cfg: Config, gd, mode: str, res) -> GraspRun:
                     data["desired_position"], data["regulated_position"], data["state"],
                     data["object_state"], data["torque"], data["phase"].ravel(),
                     data["pedestal_state"], data.get("desired_motion"), limits, metrics,
-                    data.get("clutch_engaged"), data.get("actuation"))
+                    data.get("clutch_engaged"), data.get("actuation"),
+                    grip_window_end(cfg, setup, manipulation is not None))
+
+
+def grip_window_end(cfg: Config, setup: GraspSetup, manipulation: bool) -> float:
+    """When the grip law's own window ends (s): the object controller's
+    takeover, or the support's withdrawal without one."""
+    if cfg.grasp.hold_controller != "none" or manipulation:
+        return setup.takeover(manipulation)
+    return setup.withdraw_start(manipulation)
 
 
 def _grasp_run_metrics(cfg, setup, t, forces, data, limits, manipulation: bool,
@@ -133,9 +144,7 @@ def _grasp_run_metrics(cfg, setup, t, forces, data, limits, manipulation: bool,
     before and after the withdrawal (until t_manip in a manipulate run), and
     what the actuators applied (before t_manip)."""
     t_withdraw = setup.withdraw_start(manipulation)
-    # The grip law's own window: until the object controller takes over.
-    t_own = setup.takeover(manipulation) if cfg.grasp.hold_controller != "none" or manipulation \
-        else t_withdraw
+    t_own = grip_window_end(cfg, setup, manipulation)
     hold = t < t_own
     fn, ft = forces                     # normal (N, 3) and |tangential| (N, 3), N
     metrics = grasp_metrics(t[hold], fn[hold], ft[hold], cfg.object.friction,
