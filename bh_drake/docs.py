@@ -118,9 +118,14 @@ def _gains_row(r: dict) -> str:
     best = r["gains"]["best_within_budget"]
     text = ", ".join(f"{law} {v(p['final_error_rad']) if p else 'none'}"
                      for law, p in best.items())
+    def beats_smc(law):
+        p, smc = best.get(law), best.get("smc")
+        return p is not None and (smc is None or p["final_error_rad"] < smc["final_error_rad"])
+    qc = "also holds" if beats_smc("hosm_qc") else "does not hold"
     return (f"| HOSM does not chatter (Fig 5) | each law at its best robust-term gain within "
             f"a torque-TV budget of {v(r['gains']['tv_budget'])} N m/s | best "
-            f"`final_error_rad`: {text} | (the laws' trade-off, docs/fig_gain_study.png) |")
+            f"`final_error_rad`: {text} | {_holds(beats_smc('hosm_fixed'))} for super-twisting "
+            f"against SMC; for eq. 28 as printed (`hosm_qc`) it {qc} |")
 
 
 def _holds(ok: bool) -> str:
