@@ -41,6 +41,8 @@ class ImpedanceFilter(LeafSystem):
         self._m, self._b, self._k = (np.broadcast_to(np.asarray(v, float), (3,)).copy()
                                      for v in (mass, damping, stiffness))
         self._fd = np.broadcast_to(np.asarray(desired_force, float), (3,)).copy()
+        self._fd_list = self._fd.tolist()
+        self._mbk = list(zip(self._m.tolist(), self._b.tolist(), self._k.tolist()))
         self._dt = float(time_step)
         self._t0 = float(start_time)
         self._xd = self.DeclareVectorInputPort("desired_position", 3)
@@ -65,12 +67,17 @@ class ImpedanceFilter(LeafSystem):
         return self._fn
 
     def _update(self, context, discrete_state):
+        # Scalar arithmetic per finger in the vector form's order (the same
+        # floats: numpy's elementwise ops round as Python's), as numpy's
+        # per-call cost dominates on 3-vectors.
         if context.get_time() < self._t0 - 0.5 * self._dt:
             return
-        x = context.get_discrete_state(0).get_value()
-        xr, vr = x[:3], x[3:6]
-        e_f = self._fd - self._fn.Eval(context)
-        acc = (e_f - self._b * vr - self._k * (xr - self._xd.Eval(context))) / self._m
-        vr = vr + self._dt * acc
-        xr = xr + self._dt * vr
-        discrete_state.set_value(0, np.concatenate([xr, vr, acc]))
+        x = context.get_discrete_state(0).get_value().tolist()
+        dt, xr, vr, acc = self._dt, x[:3], x[3:6], [0.0] * 3
+        for i, (fn, xd) in enumerate(zip(self._fn.Eval(context).tolist(),
+                                         self._xd.Eval(context).tolist())):
+            m, b, k = self._mbk[i]
+            acc[i] = ((self._fd_list[i] - fn) - b * vr[i] - k * (xr[i] - xd)) / m
+            vr[i] = vr[i] + dt * acc[i]
+            xr[i] = xr[i] + dt * vr[i]
+        discrete_state.set_value(0, np.array(xr + vr + acc))
