@@ -1,8 +1,7 @@
 """Object-space sliding-mode control of the held object (eq. 23-31, 35, 17-20)."""
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.multibody.tree import MultibodyForces
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from pydrake.systems.framework import BasicVector, LeafSystem
 
 from .. import kinematics as kin
 from ..grasp_analysis import contact_jacobian, internal_forces
@@ -129,13 +128,6 @@ class ObjectSlidingModeController(LeafSystem):
         # the latch time (1, s)]
         self.DeclareDiscreteState(np.zeros(28))
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
-        # The errors once per step: the plant's update reads this law's output
-        # and this law's update reads its errors at the same context, so the
-        # two share them through the cache (its tickets: what _errors reads).
-        self._errors_cache = self.DeclareCacheEntry(
-            "errors", ValueProducer(allocate=lambda: AbstractValue.Make(()),
-                                    calc=self._calc_errors),
-            prerequisites_of_calc={self._obj.ticket(), self._des.ticket(), self.xd_ticket()})
         # Time too: the bumpless transfer's decay reads it.
         self.DeclareVectorOutputPort("generalized_force", 8, self._calc,
                                      prerequisites_of_calc={self.all_input_ports_ticket(),
@@ -145,12 +137,10 @@ class ObjectSlidingModeController(LeafSystem):
     def get_output_port_generalized_force(self):
         return self.get_output_port(0)
 
-    def _calc_errors(self, context, value):
-        value.set_value(self._errors(context, context.get_discrete_state(0).get_value()))
-
     def _errors(self, context, x):
-        """(R, p, w, e, de, s, a_d) at ``x``, this law's state; the cache
-        entry ``errors`` holds them at the context's state."""
+        # The update and the output never see the same context (the update
+        # the state before a step, the output the state after it), so nothing
+        # is shared between them.
         obj = self._obj.Eval(context)
         R = quaternion_to_rotation(obj[:4])
         p, w, v = obj[4:7], obj[7:10], obj[10:13]
@@ -169,11 +159,9 @@ class ObjectSlidingModeController(LeafSystem):
             obj = self._obj.Eval(context)
             x[0], x[1:4], x[27] = 1.0, obj[4:7], context.get_time()
             x[4:13] = quaternion_to_rotation(obj[:4]).ravel()
-            # x is not the context's state yet: its errors, not the cache's.
-            x[19:27] = self._prev.Eval(context) - self._law_torque(context, x,
-                                                                   self._errors(context, x))
+            x[19:27] = self._prev.Eval(context) - self._law_torque(context, x)
         elif self._law == "super_twisting":
-            *_, s, _ = self._errors_cache.Eval(context)
+            *_, s, _ = self._errors(context, x)
             x[13:19] -= self._alpha * np.sign(self._P @ s) * self._dt
         state.set_value(0, x)
 
@@ -183,12 +171,10 @@ class ObjectSlidingModeController(LeafSystem):
             output.SetFromVector(self._prev.Eval(context))
             return
         decay = np.exp(-max(context.get_time() - x[27], 0.0) / self._blend)
-        output.SetFromVector(self._law_torque(context, x, self._errors_cache.Eval(context))
-                             + decay * x[19:27])
+        output.SetFromVector(self._law_torque(context, x) + decay * x[19:27])
 
-    def _law_torque(self, context, x, errors):
-        """tau at this law's state ``x`` and its ``errors`` there (_errors)."""
-        R, p_o, w, e, de, s, a_d = errors
+    def _law_torque(self, context, x):
+        R, p_o, w, e, de, s, a_d = self._errors(context, x)
         hand = self._hand.Eval(context)
         q = hand[:8]
         feedback = -self._lam * de - self._k * s

@@ -2,9 +2,8 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.multibody.tree import MultibodyForces
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from pydrake.systems.framework import BasicVector, LeafSystem
 
 LAWS = ("super_twisting", "adaptive_super_twisting", "quasi_continuous", "first_order")
 
@@ -122,13 +121,6 @@ class SlidingModeJointController(LeafSystem):
         self._gain = self.DeclareDiscreteState(np.full(n, self._alpha))
         if law in ("super_twisting", "adaptive_super_twisting"):
             self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update_integral)
-        # The errors once per step: the plant's update reads the output and the
-        # integral's update reads the errors at the same context.
-        self._errors_cache = self.DeclareCacheEntry(
-            "errors", ValueProducer(allocate=lambda: AbstractValue.Make(()),
-                                    calc=lambda context, value: value.set_value(
-                                        self._errors(context))),
-            prerequisites_of_calc={self._x.ticket(), self._xd.ticket()})
         self.DeclareVectorOutputPort(
             "generalized_force", n, self._calc_force,
             prerequisites_of_calc={self.all_input_ports_ticket(),
@@ -165,7 +157,7 @@ class SlidingModeJointController(LeafSystem):
         return x, e, de, de + self._lam * e
 
     def _update_integral(self, context, discrete_state):
-        _, _, _, s = self._errors_cache.Eval(context)
+        _, _, _, s = self._errors(context)
         z = context.get_discrete_state(self._z).get_value()
         L = context.get_discrete_state(self._gain).get_value()
         discrete_state.set_value(self._z, z - L * np.sign(s) * self._dt)
@@ -191,7 +183,7 @@ class SlidingModeJointController(LeafSystem):
         return np.where(den > 0, w, 0.0)
 
     def _calc_force(self, context, output: BasicVector):
-        x, e, de, s = self._errors_cache.Eval(context)
+        x, e, de, s = self._errors(context)
         z = context.get_discrete_state(self._z).get_value()
         L = context.get_discrete_state(self._gain).get_value()
         a_cmd = (self._ad.Eval(context) - self._lam * de - self._k * s
