@@ -31,6 +31,7 @@ README = Path("README.md")
 CONFIG_MD = Path("docs/config.md")
 PERFORMANCE_MD = Path("docs/performance.md")
 BENCHES = Path("docs/bench")          # one bench.json per machine and day: NAME.json
+PROFILE = BENCHES / "profile_step.json"   # benchmarks/profile_step.py's output
 # The run's figures the README shows (experiment folder, file).
 FIGURES = (("joints", "fig3_joint_q2_sp1.png"), ("joints", "fig4_joint_q3_sp2.png"),
            ("joints", "fig5_f3_torque_smc_vs_hosm.png"),
@@ -229,6 +230,8 @@ def performance_md(bench_dir: Path = BENCHES) -> str:
            "render`. Speed is measured by `bh-drake bench` and `benchmarks/`, never asserted in "
            "tests; `benchmarks/profile_step.py` writes the per-phase profile.", ""]
     for path in sorted(Path(bench_dir).glob("*.json")):
+        if path.name == PROFILE.name:
+            continue
         doc = json.loads(path.read_text())
         m = doc.get("machine", {})
         out += [f"## {path.stem}", "",
@@ -238,7 +241,30 @@ def performance_md(bench_dir: Path = BENCHES) -> str:
         out += [f"| {label} | {v(_at(doc, key))} | {unit} | `{key}` |"
                 for label, key, unit in BENCH_ROWS if _at(doc, key) is not None]
         out.append("")
+    profile = Path(bench_dir) / PROFILE.name
+    if profile.exists():
+        out += profile_md(json.loads(profile.read_text()))
     return "\n".join(out)
+
+
+def profile_md(doc: dict, top: int = 8) -> list[str]:
+    """The per-phase profile (benchmarks/profile_step.py): each window's time per
+    step against its torque-replay floor, and its top entries by own time."""
+    out = ["## Where a step goes, by phase", "",
+           "`python benchmarks/profile_step.py OUT` (cProfile over each window of the default "
+           "pipeline; the Python's share is the closed loop less the same plant replaying the "
+           "logged torques). Own time per step; `AdvanceTo` is the C++ plant and the dispatch "
+           "into Python.", ""]
+    for phase, w in doc.items():
+        out += [f"### {phase} (t = {v(w['t'][0])} to {v(w['t'][1])} s)", "",
+                f"{v(w['us_per_step'])} us a step against a floor of "
+                f"{v(w['floor_us_per_step'])} us: Python {v(w['python_us_per_step'])} us a step.",
+                "", "| function | us per step | share of a profiled step | calls per step |",
+                "|---|---|---|---|"]
+        out += [f"| `{e['function']}` | {v(e['us_per_step'])} | {v(e['share'])} | "
+                f"{v(e['calls_per_step'])} |" for e in w["top"][:top]]
+        out.append("")
+    return out
 
 
 def rendered(results: dict) -> dict:
