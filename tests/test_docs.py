@@ -49,9 +49,11 @@ def test_readme_is_a_users_document(in_repo):
 
 def test_performance_md_is_a_table_per_bench_json(in_repo):
     assert docs.PERFORMANCE_MD.read_text() == docs.performance_md()
-    benches = sorted(docs.BENCHES.glob("*.json"))
+    benches = [p for p in sorted(docs.BENCHES.glob("*.json")) if p != docs.PROFILE]
     assert benches, "docs/bench/ holds at least one bench.json"
     text = docs.PERFORMANCE_MD.read_text()
     for path in benches:
         assert f"## {path.stem}" in text
     assert "pipeline.python_us_per_step" in text
+    if docs.PROFILE.exists():
+        assert "## Where a step goes, by phase" in text
