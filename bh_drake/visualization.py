@@ -44,6 +44,8 @@ def scene_extent(plant, scene_graph) -> tuple[np.ndarray, np.ndarray]:
     q0 = plant.GetPositions(context)
     lo_q, hi_q = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
     finite = np.isfinite(lo_q) & np.isfinite(hi_q)
+    # Free bodies' coordinates have infinite limits: keep them out of the arithmetic.
+    lo_q, hi_q = np.where(finite, lo_q, 0.0), np.where(finite, hi_q, 0.0)
     corners = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
     points = []
     for q in [q0] + [np.where(finite, lo_q + f * (hi_q - lo_q), q0) for f in RANGE_FRACTIONS]:
