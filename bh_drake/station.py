@@ -61,9 +61,6 @@ class HandStation:
     def port(self, name: str):
         return self.system.GetOutputPort(name)
 
-    def has_port(self, name: str) -> bool:
-        return self.system.HasOutputPort(name)
-
     def torque_input(self):
         """The actuation input, in the hand's actuator space."""
         return self.system.GetInputPort("actuation")

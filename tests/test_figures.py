@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from matplotlib.colors import to_hex
 
+from figure_capture import capture_saves
 from bh_drake import plots, registry
 
 PLUGIN = "pd_controller:make_pd"
@@ -17,14 +18,7 @@ OK = NS(ok=True, message="")
 @pytest.fixture
 def drawn(monkeypatch):
     """The Figure objects plots.save is given, by file name."""
-    figures = {}
-    save = plots.save
-
-    def keep(fig, path):
-        figures[path.name] = fig
-        return save(fig, path)
-    monkeypatch.setattr(plots, "save", keep)
-    return figures
+    return capture_saves(monkeypatch, plots)
 
 
 def _texts(fig) -> list[str]:

@@ -6,6 +6,7 @@ read back as one table."""
 import pytest
 from sweep_util import joints_spec
 
+from figure_capture import capture_saves
 from bh_drake.sweep import task
 from bh_drake.sweep.results import (
     PartWriter,
@@ -194,13 +195,7 @@ def test_robustness_map_text_reads_on_its_cell(rate, color):
 
 def test_metric_box_plot_draws_the_success_bound(tmp_path, monkeypatch):
     import bh_drake.sweep.figures as figures
-    drawn = {}
-    save = figures._save
-
-    def keep(fig, path):
-        drawn[path.name] = fig
-        return save(fig, path)
-    monkeypatch.setattr(figures, "_save", keep)
+    drawn = capture_saves(monkeypatch, figures, "_save")
     _synthetic_sweep(tmp_path, samples=1)
     ax = drawn["metric_final_error_rad.png"].axes[0]
     bound = [line for line in ax.lines if line.get_label().startswith("success: <=")]
