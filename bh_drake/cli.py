@@ -22,6 +22,8 @@ from .load import load_config
 from .simulation import set_quiet
 from .sweep.cli import HELP as SWEEP_HELP
 from .sweep.cli import add_sweep_commands
+from .tune.cli import HELP as TUNE_HELP
+from .tune.cli import add_tune_commands
 from .visualization import start_meshcat
 
 HELP = {"joints": "free-space joint tracking, HOSM vs SMC vs CTC (Figs 3-5)",
@@ -40,7 +42,7 @@ class _Parser(argparse.ArgumentParser):
         # One line, no usage block: the message names what was wrong.
         if "invalid choice" in message:
             bad = message.split("invalid choice:")[1].split("(")[0].strip().strip("'")
-            allowed = ", ".join(SUBCOMMANDS + tuple(SWEEP_HELP))
+            allowed = ", ".join(SUBCOMMANDS + tuple(SWEEP_HELP) + tuple(TUNE_HELP))
             message = f"unknown subcommand {bad!r} (allowed: {allowed})"
         print(f"bh-drake: error: {message}", file=sys.stderr)
         sys.exit(2)
@@ -63,6 +65,7 @@ def _parser() -> argparse.ArgumentParser:
         s.add_argument("--quiet", action="store_true",
                        help="no progress bars (none are shown when stderr is not a TTY)")
     add_sweep_commands(sub)
+    add_tune_commands(sub)
     return p
 
 

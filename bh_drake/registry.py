@@ -144,6 +144,8 @@ REGISTRY: dict[str, dict[str, ControllerEntry]] = {
          "Levant's quasi-continuous law on e, eq. 28 as read here", "tab:purple", "-"),
         ("smc", _sliding("first_order"), "SMC",
          "first-order sliding mode, alpha sign(s)", "tab:orange", "-"),
+        ("smc_adaptive", _sliding("adaptive_first_order"), "SMC (adaptive gain)",
+         "first-order sliding mode with HOSM's gain adaptation", "sienna", "-."),
         ("ctc", _computed_torque, "CTC",
          "computed torque with the same poles, no robust term", "tab:red", "--"),
     ]),

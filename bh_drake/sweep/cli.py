@@ -62,7 +62,8 @@ def add_sweep_commands(sub) -> None:
     s.add_argument("--samples", type=_count, help="random draws per grid cell (the spec's "
                    "samples otherwise)")
     preset = s.add_mutually_exclusive_group()
-    preset.add_argument("--config", metavar="NAME", help="a preset under the spec's base "
+    preset.add_argument("--config", metavar="NAME", help="a preset or YAML file (a tuned "
+                        "best.yaml) under the spec's base "
                         "(the spec's config: key otherwise), e.g. fast or paper")
     preset.add_argument("--fast", dest="config", action="store_const", const="fast",
                         help="the fast preset (configs/fast.yaml: point contact); "

@@ -169,10 +169,15 @@ def _parse(data) -> Spec:
 
 
 def _config(value) -> str:
-    """A preset name: the layer under ``base`` of every sample's config."""
-    if not isinstance(value, str) or value not in preset_names():
-        raise SpecError(f"config: {value!r} (allowed: one of the presets {preset_names()})")
-    return value
+    """A preset name or a YAML file (a tuned ``best.yaml``): the layer under
+    ``base`` of every sample's config. A file is kept as its absolute path, so
+    the spec as run names it from anywhere."""
+    if isinstance(value, str) and value in preset_names():
+        return value
+    if isinstance(value, str) and value.endswith((".yaml", ".yml")) and Path(value).is_file():
+        return str(Path(value).resolve())
+    raise SpecError(f"config: {value!r} (allowed: one of the presets {preset_names()} or "
+                    "an existing YAML file)")
 
 
 def _experiment(value) -> str:

@@ -5,8 +5,9 @@ import numpy as np
 from pydrake.multibody.tree import MultibodyForces
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-LAWS = ("super_twisting", "adaptive_super_twisting", "quasi_continuous", "first_order")
-
+LAWS = ("super_twisting", "adaptive_super_twisting", "quasi_continuous", "first_order",
+        "adaptive_first_order")
+ADAPTIVE = ("adaptive_super_twisting", "adaptive_first_order")
 
 
 class SlidingModeJointController(LeafSystem):
@@ -60,6 +61,11 @@ class SlidingModeJointController(LeafSystem):
       the relative-degree-2 variable e): w = -alpha (de + |e|^(1/2) sign e) /
       (|de| + |e|^(1/2)).
     - ``first_order`` (SMC baseline): w = -alpha sign(s).
+    - ``adaptive_first_order`` (SMC with HOSM's adaptation, so that a comparison
+      can tell the law from the adaptation): w = -L sign(s), with L moved by the
+      adaptive super-twisting's rule above (the same adapt_boundary, adapt_rate,
+      adapt_decay, floor alpha and ceiling alpha_max), here an amplitude (rad/s^2;
+      its rates rad/s^3).
 
     **Motor coordinates** (``coordinates``: ``map_of``, a function of the 3
     clutch states -> T (n x m), and ``projection`` P (m x n) with P T = I; a
@@ -119,7 +125,7 @@ class SlidingModeJointController(LeafSystem):
         # The integral gain L (rad/s^3) per joint: constant alpha except for the
         # adaptive law, whose update event moves it.
         self._gain = self.DeclareDiscreteState(np.full(n, self._alpha))
-        if law in ("super_twisting", "adaptive_super_twisting"):
+        if law in ("super_twisting", *ADAPTIVE):
             self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update_integral)
         self.DeclareVectorOutputPort(
             "generalized_force", n, self._calc_force,
@@ -160,8 +166,9 @@ class SlidingModeJointController(LeafSystem):
         _, _, _, s = self._errors(context)
         z = context.get_discrete_state(self._z).get_value()
         L = context.get_discrete_state(self._gain).get_value()
-        discrete_state.set_value(self._z, z - L * np.sign(s) * self._dt)
-        if self._law == "adaptive_super_twisting":
+        if self._law != "adaptive_first_order":     # the only law without an integral
+            discrete_state.set_value(self._z, z - L * np.sign(s) * self._dt)
+        if self._law in ADAPTIVE:
             rate = np.where(np.abs(s) > self._mu, self._rate_up, -self._rate_down)
             L = np.minimum(np.maximum(L + rate * self._dt, self._alpha), self._alpha_max)
             discrete_state.set_value(self._gain, L)
@@ -171,6 +178,9 @@ class SlidingModeJointController(LeafSystem):
         (adaptive law) the gain L per joint (rad/s^3; default alpha)."""
         if self._law == "first_order":
             return -self._alpha * np.sign(s)
+        if self._law == "adaptive_first_order":
+            L = np.full(self._n, self._alpha) if gain is None else np.asarray(gain)
+            return -L * np.sign(s)
         if self._law == "super_twisting":
             return -self._k1 * np.sqrt(np.abs(s)) * np.sign(s) + z
         if self._law == "adaptive_super_twisting":
