@@ -4,6 +4,7 @@ docs/results.json) and from the config's dataclasses.
 
     python -m bh_drake.docs collect RUN_DIR [--check]   # RUN_DIR of `bh-drake run` (+ studies/)
     python -m bh_drake.docs render [--check]            # README blocks, docs/config.md
+    python -m bh_drake.docs tuning DIR...               # docs/tuning.json (bh_drake.docs_tuning)
 
 ``collect`` writes docs/results.json and copies the run's figures into docs/
 (with ``--check`` it writes nothing and exits 1 if the run's numbers differ
@@ -25,6 +26,7 @@ import tempfile
 from pathlib import Path
 
 from . import config_doc, report
+from .docs_tuning import TUNING_MD, load_tuning, tuned_cell, tuning_md, write_tuning
 
 RESULTS = Path("docs/results.json")
 README = Path("README.md")
@@ -137,9 +139,29 @@ def _metric(r, experiment, controller, metric):
     return r[experiment]["controllers"][controller][metric]
 
 
-def claims_block(r: dict) -> str:
+def _with_tuned(row: str, cell: str) -> str:
+    return f"{row} {cell} |" if row else ""
+
+
+def claims_block(r: dict, tuning: dict | None = None) -> str:
     """The claims table: each claim, what it is compared with, the numbers and
-    a verdict computed from them."""
+    a verdict computed from them; the last column each law of the comparison
+    at its tuned best (docs/tuning.json), held-out success with its interval."""
+    rows = _claim_rows(r)
+    tuning = tuning or {}
+    joints = tuned_cell(tuning, "joints", "hosm")
+    cells = ["tuned (held-out success, 95 % interval) |", "---|", joints,
+             "as above" if rows[3] else "", "as above (TV-constrained)",
+             "as above" if rows[5] else "", tuned_cell(tuning, "grasp", "afim"),
+             tuned_cell(tuning, "manipulate", "hosm"), "not tuned"]
+    out = [rows[0] + " " + cells[0], rows[1] + cells[1]]
+    out += [_with_tuned(row, cell) for row, cell in zip(rows[2:], cells[2:])]
+    return "\n".join(row for row in out if row)
+
+
+def _claim_rows(r: dict) -> list[str]:
+    """The claims table's rows without the tuned column (empty strings where
+    a study is missing)."""
     j, g, m, p = "joints", "grasp", "manipulate", r["paper"]
     err = {c: _metric(r, j, c, "final_error_rad") for c in ("hosm", "smc", "ctc")}
     tv = {c: _metric(r, j, c, "torque_tv") for c in ("hosm", "smc")}
@@ -174,11 +196,11 @@ def claims_block(r: dict) -> str:
         f"`final_error_rad`: {paper_err}; {paper_text} | "
         f"{'does not reproduce' if paper_failed or max(x['final_error_rad'] for x in p[j]['controllers'].values()) > 0.01 else 'reproduces'} |",
     ]
-    return "\n".join(row for row in rows if row)
+    return rows
 
 
-def blocks(results: dict) -> dict:
-    return {"tour": tour_block(results), "claims": claims_block(results)}
+def blocks(results: dict, tuning: dict | None = None) -> dict:
+    return {"tour": tour_block(results), "claims": claims_block(results, tuning)}
 
 
 def apply_blocks(text: str, new: dict) -> str:
@@ -270,8 +292,10 @@ def profile_md(doc: dict, top: int = 8) -> list[str]:
 def rendered(results: dict) -> dict:
     """{path: the text it must have}: README.md, docs/config.md and
     docs/performance.md."""
-    return {README: apply_blocks(README.read_text(), blocks(results)),
-            CONFIG_MD: config_doc.markdown(), PERFORMANCE_MD: performance_md()}
+    tuning = load_tuning()
+    return {README: apply_blocks(README.read_text(), blocks(results, tuning)),
+            CONFIG_MD: config_doc.markdown(), PERFORMANCE_MD: performance_md(),
+            TUNING_MD: tuning_md(tuning)}
 
 
 def results_text(results: dict) -> str:
@@ -304,9 +328,14 @@ def main(argv=None) -> int:
                    help="write nothing; exit 1 if the run's numbers differ from the file's")
     r = sub.add_parser("render", help="README blocks, docs/config.md and docs/performance.md from the files")
     r.add_argument("--check", action="store_true", help="write nothing; exit 1 on a difference")
+    t = sub.add_parser("tuning", help="docs/tuning.json and figures from tuning study folders")
+    t.add_argument("dirs", type=Path, nargs="+", metavar="DIR")
     args = p.parse_args(argv)
     if args.command == "collect":
         return _collect(args.run_dir, args.check)
+    if args.command == "tuning":
+        print(f"wrote {write_tuning(args.dirs)} and the figures")
+        return 0
     want = rendered(json.loads(RESULTS.read_text()))
     stale = [str(path) for path, text in want.items()
              if not path.exists() or path.read_text() != text]

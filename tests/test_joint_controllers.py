@@ -30,7 +30,7 @@ def test_sliding_law_without_robust_term_equals_ctc(seed):
     x, xd = rng.uniform(-1, 1, 16), rng.uniform(-1, 1, 16)
     ad = rng.uniform(-5, 5, 8)
     tau_ctc = _eval(make("joint", "ctc", plant, cfg), x, xd, ad)
-    for name in ("hosm", "hosm_fixed", "smc", "hosm_qc"):
+    for name in ("hosm", "hosm_fixed", "smc", "smc_adaptive", "hosm_qc"):
         tau = _eval(make("joint", name, plant, cfg), x, xd, ad)
         np.testing.assert_allclose(tau, tau_ctc, atol=1e-12)
 
@@ -54,7 +54,7 @@ def test_torque_is_inverse_dynamics_of_the_commanded_acceleration():
 
 
 @pytest.mark.parametrize("law", ["first_order", "super_twisting", "adaptive_super_twisting",
-                                 "quasi_continuous"])
+                                 "quasi_continuous", "adaptive_first_order"])
 def test_robust_term_opposes_the_sliding_variable(law):
     cfg = load_config()
     plant = make_controller_plant(cfg)
@@ -135,6 +135,34 @@ def test_adaptive_gain_rises_outside_the_boundary_and_falls_inside():
     expected = np.clip(L0 + dt * np.where(outside, up, -down), 1000.0, 1020.0)
     np.testing.assert_allclose(update.get_vector(1).get_value(), expected)
     np.testing.assert_allclose(update.get_vector(0).get_value(), -L0 * np.sign(s) * dt)
+
+
+def test_smc_adaptive_is_smc_with_the_adaptive_gain_as_its_amplitude():
+    """adaptive_first_order: w = -L sign(s), L moved by the same rule as HOSM's
+    (one update checked), and no integral state (z stays 0)."""
+    cfg = load_config()
+    plant = make_controller_plant(cfg)
+    dt, mu, up, down = 1e-3, 0.03, 3e4, 3e3
+    gains = JointHosmConfig(lam=20.0, k=40.0, alpha=100.0, adapt_boundary=mu,
+                            adapt_rate=up, adapt_decay=down, alpha_max=1e4)
+    ctrl = SlidingModeJointController(plant, gains, "adaptive_first_order", dt)
+    fixed = SlidingModeJointController(plant, gains, "first_order", dt, alpha=250.0)
+    ctx = ctrl.CreateDefaultContext()
+    L0 = np.full(8, 250.0)
+    ctx.SetDiscreteState(1, L0)
+    rng = np.random.default_rng(4)
+    x, xd, ad = rng.uniform(-1, 1, 16), rng.uniform(-1, 1, 16), rng.uniform(-5, 5, 8)
+    ctrl.get_input_port_estimated_state().FixValue(ctx, x)
+    ctrl.get_input_port_desired_state().FixValue(ctx, xd)
+    ctrl.get_input_port_desired_acceleration().FixValue(ctx, ad)
+    # at L = 250 everywhere it is the fixed-amplitude SMC at alpha = 250
+    np.testing.assert_allclose(ctrl.get_output_port_generalized_force().Eval(ctx),
+                               _eval(fixed, x, xd, ad), atol=1e-12)
+    s = (x[8:] - xd[8:]) + 20.0 * (x[:8] - xd[:8])
+    update = ctrl.EvalUniquePeriodicDiscreteUpdate(ctx)
+    expected = np.clip(L0 + dt * np.where(np.abs(s) > mu, up, -down), 100.0, 1e4)
+    np.testing.assert_allclose(update.get_vector(1).get_value(), expected)
+    np.testing.assert_array_equal(update.get_vector(0).get_value(), np.zeros(8))
 
 
 def test_no_gain_drives_an_actuator_past_its_effort_limit():

@@ -118,17 +118,14 @@ def _check_gp(source: str) -> None:
 
 def make_sampler(spec: TuneSpec):
     import optuna                         # heavy: only when a study runs
+    # The constraints reach the samplers through Trial.set_constraint (_tell).
     seed = spec.sweep.seed
-
-    def constraints(trial):
-        return trial.user_attrs.get("constraints", [])
-    cf = constraints if spec.constraints else None
     if spec.sampler == "random":
         return optuna.samplers.RandomSampler(seed=seed)
     if spec.sampler == "gp":
-        return optuna.samplers.GPSampler(seed=seed, constraints_func=cf)
+        return optuna.samplers.GPSampler(seed=seed)
     startup = max(1, min(10, spec.trials // 3))
-    return optuna.samplers.TPESampler(seed=seed, constant_liar=True, constraints_func=cf,
+    return optuna.samplers.TPESampler(seed=seed, constant_liar=True,
                                       n_startup_trials=startup)
 
 
@@ -190,9 +187,7 @@ class TrialLoop:
         return len(self.inflight)
 
     def _asked(self) -> int:
-        from optuna.trial import TrialState
-        states = (TrialState.COMPLETE, TrialState.FAIL, TrialState.RUNNING)
-        return len(self.study.get_trials(deepcopy=False, states=states))
+        return _asked_count(self.study)
 
     def _ask(self) -> None:
         trial = self.study.ask(distributions(self.plan.spec))
@@ -246,7 +241,8 @@ class TrialLoop:
         del self.inflight[number]
         rows = [run.rows[s.sample_id] for s in self.plan.samples]
         scores = trial_scores(self.plan.spec, rows)
-        run.trial.set_user_attr("constraints", scores["constraints"])
+        for c, v in zip(self.plan.spec.constraints, scores["constraints"]):
+            run.trial.set_constraint(c.name, v)
         run.trial.set_user_attr("scores", {k: v for k, v in scores.items()
                                            if k != "constraints"})
         if math.isnan(scores["objective"]):
@@ -283,6 +279,13 @@ def finished(pending, on_idle, poll_s: float = 0.05):
                 result, error = None, e
             fut.release()
             yield fut, result, error
+
+
+def _asked_count(study) -> int:
+    """Trials asked so far: told (complete or failed) or running."""
+    from optuna.trial import TrialState
+    states = (TrialState.COMPLETE, TrialState.FAIL, TrialState.RUNNING)
+    return len(study.get_trials(deepcopy=False, states=states))
 
 
 def _fail():
@@ -340,7 +343,7 @@ def run_tune(spec, out, options: TuneOptions = TuneOptions()) -> dict:
     if not o.quiet:
         print(f"tune {plan.spec.controller} on {plan.spec.sweep.experiment}: "
               f"{plan.spec.trials} trials x {len(plan.samples)} samples, "
-              f"{len(study.trials) - len(resumed)} done, {len(resumed)} resumed",
+              f"{_asked_count(study) - len(resumed)} done, {len(resumed)} resumed",
               file=sys.stderr, flush=True)
     try:
         with open_client(o.workers, o.scheduler, quiet=o.quiet) as client:

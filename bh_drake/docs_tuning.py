@@ -1,0 +1,146 @@
+"""The tuning studies a user reads, generated: docs/tuning.json (collected from
+the study folders ``bh-drake tune`` wrote), docs/tuning.md and the claims
+table's "tuned" column (``tuned_cell``).
+
+    python -m bh_drake.docs tuning DIR...     # each DIR a study's --out folder
+
+A study's entry keeps what a reader needs and nothing a rerun would change
+for another reason: the law, the budget, the tuned gains and the held-out
+success of the preset's gains and of best.yaml, with their Wilson intervals.
+"""
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+from . import report
+
+TUNING = Path("docs/tuning.json")
+TUNING_MD = Path("docs/tuning.md")
+TUNING_FIGURES = Path("docs/tuning")
+# The comparisons of the studies in sweeps/tune/: experiment -> laws, method first.
+COMPARISONS = {"joints": ("hosm", "hosm_fixed", "smc", "smc_adaptive", "ctc"),
+               "grasp": ("afim", "imc"), "manipulate": ("hosm", "ctc")}
+
+
+def v(x) -> str:
+    return report.format_value(x)
+
+
+def study_entry(summary: dict) -> dict:
+    h = summary.get("heldout") or {}
+    best = summary.get("best") or {}
+    return {"experiment": summary["experiment"], "controller": summary["controller"],
+            "objective": summary["objective"], "budget": summary["budget"],
+            "trials": summary["trials"], "trials_to_95": summary["trials_to_95"],
+            "default_gains": summary["default_gains"], "tuned_gains": best.get("gains"),
+            "tuning_score": best.get("objective"), "constraints": best.get("constraints"),
+            "heldout": {"seed": h.get("seed"), "samples": h.get("samples"),
+                        "default": h.get("default"), "tuned": h.get("tuned")}}
+
+
+def collect_tuning(dirs, docs: Path = Path("docs")) -> dict:
+    """{experiment/controller: entry} from each study folder's summary.json; the
+    history and Pareto figures copied into docs/tuning/."""
+    out = {}
+    figures = docs / TUNING_FIGURES.name
+    figures.mkdir(parents=True, exist_ok=True)
+    for d in map(Path, dirs):
+        summary = json.loads((d / "summary.json").read_text())
+        name = f"{summary['experiment']}_{summary['controller']}"
+        out[f"{summary['experiment']}/{summary['controller']}"] = study_entry(summary)
+        for fig in ("history", "pareto"):
+            src = d / "figures" / f"{fig}.png"
+            if src.exists():
+                shutil.copyfile(src, figures / f"{name}_{fig}.png")
+    return dict(sorted(out.items()))
+
+
+def rate(cell: dict | None) -> str:
+    """``k/n [lo, hi]`` of a held-out sweep."""
+    if not cell:
+        return "not run"
+    lo, hi = cell["interval"]
+    return f"{cell['successes']}/{cell['n']} [{lo:.2f}, {hi:.2f}]"
+
+
+def _entries(tuning: dict, experiment: str) -> dict:
+    return {law: tuning[f"{experiment}/{law}"] for law in COMPARISONS[experiment]
+            if f"{experiment}/{law}" in tuning}
+
+
+def separation(entries: dict, method: str) -> str:
+    """Whether the method's held-out interval lies above (below) every other
+    law's, or they overlap."""
+    cells = {law: e["heldout"]["tuned"] for law, e in entries.items() if e["heldout"]["tuned"]}
+    if method not in cells or len(cells) < 2:
+        return ""
+    lo, hi = cells[method]["interval"]
+    others = {law: c["interval"] for law, c in cells.items() if law != method}
+    if all(lo > o[1] for o in others.values()):
+        return f"{method} ahead of every tuned baseline"
+    behind = [law for law, o in others.items() if o[0] > hi]
+    if behind:
+        return f"{', '.join(behind)} ahead of {method}"
+    return f"{method} not separated from the tuned baselines (intervals overlap)"
+
+
+def tuned_cell(tuning: dict, experiment: str, method: str) -> str:
+    """The claims table's tuned column for one comparison."""
+    entries = _entries(tuning, experiment)
+    if not entries:
+        return f"not run (`sweeps/tune/{experiment}_*.yaml`)"
+    text = "; ".join(f"{law} {rate(e['heldout']['tuned'])}" for law, e in entries.items())
+    missing = [law for law in COMPARISONS[experiment] if law not in entries]
+    more = f"; not run: {', '.join(missing)}" if missing else ""
+    verdict = separation(entries, method)
+    return f"{text}{more}" + (f": {verdict}" if verdict else "")
+
+
+def _gains_text(gains: dict | None) -> str:
+    if not gains:
+        return "none feasible"
+    return ", ".join(f"`{k.split('.', 1)[1]}` {v(x)}" for k, x in gains.items())
+
+
+def tuning_md(tuning: dict) -> str:
+    out = ["# Tuning studies", "",
+           "Generated from `docs/tuning.json` by `python -m bh_drake.docs render`; the file is "
+           "collected from the study folders by `python -m bh_drake.docs tuning DIR...`. Each "
+           "law of a comparison is tuned by `bh-drake tune sweeps/tune/EXPERIMENT_LAW.yaml` on "
+           "the same budget (trials x draws) and the same draws of the uncertainty, then its "
+           "preset's gains and its `best.yaml` are run on fresh draws (another seed): the "
+           "held-out success rates below, with Wilson 95 % intervals, are the result; the "
+           "tuning score is not.", ""]
+    for experiment, laws in COMPARISONS.items():
+        entries = _entries(tuning, experiment)
+        out += [f"## {experiment}", ""]
+        if not entries:
+            out += [f"Not run yet: `sweeps/tune/{experiment}_*.yaml`.", ""]
+            continue
+        out += ["| law | budget (trials x draws) | held-out success, preset's gains | "
+                "held-out success, tuned | trials to 95 % of the best | tuned gains |",
+                "|---|---|---|---|---|---|"]
+        for law, e in entries.items():
+            b = e["budget"]
+            out.append(f"| `{law}` | {b['trials']} x {b['samples']} | "
+                       f"{rate(e['heldout']['default'])} | {rate(e['heldout']['tuned'])} | "
+                       f"{v(e['trials_to_95'])} | {_gains_text(e['tuned_gains'])} |")
+        verdict = separation(entries, laws[0])
+        out += ["", f"Held out on {next(iter(entries.values()))['heldout']['samples']} draws "
+                f"(seed {next(iter(entries.values()))['heldout']['seed']})"
+                + (f": {verdict}." if verdict else "."), ""]
+        out += [f"![{experiment} {law}](tuning/{experiment}_{law}_history.png)"
+                for law in entries if (TUNING_FIGURES / f"{experiment}_{law}_history.png").exists()]
+        out.append("")
+    return "\n".join(out)
+
+
+def load_tuning(path: Path = TUNING) -> dict:
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def write_tuning(dirs) -> Path:
+    TUNING.write_text(json.dumps(collect_tuning(dirs), indent=1, sort_keys=True) + "\n")
+    return TUNING

@@ -1,0 +1,202 @@
+"""bh-drake tune: bad specs refused before anything runs, a trial the config
+refuses is a failed trial, the same spec and seed give the same trials one at
+a time, a killed driver resumes with no trial lost or run twice, and the
+report is rebuilt from the files alone."""
+import copy
+import json
+import math
+import subprocess
+import time
+
+import pandas as pd
+import pytest
+from sweep_util import (
+    ROOT,
+    SHORT_BASE,
+    bh_drake,
+    descendants,
+    kill_leftovers,
+    subprocess_env,
+    wait_gone,
+    write_spec,
+)
+
+from bh_drake.cli import main
+from bh_drake.tune.files import load_trials, read_rows
+from bh_drake.tune.objective import constraint_values, statistic, trials_to_fraction
+from bh_drake.tune.plots import pareto_front
+from bh_drake.tune.spec import Constraint
+
+SPEC = {"experiment": "joints", "samples": 3, "seed": 5, "base": dict(SHORT_BASE),
+        "parameters": {"uncertainty.mass_scale": {"uniform": [0.8, 1.5]},
+                       "disturbance.frequency": {"uniform": [0.5, 5.0]}},
+        "success": {"final_error_rad": {"max": 2.0e-2}},
+        "tune": {"controller": "smc",
+                 "gains": {"joint_hosm.alpha": {"loguniform": [10.0, 1.0e4]},
+                           "joint_hosm.lam": {"uniform": [5.0, 60.0]}},
+                 "objective": "success_lower_bound",
+                 "constraints": {"torque_tv": {"p95": {"max": 3000.0}}},
+                 "trials": 4, "sampler": "random"}}
+
+
+def _spec(**tune_changes) -> dict:
+    spec = copy.deepcopy(SPEC)
+    spec["tune"].update(tune_changes)
+    return spec
+
+
+def _tune(tmp_path, spec, name="out", *extra):
+    path = write_spec(tmp_path / f"{name}.yaml", spec)
+    out = tmp_path / name
+    return main(["tune", str(path), "--out", str(out), "--quiet", *map(str, extra)]), out
+
+
+@pytest.mark.parametrize("change, needle", [
+    ({"gains": {"joint_hosm.no_such_gain": {"uniform": [1.0, 2.0]}}},
+     "tune gains joint_hosm.no_such_gain: unknown config key"),
+    ({"gains": {"joint_hosm.alpha": {"uniform": [5.0, 5.0]}}},
+     "tune gains joint_hosm.alpha uniform: [5.0, 5.0] is an empty range"),
+    ({"objective": {"metric": "force_ss_error_n", "stat": "mean", "goal": "minimize"}},
+     "tune objective metric: 'force_ss_error_n' is not a metric of this experiment"),
+    ({"constraints": {"torque_tv": {"p99": {"max": 10.0}}}},
+     "tune constraints torque_tv: unknown statistic 'p99'"),
+    ({"sampler": "cmaes"}, "tune sampler: 'cmaes' (allowed: tpe, gp, random)"),
+    ({"controller": "nope"}, "tune controller: 'nope'"),
+])
+def test_a_bad_spec_exits_2_with_one_line_before_anything_runs(tmp_path, capsys, change,
+                                                                needle):
+    start = time.perf_counter()
+    code, out = _tune(tmp_path, _spec(**change))
+    err = capsys.readouterr().err
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and needle in err, err
+    assert not out.exists()                      # nothing was written, nothing ran
+    assert time.perf_counter() - start < 20      # refused, not simulated
+
+
+def test_a_trial_the_config_refuses_is_a_failed_trial_with_its_message(tmp_path):
+    gains = {"joint_hosm.lam": {"uniform": [-40.0, 40.0]}}
+    code, out = _tune(tmp_path, _spec(gains=gains, trials=5, constraints={}), "out",
+                      "--workers", 1)
+    assert code == 0
+    trials = pd.read_parquet(out / "trials.parquet")
+    failed, complete = trials[trials.state == "FAIL"], trials[trials.state == "COMPLETE"]
+    assert len(trials) == 5 and len(failed) >= 1 and len(complete) >= 1, trials
+    assert (failed["joint_hosm.lam"] <= 0).all() and (complete["joint_hosm.lam"] > 0).all()
+    assert failed.message.str.contains("joint_hosm.lam").all()
+    rows = read_rows(out)
+    assert set(rows) == set(complete.trial)      # a failed trial ran no sample
+
+
+def test_the_same_spec_and_seed_give_the_same_trials_one_at_a_time(tmp_path):
+    code_a, a = _tune(tmp_path, SPEC, "a", "--workers", 1)
+    code_b, b = _tune(tmp_path, SPEC, "b", "--workers", 1)
+    assert code_a == code_b == 0
+    ta, tb = pd.read_parquet(a / "trials.parquet"), pd.read_parquet(b / "trials.parquet")
+    pd.testing.assert_frame_equal(ta, tb)
+    assert len(ta) == SPEC["tune"]["trials"] and (ta.state == "COMPLETE").all()
+    # trial 0 is the preset's own gains (they lie in the ranges)
+    assert ta.loc[0, "joint_hosm.alpha"] == 3000.0 and ta.loc[0, "joint_hosm.lam"] == 20.0
+    # every trial ran the same draws: the sampled parameters agree across trials
+    rows = read_rows(a)
+    draws = {t: sorted((s, r["uncertainty.mass_scale"]) for s, r in by.items())
+             for t, by in rows.items()}
+    assert len({tuple(d) for d in draws.values()}) == 1
+    summary = json.loads((a / "summary.json").read_text())
+    best = summary["best"]
+    assert best is not None
+    assert best["objective"] == ta[ta.feasible].objective.max()
+    lo, hi = best["interval"]
+    assert lo <= best["success_rate"] <= hi
+    assert {"history.png", "gains.png", "pareto.png"} <= \
+        {p.name for p in (a / "figures").iterdir()}
+
+
+def test_the_report_is_rebuilt_from_the_files_alone(tmp_path, capsys):
+    code, out = _tune(tmp_path, SPEC, "out", "--workers", 1)
+    assert code == 0
+    before = {n: (out / n).read_bytes() for n in ("summary.json", "best.yaml")}
+    trials = pd.read_parquet(out / "trials.parquet")
+    for n in ("summary.json", "best.yaml", "trials.parquet"):
+        (out / n).unlink()
+    for p in (out / "figures").iterdir():
+        p.unlink()
+    assert main(["tune-report", str(out)]) == 0
+    assert {n: (out / n).read_bytes() for n in before} == before
+    pd.testing.assert_frame_equal(pd.read_parquet(out / "trials.parquet"), trials)
+    assert (out / "figures" / "history.png").is_file()
+    # best.yaml is a preset: the tuned gains are what --config DIR/best.yaml loads
+    from bh_drake.load import load_config
+    best = json.loads(before["summary.json"])["best"]["gains"]
+    cfg = load_config(str(out / "best.yaml"))
+    assert cfg.joint_hosm.alpha == best["joint_hosm.alpha"]
+    assert cfg.joint_hosm.lam == best["joint_hosm.lam"]
+
+
+def _wait_for_a_complete_trial(proc, out, timeout_s: float = 180.0) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and proc.poll() is None:
+        if (out / "journal.log").is_file() and \
+                any(t.state.name == "COMPLETE" for t in load_trials(out)):
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_a_killed_driver_resumes_with_no_trial_lost_or_run_twice(tmp_path):
+    spec = _spec(trials=6)
+    spec["samples"] = 4
+    path = write_spec(tmp_path / "s.yaml", spec)
+    out = tmp_path / "out"
+    proc = subprocess.Popen(bh_drake("tune", path, "--out", out, "--workers", 2, "--quiet"),
+                            cwd=ROOT, env=subprocess_env(), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)
+    tree = []
+    try:
+        assert _wait_for_a_complete_trial(proc, out), \
+            proc.stderr.read() if proc.poll() is not None else "no trial completed"
+        tree = [proc.pid] + descendants(proc.pid)
+        proc.kill()                                    # SIGKILL: no cleanup at all
+        proc.wait(30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(30)
+        kill_leftovers(wait_gone(tree, 30))
+    before = {t.number: (t.state.name, t.params) for t in load_trials(out)}
+    rows_before = read_rows(out)
+    assert 1 <= sum(s == "COMPLETE" for s, _ in before.values()) < 6, before
+
+    p = subprocess.run(bh_drake("tune", "--out", out, "--resume", "--workers", 2, "--quiet"),
+                       cwd=ROOT, env=subprocess_env(), capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    after = load_trials(out)
+    assert [t.number for t in after] == list(range(6))            # none lost, none extra
+    assert all(t.state.name == "COMPLETE" for t in after)
+    for t in after:                                # a resumed trial kept its gains
+        if t.number in before:
+            assert t.params == before[t.number][1]
+    parts = pd.concat([pd.read_parquet(f) for f in sorted((out / "results").glob("*.parquet"))])
+    assert len(parts) == 6 * 4 and not parts.duplicated(["trial", "sample_id"]).any()
+    rows = read_rows(out)
+    for t, by in rows_before.items():               # rows from before the kill unchanged
+        for sid, row in by.items():
+            assert rows[t][sid]["final_error_rad"] == row["final_error_rad"]
+
+
+def test_statistics_and_constraints_by_hand():
+    v = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, math.nan]
+    assert statistic(v, "mean") == 6.0 and statistic(v, "median") == 6.0
+    assert statistic(v, "cvar90") == 10.5          # the worst 10 % of 11: two values
+    assert statistic(v, "cvar90", worst_high=False) == 1.5
+    assert math.isnan(statistic([math.nan], "p95"))
+    rows = [{"status": "ok", "torque_tv": x} for x in (100.0, 200.0, 300.0)] + \
+        [{"status": "error", "torque_tv": 1e9}]     # a failed run's metric is not counted
+    c = [Constraint("torque_tv", "mean", "max", 150.0), Constraint("torque_tv", "median",
+                                                                   "min", 250.0)]
+    assert constraint_values(c, rows) == [50.0, 50.0]
+    assert trials_to_fraction([0.1, None, 0.5, 0.96, 1.0], "maximize") == 4
+    assert trials_to_fraction([5.0, 1.02, 1.0], "minimize") == 2
+    assert sorted(pareto_front([(1.0, 0.5), (2.0, 0.9), (3.0, 0.8), (0.5, 0.1)],
+                               "maximize")) == [0, 1, 3]
