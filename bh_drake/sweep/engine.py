@@ -33,10 +33,12 @@ def submit_runs(client, experiment: str, runs: list[tuple[int, str, dict]],
 def finished(futures, on_idle=None, poll_s: float = 0.05):
     """Yields (future, result, error) as ``futures`` finish, in completion
     order; ``error`` is the exception (e.g. KilledWorker) or None. Each future
-    is released once yielded. ``on_idle()`` is called while none is ready."""
+    is released once yielded. ``on_idle()`` is called while none is ready.
+    ``futures`` may be a distributed ``as_completed`` that grows while it is
+    read (a tune adds each new trial's futures to it)."""
     # distributed is a heavy import, only a running sweep needs it.
     from distributed import as_completed
-    pending = as_completed(list(futures))
+    pending = futures if isinstance(futures, as_completed) else as_completed(list(futures))
     while not pending.is_empty():
         batch = pending.next_batch(block=False) if pending.has_ready() else []
         if not batch:

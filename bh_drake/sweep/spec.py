@@ -114,8 +114,8 @@ class Spec:
         return doc
 
 
-def load_spec(path) -> Spec:
-    """The checked Spec of a YAML file (SpecError if it is missing or bad)."""
+def read_spec_yaml(path):
+    """A spec file's YAML document (SpecError if it is missing or not YAML)."""
     import yaml                           # PyYAML's line numbers; only for specs
     path = Path(path)
     try:
@@ -123,12 +123,16 @@ def load_spec(path) -> Spec:
     except OSError as e:
         raise SpecError(f"{path}: cannot read the spec ({e.strerror})") from None
     try:
-        data = yaml.safe_load(text)
+        return yaml.safe_load(text)
     except yaml.YAMLError as e:
         where = getattr(e, "problem_mark", None)
         at = f" at line {where.line + 1}" if where is not None else ""
         raise SpecError(f"{path}: not valid YAML{at}") from None
-    return parse_spec(data, str(path))
+
+
+def load_spec(path) -> Spec:
+    """The checked Spec of a YAML file (SpecError if it is missing or bad)."""
+    return parse_spec(read_spec_yaml(path), str(path))
 
 
 def dump_spec(spec: Spec, path) -> None:

@@ -16,7 +16,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..sweep.results import part_paths, schema
-from ..sweep.spec import SpecError
+from ..sweep.spec import read_spec_yaml
 from .spec import TuneSpec, parse_tune_spec
 
 SPEC_FILE = "spec.yaml"
@@ -28,17 +28,7 @@ HELDOUT = "heldout"
 
 def load_tune_spec(path) -> TuneSpec:
     """The checked TuneSpec of a YAML file (SpecError if it is missing or bad)."""
-    import yaml                           # PyYAML's line numbers; only for specs
-    path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as e:
-        raise SpecError(f"{path}: cannot read the spec ({e.strerror})") from None
-    except yaml.YAMLError as e:
-        where = getattr(e, "problem_mark", None)
-        at = f" at line {where.line + 1}" if where is not None else ""
-        raise SpecError(f"{path}: not valid YAML{at}") from None
-    return parse_tune_spec(data, str(path))
+    return parse_tune_spec(read_spec_yaml(path), str(path))
 
 
 def dump_tune_spec(spec: TuneSpec, path) -> None:

@@ -296,13 +296,13 @@ def check_tune_config(spec: TuneSpec, source: str) -> None:
     field): SpecError naming it otherwise. A value the config refuses is a
     trial's failure, not the spec's."""
     for g in spec.gains:
-        node, parent = Config(), None
+        node = Config()
         for part in g.key.split("."):
             if not hasattr(node, part) or part.startswith("_"):
                 raise SpecError(f"{source}: tune gains {g.key}: unknown config key "
                                 "(allowed: a dotted key of bh_drake.config.Config, "
                                 "docs/config.md)")
-            parent, node = node, getattr(node, part)
+            node = getattr(node, part)
         numeric = isinstance(node, (int, float)) and not isinstance(node, bool)
         if g.kind != "choice" and not numeric:
             raise SpecError(f"{source}: tune gains {g.key}: {type(node).__name__} "

@@ -15,16 +15,15 @@ for new ones: no trial is lost, none is run twice.
 """
 from __future__ import annotations
 
-import asyncio
 import math
 import sys
-import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..config import ConfigError, to_dict
 from ..load import load_config
 from ..parallel import open_client, token_of
+from ..sweep.engine import finished
 from ..sweep.results import PartWriter, crashed_outcome, make_row
 from ..sweep.run import SweepOptions, run_sweep
 from ..sweep.sampling import (check_controllers, check_spec_config, draw_samples, format_value,
@@ -260,25 +259,6 @@ class TrialLoop:
         if not self.quiet:
             print(f"trial {number} (of 0-{self.plan.spec.trials - 1}): {text}", file=sys.stderr,
                   flush=True)
-
-
-def finished(pending, on_idle, poll_s: float = 0.05):
-    """(future, result, error) as the futures of ``pending`` (a distributed
-    ``as_completed`` that grows while it is read) finish; each is released
-    once yielded. ``on_idle()`` is called while none is ready."""
-    while not pending.is_empty():
-        batch = pending.next_batch(block=False) if pending.has_ready() else []
-        if not batch:
-            on_idle()
-            time.sleep(poll_s)
-            continue
-        for fut in batch:
-            try:
-                result, error = fut.result(), None
-            except (Exception, asyncio.CancelledError) as e:
-                result, error = None, e
-            fut.release()
-            yield fut, result, error
 
 
 def _asked_count(study) -> int:
