@@ -25,7 +25,8 @@ from bh_drake.cli import main
 from bh_drake.tune.files import load_trials, read_rows
 from bh_drake.tune.objective import constraint_values, statistic, trials_to_fraction
 from bh_drake.tune.plots import pareto_front
-from bh_drake.tune.spec import Constraint
+from bh_drake.tune.report import best_record
+from bh_drake.tune.spec import Constraint, parse_tune_spec
 
 SPEC = {"experiment": "joints", "samples": 3, "seed": 5, "base": dict(SHORT_BASE),
         "parameters": {"uncertainty.mass_scale": {"uniform": [0.8, 1.5]},
@@ -200,3 +201,15 @@ def test_statistics_and_constraints_by_hand():
     assert trials_to_fraction([5.0, 1.02, 1.0], "minimize") == 2
     assert sorted(pareto_front([(1.0, 0.5), (2.0, 0.9), (3.0, 0.8), (0.5, 0.1)],
                                "maximize")) == [0, 1, 3]
+
+
+def test_a_tie_goes_to_the_most_margin_then_the_first_trial():
+    spec = parse_tune_spec(copy.deepcopy(SPEC))        # torque_tv p95 at most 3000
+    def rec(n, objective, tv, feasible=True):
+        return {"trial": n, "state": "COMPLETE", "objective": objective, "feasible": feasible,
+                "constraint:torque_tv:p95": tv}
+    records = [rec(0, 0.7, 2900.0), rec(1, 0.7, 100.0), rec(2, 0.7, 100.0),
+               rec(3, 0.9, 4000.0, feasible=False), rec(4, 0.5, 1.0)]
+    assert best_record(spec, records)["trial"] == 1
+    records.append(rec(5, 0.75, 2999.0))
+    assert best_record(spec, records)["trial"] == 5     # a better objective wins outright

@@ -61,14 +61,26 @@ def _score_columns(spec, scores) -> dict:
     return cols
 
 
+def _margin(spec, r) -> float:
+    """The trial's smallest relative margin to its constraints' bounds (inf without any)."""
+    margins = [(c.value - r[f"constraint:{c.name}"] if c.bound == "max"
+                else r[f"constraint:{c.name}"] - c.value) / max(abs(c.value), 1e-300)
+               for c in spec.constraints]
+    return min(margins, default=math.inf)
+
+
 def best_record(spec, records) -> dict | None:
-    """The feasible complete trial with the best objective (the first of ties)."""
+    """The feasible complete trial with the best objective. A success rate ties
+    often (every draw a success); a tie goes to the trial with the most margin
+    to its constraints (the least chattering under a torque-TV bound), then to
+    the lowest trial number."""
     goal = spec.objective.goal if spec.objective.kind == "metric" else "maximize"
     best = None
     for r in records:
         if r["state"] != "COMPLETE" or not r["feasible"] or math.isnan(r["objective"]):
             continue
-        if best is None or is_better(r["objective"], best["objective"], goal):
+        if best is None or is_better(r["objective"], best["objective"], goal) or \
+                (r["objective"] == best["objective"] and _margin(spec, r) > _margin(spec, best)):
             best = r
     return best
 
@@ -92,7 +104,9 @@ def _heldout(out: Path, spec) -> dict | None:
     doc = {"seed": spec.heldout.seed, "samples": spec.heldout.samples}
     for name in ("default", "tuned"):
         where = out / HELDOUT / name
-        if not (where / SPEC_FILE).is_file():
+        stale = name == "tuned" and (not (out / BEST).is_file() or not (where / BEST).is_file()
+                                     or (where / BEST).read_text() != (out / BEST).read_text())
+        if not (where / SPEC_FILE).is_file() or stale:    # none, or of another best
             doc[name] = None
             continue
         df = load_results(where)

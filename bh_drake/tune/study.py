@@ -16,6 +16,7 @@ for new ones: no trial is lost, none is run twice.
 from __future__ import annotations
 
 import math
+import shutil
 import sys
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -341,12 +342,26 @@ def run_tune(spec, out, options: TuneOptions = TuneOptions()) -> dict:
     return summary
 
 
+def _snapshot_best(out: Path) -> str:
+    """DIR/heldout/tuned/best.yaml, a copy of the best.yaml its rows are of
+    (the path its sweep's spec names). A study that went on since has another
+    best: the held-out rows of the old one are removed, not resumed."""
+    text = (out / BEST).read_text()
+    where = out / HELDOUT / "tuned"
+    snapshot = where / BEST
+    if where.exists() and (not snapshot.is_file() or snapshot.read_text() != text):
+        shutil.rmtree(where)
+    where.mkdir(parents=True, exist_ok=True)
+    snapshot.write_text(text)
+    return str(snapshot.resolve())
+
+
 def run_heldout(plan: TunePlan, o: TuneOptions) -> None:
     """The default and the tuned gains on fresh draws (tune.heldout's seed and
     samples): two sweeps, DIR/heldout/default and DIR/heldout/tuned."""
     h = plan.spec.heldout
     sweep = replace(plan.spec.sweep, seed=h.seed, samples=h.samples)
-    best = str((plan.out / BEST).resolve())
+    best = _snapshot_best(plan.out)
     for name, config in (("default", sweep.config), ("tuned", best)):
         where = plan.out / HELDOUT / name
         run_sweep(replace(sweep, config=config), where,
