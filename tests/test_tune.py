@@ -213,3 +213,24 @@ def test_a_tie_goes_to_the_most_margin_then_the_first_trial():
     assert best_record(spec, records)["trial"] == 1
     records.append(rec(5, 0.75, 2999.0))
     assert best_record(spec, records)["trial"] == 5     # a better objective wins outright
+
+
+def test_held_out_rates_of_the_preset_and_of_the_tuned_gains(tmp_path):
+    """One trial is the preset's gains: its held-out rows serve as the tuned
+    ones (no second sweep); with more trials best.yaml's gains get their own."""
+    spec = _spec(trials=1, constraints={}, heldout={"seed": 11, "samples": 2})
+    code, out = _tune(tmp_path, spec, "one", "--workers", 1)
+    assert code == 0
+    h = json.loads((out / "summary.json").read_text())["heldout"]
+    assert h["tuned"] == {**h["default"], "same_as_default": True} and h["default"]["n"] == 2
+    assert not (out / "heldout" / "tuned").exists()
+    code, out = _tune(tmp_path, _spec(trials=3, heldout={"seed": 11, "samples": 2}), "three",
+                      "--workers", 1)
+    summary = json.loads((out / "summary.json").read_text())
+    assert code == 0 and summary["best"]["trial"] != 0, summary["best"]
+    tuned = pd.read_parquet(out / "heldout" / "tuned" / "results")
+    default = pd.read_parquet(out / "heldout" / "default" / "results")
+    assert list(tuned.sample_id) == list(default.sample_id) == [0, 1]      # the same draws
+    assert (tuned["uncertainty.mass_scale"] == default["uncertainty.mass_scale"]).all()
+    assert summary["heldout"]["tuned"]["n"] == 2 and "same_as_default" not in \
+        summary["heldout"]["tuned"]

@@ -98,11 +98,23 @@ def best_preset(spec, record) -> str:
     return head + yaml_dump_typed(cfg, defaults=Config())
 
 
-def _heldout(out: Path, spec) -> dict | None:
+def is_default(summary: dict) -> bool:
+    """Whether the best trial's gains are the preset's own (trial 0's)."""
+    best = summary.get("best")
+    return best is not None and best["gains"] == summary["default_gains"]
+
+
+def _heldout(out: Path, spec, same: bool) -> dict | None:
+    """The held-out sweeps' success counts and intervals; with ``same`` (the
+    best gains are the preset's) the default's rows are the tuned ones too."""
     if spec.heldout is None:
         return None
     doc = {"seed": spec.heldout.seed, "samples": spec.heldout.samples}
     for name in ("default", "tuned"):
+        if name == "tuned" and same:
+            doc[name] = None if doc["default"] is None else {**doc["default"],
+                                                             "same_as_default": True}
+            continue
         where = out / HELDOUT / name
         stale = name == "tuned" and (not (out / BEST).is_file() or not (where / BEST).is_file()
                                      or (where / BEST).read_text() != (out / BEST).read_text())
@@ -156,7 +168,7 @@ def build_tune_report(out) -> dict:
     if best is not None:
         (out / BEST).write_text(best_preset(spec, best))
     doc = _summary(spec, records, best)
-    doc["heldout"] = _heldout(out, spec)
+    doc["heldout"] = _heldout(out, spec, is_default(doc))
     (out / SUMMARY).write_text(json.dumps(doc, indent=2, allow_nan=False, default=_json) + "\n")
     figures = out / "figures"
     figures.mkdir(exist_ok=True)

@@ -34,7 +34,7 @@ from ..sweep.task import run_task, versions
 from .files import (BEST, HELDOUT, JOURNAL, SPEC_FILE, STUDY_NAME, dump_tune_spec,
                     load_tune_spec, open_storage, read_rows, row_schema)
 from .objective import trial_scores
-from .report import build_tune_report, default_gains
+from .report import build_tune_report, default_gains, is_default
 from .spec import TuneSpec, check_tune_config, parse_tune_spec
 
 
@@ -337,7 +337,7 @@ def run_tune(spec, out, options: TuneOptions = TuneOptions()) -> dict:
         summary["unfinished_trials"] = unfinished
         return summary
     if o.heldout and plan.spec.heldout is not None and summary.get("best"):
-        run_heldout(plan, o)
+        run_heldout(plan, o, tuned=not is_default(summary))
         summary = build_tune_report(plan.out)
     return summary
 
@@ -356,13 +356,14 @@ def _snapshot_best(out: Path) -> str:
     return str(snapshot.resolve())
 
 
-def run_heldout(plan: TunePlan, o: TuneOptions) -> None:
+def run_heldout(plan: TunePlan, o: TuneOptions, tuned: bool = True) -> None:
     """The default and the tuned gains on fresh draws (tune.heldout's seed and
-    samples): two sweeps, DIR/heldout/default and DIR/heldout/tuned."""
+    samples): two sweeps, DIR/heldout/default and DIR/heldout/tuned; only the
+    first when the best gains are the preset's (``tuned`` False)."""
     h = plan.spec.heldout
     sweep = replace(plan.spec.sweep, seed=h.seed, samples=h.samples)
-    best = _snapshot_best(plan.out)
-    for name, config in (("default", sweep.config), ("tuned", best)):
+    runs = [("default", sweep.config)] + ([("tuned", _snapshot_best(plan.out))] if tuned else [])
+    for name, config in runs:
         where = plan.out / HELDOUT / name
         run_sweep(replace(sweep, config=config), where,
                   SweepOptions(workers=o.workers, scheduler=o.scheduler,
