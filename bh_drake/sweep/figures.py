@@ -35,6 +35,10 @@ PARAMETER_UNITS = {
     "object.resolution_hint": "m", "uncertainty.mass_scale": "x true mass",
     "disturbance.amplitude": "N m", "disturbance.frequency": "Hz",
     "joint_hosm.lam": "1/s", "joint_hosm.k": "1/s", "joint_hosm.alpha": "rad/s^2",
+    # The adaptation's units for the super-twisting (for smc_adaptive one power of s less).
+    "joint_hosm.adapt_boundary": "rad/s", "joint_hosm.adapt_rate": "rad/s^4",
+    "joint_hosm.adapt_decay": "rad/s^4", "joint_hosm.alpha_max": "rad/s^3",
+    "afim.kp0": "-", "afim.alpha1": "1/s", "afim.alpha2": "-",
     "joints.ramp_time": "s", "grasp.desired_force": "N", "grasp.pregrasp_gap": "m",
     "grasp.approach_time": "s", "grasp.settle_time": "s", "grasp.hold_time": "s",
     "grasp.stiffness_scale": "x true stiffness", "grasp.drop_distance": "m",

@@ -120,6 +120,9 @@ def plot_pareto(spec, records, path: Path) -> Path:
     if front:
         ax.plot(*np.asarray(front).T, "-s", color="tab:red", label="non-dominated")
     ax.axvline(c.value, color="k", ls="--", lw=1, label=f"constraint: {c.bound} {c.value:g}")
+    xs = [p[0] for p in pts if p[0] > 0]
+    if xs and min(xs) > 0 and max(xs) / min(xs) > 100:   # chattering spans decades
+        ax.set_xscale("log")
     ax.set_xlabel(f"{c.stat} of {metric_label(c.metric)}")
     ax.set_ylabel(_objective_label(spec))
     ax.set_title(f"tune {spec.controller}: objective against {c.metric}")
