@@ -22,10 +22,13 @@ tune:
     joint_hosm.lam: {uniform: [2.0, 100.0]}
     joint_hosm.k: {uniform: [5.0, 200.0]}
     joint_hosm.alpha: {loguniform: [1.0, 1.0e+4]}
+    # Its L is an amplitude (rad/s^2, rates rad/s^3), not an integral gain: the
+    # ceiling spans the amplitude's own range (a ceiling from 100 up, as for HOSM,
+    # left it no point under the torque-TV bound).
     joint_hosm.adapt_boundary: {loguniform: [0.003, 0.3]}
-    joint_hosm.adapt_rate: {loguniform: [3.0e+2, 3.0e+5]}
-    joint_hosm.adapt_decay: {loguniform: [3.0e+1, 3.0e+4]}
-    joint_hosm.alpha_max: {loguniform: [1.0e+2, 3.0e+5]}
+    joint_hosm.adapt_rate: {loguniform: [10.0, 1.0e+5]}
+    joint_hosm.adapt_decay: {loguniform: [1.0, 1.0e+4]}
+    joint_hosm.alpha_max: {loguniform: [1.0, 1.0e+4]}
   objective: success_lower_bound
   constraints:
     torque_tv: {p95: {max: 500.0}}
