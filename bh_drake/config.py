@@ -128,6 +128,8 @@ class JointHosmConfig:
     adapt_rate: float = 3e4                 # rad/s^4, dL/dt outside the layer
     adapt_decay: float = 3e3                # rad/s^4, -dL/dt inside the layer
     alpha_max: float = 3e4                  # rad/s^3, ceiling of L
+    # 1/s, ctc_integral's third pole -c (its integral term; ctc is c = 0).
+    integral_pole: float = 5.0
 
 
 # The studies joints.studies may name, and the sweep spec (sweeps/) each runs.

@@ -20,7 +20,7 @@ TUNING = Path("docs/tuning.json")
 TUNING_MD = Path("docs/tuning.md")
 TUNING_FIGURES = Path("docs/tuning")
 # The comparisons of the studies in sweeps/tune/: experiment -> laws, method first.
-COMPARISONS = {"joints": ("hosm", "hosm_fixed", "smc", "smc_adaptive", "ctc"),
+COMPARISONS = {"joints": ("hosm", "hosm_fixed", "smc", "smc_adaptive", "ctc", "ctc_integral"),
                "grasp": ("afim", "imc"), "manipulate": ("hosm", "ctc")}
 
 

@@ -78,6 +78,7 @@ class ControllerEntry:
     description: str
     color: str = "k"
     linestyle: str = "-"
+    one_actuator_per_joint: bool = False   # only on a hand without an actuator map
 
 
 def _sliding(law: str | None, alpha: float | None = None):
@@ -102,6 +103,20 @@ def _computed_torque(controller_plant, cfg: Config, setup=None):
     return InverseDynamicsController(
         controller_plant, kp=np.full(n, h.lam * h.k), ki=np.zeros(n),
         kd=np.full(n, h.lam + h.k), has_reference_acceleration=True)
+
+
+def _computed_torque_integral(controller_plant, cfg: Config, setup=None):
+    """Drake's InverseDynamicsController with its integral term: the error
+    dynamics e''' + kd e'' + kp e' + ki e = 0 (e' = de/dt) have the poles -lam, -k
+    and -c (c = joint_hosm.integral_pole): kd = lam + k + c, kp = lam k + c (lam
+    + k), ki = c lam k. The baseline that has an integral, as the super-twisting's
+    z is, and no robust term; with c = 0 it is ``ctc``."""
+    h = cfg.joint_hosm
+    lam, k, c = h.lam, h.k, h.integral_pole
+    n = controller_plant.num_velocities()
+    return InverseDynamicsController(
+        controller_plant, kp=np.full(n, lam * k + c * (lam + k)), ki=np.full(n, c * lam * k),
+        kd=np.full(n, lam + k + c), has_reference_acceleration=True)
 
 
 def _afim(controller_plant, cfg: Config, setup: GraspSetup):
@@ -148,6 +163,9 @@ REGISTRY: dict[str, dict[str, ControllerEntry]] = {
          "first-order sliding mode with HOSM's gain adaptation", "sienna", "-."),
         ("ctc", _computed_torque, "CTC",
          "computed torque with the same poles, no robust term", "tab:red", "--"),
+        ("ctc_integral", _computed_torque_integral, "CTC (integral)",
+         "computed torque with an integral term: poles -lam, -k, -integral_pole",
+         "darkred", ":", True),
     ]),
     "grasp": _entries("grasp", [
         ("afim", _afim, "AFIM", "adaptive X_d (eq. 36-37) into the impedance filter",
@@ -274,7 +292,10 @@ def check(cfg: Config, space: str, setup: GraspSetup | None = None) -> None:
         raise ConfigError(SPACES[space], listed, "a non-empty list")
     dotted = [n for n in listed if is_dotted(n)]
     for n in listed:
-        entry(space, n)
+        if entry(space, n).one_actuator_per_joint and hand_of(cfg).actuator_map() is not None:
+            direct = [m for m, e in REGISTRY[space].items() if not e.one_actuator_per_joint]
+            raise ConfigError(SPACES[space], n, f"one of {', '.join(direct)} on this hand "
+                              f"({n} needs one actuator per joint; its motors have none)")
     if dotted:
         plant = make_controller_plant(cfg)
         for n in dotted:

@@ -96,7 +96,7 @@ def _check_joints(cfg: Config) -> None:
     positive("joint_hosm.k", h.k, True)
     positive("joint_hosm.alpha", h.alpha, True)
     positive("joint_hosm.adapt_boundary", h.adapt_boundary)
-    for name in ("adapt_rate", "adapt_decay", "alpha_max"):
+    for name in ("adapt_rate", "adapt_decay", "alpha_max", "integral_pole"):
         positive(f"joint_hosm.{name}", getattr(h, name), True)
 
     j = cfg.joints

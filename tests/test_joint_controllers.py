@@ -35,6 +35,36 @@ def test_sliding_law_without_robust_term_equals_ctc(seed):
         np.testing.assert_allclose(tau, tau_ctc, atol=1e-12)
 
 
+def test_ctc_integral_has_the_poles_lam_k_and_the_integral_pole():
+    """kd = lam + k + c, kp = lam k + c (lam + k), ki = c lam k: at a zero
+    integral its torque is CTC's plus M(q) (-(c (lam + k)) e - c de); an
+    integral z adds M(q) ki z. With c = 0 it is CTC."""
+    rng = np.random.default_rng(8)
+    x, xd, ad = rng.uniform(-1, 1, 16), rng.uniform(-1, 1, 16), rng.uniform(-5, 5, 8)
+    cfg0 = load_config(overrides=["joint_hosm.integral_pole=0"])
+    plant = make_controller_plant(cfg0)
+    np.testing.assert_allclose(_eval(make("joint", "ctc_integral", plant, cfg0), x, xd, ad),
+                               _eval(make("joint", "ctc", plant, cfg0), x, xd, ad), atol=1e-12)
+    cfg = load_config(overrides=["joint_hosm.integral_pole=7.0"])
+    lam, k, c = cfg.joint_hosm.lam, cfg.joint_hosm.k, 7.0
+    ctrl = make("joint", "ctc_integral", plant, cfg)
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositionsAndVelocities(ctx, x)
+    M = plant.CalcMassMatrix(ctx)
+    e, de = x[:8] - xd[:8], x[8:] - xd[8:]
+    expected = _eval(make("joint", "ctc", plant, cfg), x, xd, ad) + \
+        M @ (-c * (lam + k) * e - c * de)
+    np.testing.assert_allclose(_eval(ctrl, x, xd, ad), expected, rtol=1e-9, atol=1e-12)
+    cctx = ctrl.CreateDefaultContext()
+    z = rng.uniform(-0.1, 0.1, 8)
+    cctx.SetContinuousState(z)
+    ctrl.get_input_port_estimated_state().FixValue(cctx, x)
+    ctrl.get_input_port_desired_state().FixValue(cctx, xd)
+    ctrl.get_input_port_desired_acceleration().FixValue(cctx, ad)
+    np.testing.assert_allclose(ctrl.get_output_port_generalized_force().Eval(cctx),
+                               expected + M @ (c * lam * k * z), rtol=1e-9, atol=1e-12)
+
+
 def test_torque_is_inverse_dynamics_of_the_commanded_acceleration():
     cfg = load_config()
     plant = make_controller_plant(cfg)

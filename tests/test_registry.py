@@ -14,6 +14,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from bh_drake import registry
+from bh_drake.config import ConfigError
 from bh_drake.load import load_config
 from bh_drake.diagrams import AddJointReference
 from bh_drake.grasp_setup import make_grasp_setup
@@ -98,3 +99,10 @@ def test_every_registry_entry_has_its_space_ports():
             assert e.paper_name and e.description, (space, name)
             assert registry.port_problem(e.factory(plant, cfg, setup), space) == "", \
                 (space, name)
+
+
+def test_a_controller_needing_one_actuator_per_joint_is_refused_on_the_motors():
+    with pytest.raises(ConfigError, match="ctc_integral needs one actuator per joint"):
+        load_config("bh8_280", ["joints.controllers=[hosm, ctc_integral]"])
+    assert load_config(None, ["joints.controllers=[ctc_integral]"]).joints.controllers == \
+        ["ctc_integral"]

@@ -1,6 +1,6 @@
 # HOSM with a fixed integral gain alpha (rad/s^3).
-# One of the joint-space tuning study's five laws (hosm, hosm_fixed, smc,
-# smc_adaptive, ctc): every law gets the same budget (24 trials x 12 draws),
+# One of the joint-space tuning study's six laws (hosm, hosm_fixed, smc,
+# smc_adaptive, ctc, ctc_integral): every law gets the same budget (24 trials x 12 draws),
 # the same draws of the joint envelope's uncertainty (model-mass error x true,
 # disturbance frequency Hz and amplitude N m; sweeps/joints_envelope.yaml, here
 # drawn rather than gridded), the same success bound and the same chattering
