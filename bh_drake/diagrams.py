@@ -49,9 +49,16 @@ PHASES = ("approach", "grasp", "manipulate")
 
 
 def add_loggers(builder, ports: dict, names, period: float) -> dict:
-    """A VectorLogSink every ``period`` s on each port of ``ports`` named in ``names``."""
+    """A VectorLogSink every ``period`` s on each port of ``ports`` named in
+    ``names`` (a None port, one the station does not have, is not logged)."""
     return {name: LogVectorOutput(ports[name], builder, period) for name in names
-            if name in ports}
+            if ports.get(name) is not None}
+
+
+def station_ports(station, names) -> dict:
+    """{name: the station's port to log} of those of ``names`` it has (a hand
+    interface over LCM has no object_state: the object's pose is not sent)."""
+    return {name: station.log_port(name) for name in names if station.has_port(name)}
 
 
 def AddLawSwitch(builder, name: str, outputs: dict, size: int):
@@ -99,7 +106,8 @@ class JointDiagram:
 
 def build_joint_tracking_diagram(cfg: Config, controller: str | None,
                                  replay: tuple | None = None, meshcat=None,
-                                 log=("state", "desired_state", "torque")) -> JointDiagram:
+                                 log=("state", "desired_state", "torque"),
+                                 add_station=None) -> JointDiagram:
     """Free-space joint tracking (Figs 3-5): reference -> controller -> station.
 
     The reference is a quintic rise to the hand's joint targets
@@ -110,18 +118,22 @@ def build_joint_tracking_diagram(cfg: Config, controller: str | None,
     [q; v], ``desired_state`` [q_d; v_d] (joint space), ``torque`` (what the
     joint actuators apply, within the effort limits, N m, without the
     disturbance) and ``controller_torque`` (what the controller asked for, in
-    the actuator space).
+    the actuator space). ``add_station(builder, cfg, placement, meshcat)``
+    stands in for AddHandStation: what the controllers act on (a sampled,
+    delayed station, bh_drake.hardware.sampling; a hand over LCM,
+    bh_drake.hardware.interface), with the station's port names.
     """
     builder = DiagramBuilder()
-    station = AddHandStation(builder, cfg, meshcat=meshcat)
+    station = (add_station or AddHandStation)(builder, cfg, None, meshcat)
     hand = station.model
     target, q_target = hand.joint_targets(cfg)
     traj = quintic_rise(np.zeros(target.size), target, cfg.joints.ramp_time,
                         cfg.duration + 1.0)
     ref, acc = AddJointReference(builder, "joint_reference", traj)
-    ports = {"state": station.port("hand_state"),
+    ports = {"state": station.log_port("hand_state"),
              "desired_state": hand.AddJointStateOfActuators(builder, ref),
-             "torque": station.port("actuator_torque")}
+             "torque": station.log_port("actuator_torque")
+             if station.has_port("actuator_torque") else None}
     torque_in = station.torque_input()
     controller_plant = None
     if controller is None:
@@ -209,16 +221,20 @@ def AddInternalForceProjection(builder, setup: GraspSetup, normal_forces):
     return proj.get_output_port()
 
 
-def AddPedestalWithdrawal(builder, cfg: Config, setup: GraspSetup, station: HandStation,
+def AddPedestalWithdrawal(builder, cfg: Config, setup: GraspSetup, station: HandStation | None,
                           manipulation: bool, grip_feedforward=None) -> None:
     """The pedestal's desired height: raised (0) until the hold ends, then lowered
     grasp.withdraw_depth m by a quintic of grasp.withdraw_time s; the grip's
-    feed-forward (if given) takes the object's weight over on the same quintic."""
+    feed-forward (if given) takes the object's weight over on the same quintic.
+    ``station`` None (a hand over LCM): the support is the driver's, lowered on
+    the same schedule there (bh_drake.hardware.driver_sim); only the load share."""
     g = cfg.grasp
     start, end = setup.withdraw_start(manipulation), setup.t_end(manipulation) + 1.0
-    traj = quintic_rise(np.zeros(1), [-g.withdraw_depth], g.withdraw_time, end, start)
-    src = builder.AddNamedSystem("pedestal_schedule", TrajectorySource(traj, 1))
-    builder.Connect(src.get_output_port(), station.system.GetInputPort("pedestal_desired_state"))
+    if station is not None:
+        traj = quintic_rise(np.zeros(1), [-g.withdraw_depth], g.withdraw_time, end, start)
+        src = builder.AddNamedSystem("pedestal_schedule", TrajectorySource(traj, 1))
+        builder.Connect(src.get_output_port(),
+                        station.system.GetInputPort("pedestal_desired_state"))
     if grip_feedforward is not None:
         share = builder.AddNamedSystem("load_share", TrajectorySource(
             quintic_rise(np.zeros(1), np.ones(1), g.withdraw_time, end, start)))
@@ -342,8 +358,8 @@ GRASP_LOGS = ("state", "object_state", "normal_forces", "contact_forces", "conta
 
 
 def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", meshcat=None,
-                        manipulation: str | tuple | None = None, log=GRASP_LOGS
-                        ) -> GraspDiagram:
+                        manipulation: str | tuple | None = None, log=GRASP_LOGS,
+                        add_station=None) -> GraspDiagram:
     """Approach -> grasp on the pedestal (Fig 8) [-> manipulate (Figs 6-7)].
 
     Phase 0 (approach): joint HOSM tracks a quintic from rest at 0 to the
@@ -360,7 +376,9 @@ def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", mes
     ``uncertainty.mass_scale`` apply throughout. A tuple ``manipulation`` puts
     each of those object laws in the diagram, picked by its input port
     ``object_law`` (GraspDiagram.select_law): experiments.manipulate's
-    simulate_manipulations shares their runs up to phase 2.
+    simulate_manipulations shares their runs up to phase 2. ``add_station``:
+    as in build_joint_tracking_diagram; without a pedestal input (a real
+    hand's interface) the support is the driver's, not withdrawn from here.
     """
     laws = (manipulation,) if isinstance(manipulation, str) or manipulation is None \
         else tuple(manipulation)
@@ -370,7 +388,7 @@ def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", mes
     builder = DiagramBuilder()
     plan = setup.plan
     placement = ObjectPlacement(setup.object_size, plan.p_WO, setup.pedestal_height)
-    station = AddHandStation(builder, cfg, placement, meshcat)
+    station = (add_station or AddHandStation)(builder, cfg, placement, meshcat)
     if object_law and not station.model.object_space:
         raise ValueError(f"hand.model={cfg.hand.model} has no object-space control "
                          f"(asked for {object_law})")
@@ -382,21 +400,22 @@ def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", mes
     grip = AddGripForceChain(builder, cfg, setup, grasp, station, controller_plant)
     wiring = GraspWiring(cfg, setup, station, controller_plant, supervisor, moving)
     torque = AddGripServo(builder, wiring, grip)
-    AddPedestalWithdrawal(builder, cfg, setup, station, moving, grip.feedforward_system)
+    AddPedestalWithdrawal(builder, cfg, setup, station if station.has_pedestal() else None,
+                          moving, grip.feedforward_system)
     ports = {"desired_position": grip.desired_position,
              "regulated_position": grip.regulated_position,
-             "pedestal_state": station.port("pedestal_state")}
+             **station_ports(station, ("pedestal_state",))}
     if object_law:
         obj_torque, ports["desired_motion"] = AddObjectController(
             builder, wiring, object_law, grip, torque)
         torque = AddPhaseSwitch(builder, supervisor, "torque", torque.size(),
                                 (torque, torque, obj_torque))
     builder.Connect(torque, station.torque_input())
-    ports.update(state=station.port("hand_state"), torque=station.port("actuator_torque"),
-                 phase=supervisor.get_output_port_phase(), actuation=torque,
-                 **{name: station.port(name) for name in
-                    ("object_state", "normal_forces", "contact_forces", "contact_normals",
-                     "clutch_engaged")})
+    ports.update(phase=supervisor.get_output_port_phase(), actuation=torque,
+                 **station_ports(station, ("object_state", "normal_forces", "contact_forces",
+                                           "contact_normals", "clutch_engaged")))
+    logged = station_ports(station, ("hand_state", "actuator_torque"))
+    ports.update(state=logged["hand_state"], torque=logged.get("actuator_torque"))
     loggers = add_loggers(builder, ports, log, cfg.plant.time_step)
     return GraspDiagram(builder.Build(), station, controller_plant, setup, loggers,
                         manipulation, laws=laws if len(laws) > 1 else ())

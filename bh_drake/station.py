@@ -59,7 +59,16 @@ class HandStation:
     object_body: object = None
 
     def port(self, name: str):
+        """The output port ``name``, as the controllers read it."""
         return self.system.GetOutputPort(name)
+
+    def log_port(self, name: str):
+        """The output port ``name``, as the experiments log it (the same here; a
+        sampled station's controllers read a held copy, bh_drake.hardware)."""
+        return self.system.GetOutputPort(name)
+
+    def has_port(self, name: str) -> bool:
+        return self.system.HasOutputPort(name)
 
     def torque_input(self):
         """The actuation input, in the hand's actuator space."""
