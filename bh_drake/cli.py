@@ -18,6 +18,8 @@ from .experiments.run_all import run_all
 from .experiments.table import EXPERIMENTS
 from .grasp_setup import make_grasp_setup
 from .hands import hand_names, hand_of
+from .hardware.cli import HELP as HARDWARE_HELP
+from .hardware.cli import LCM_EXPERIMENTS, add_hardware_commands, add_lcm_flags, run_over_lcm
 from .load import load_config
 from .simulation import set_quiet
 from .sweep.cli import HELP as SWEEP_HELP
@@ -40,7 +42,7 @@ class _Parser(argparse.ArgumentParser):
         # One line, no usage block: the message names what was wrong.
         if "invalid choice" in message:
             bad = message.split("invalid choice:")[1].split("(")[0].strip().strip("'")
-            allowed = ", ".join(SUBCOMMANDS + tuple(SWEEP_HELP))
+            allowed = ", ".join(SUBCOMMANDS + tuple(SWEEP_HELP) + tuple(HARDWARE_HELP))
             message = f"unknown subcommand {bad!r} (allowed: {allowed})"
         print(f"bh-drake: error: {message}", file=sys.stderr)
         sys.exit(2)
@@ -62,7 +64,10 @@ def _parser() -> argparse.ArgumentParser:
                             "DIR/replay*.html")
         s.add_argument("--quiet", action="store_true",
                        help="no progress bars (none are shown when stderr is not a TTY)")
+        if name in LCM_EXPERIMENTS:
+            add_lcm_flags(s)          # the hand over LCM (bh_drake.hardware)
     add_sweep_commands(sub)
+    add_hardware_commands(sub)
     return p
 
 
@@ -122,8 +127,10 @@ def _run(command: str, cfg, out: Path, meshcat, paper=None) -> None:
 
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
-    if hasattr(args, "handler"):          # the sweep subcommands (bh_drake/sweep/cli.py)
+    if hasattr(args, "handler"):          # the sweep and hardware subcommands
         return args.handler(args)
+    if getattr(args, "lcm", None) is not None:      # grasp|joints --lcm (bh_drake/hardware)
+        return run_over_lcm(args)
     if args.meshcat and args.command == "bench":
         print("bh-drake: error: --meshcat is not available with bench (allowed: joints, "
               "grasp, manipulate, run; benchmarks run without visualization)", file=sys.stderr)

@@ -257,6 +257,25 @@ class BreakawayConfig:
 
 
 @dc.dataclass
+class LcmConfig:
+    """The hand over LCM (``bh-drake driver-sim``, ``grasp --lcm``, ``joints
+    --lcm``; docs/hardware.md): the channels, the rates, the driver's watchdog
+    and the servo of its position and velocity modes (motor coordinates)."""
+    command_channel: str = "BH8_COMMAND"
+    status_channel: str = "BH8_STATUS"
+    status_rate: float = 300.0              # Hz, the driver's bh8_status (--rate)
+    control_rate: float = 300.0             # Hz, the controller's bh8_command (--rate)
+    # s without a command after which every motor goes idle (the worm gears hold).
+    # Well under 100 ms: the last command's torque, held open-loop, moves a
+    # squeezing finger within tens of ms (docs/hardware.md, the watchdog).
+    watchdog_timeout: float = 0.02
+    position_kp: float = 2.0                # N m/rad, position mode
+    position_kd: float = 0.05               # N m s/rad, position and velocity modes
+    # s the controller waits at start for the driver's first status
+    status_wait: float = 20.0
+
+
+@dc.dataclass
 class Config:
     preset: str = "default"
     duration: float = 3.0                   # s, joints experiment
@@ -273,6 +292,7 @@ class Config:
     afim: AfimConfig = dc.field(default_factory=AfimConfig)
     manipulation: ManipulationConfig = dc.field(default_factory=ManipulationConfig)
     breakaway: BreakawayConfig = dc.field(default_factory=BreakawayConfig)
+    lcm: LcmConfig = dc.field(default_factory=LcmConfig)
 
 
 def preset_yaml(name_or_path: str) -> tuple[str, str]:

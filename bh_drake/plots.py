@@ -318,3 +318,38 @@ def gain_study(doc: dict, out: Path) -> Path:
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     return save(fig, out / "fig_gain_study.png")
+
+
+def loop_study_figure(doc: dict, path: Path) -> Path:
+    """The period x delay map (bh_drake.hardware.study): one panel per
+    (config, controller), each cell the run's error against its tolerance
+    (grasp: the force error as a share of F_d; joints: the final error in rad),
+    a cross where the claim fails."""
+    cells = sorted({(r["config"], r["experiment"], r["controller"]) for r in doc["rows"]},
+                   key=lambda k: (k[0] != doc["configs"][0], k[1], k[2]))
+    periods, delays = doc["periods_ms"], doc["delays_ms"]
+    fig = Figure(figsize=(2.6 * len(cells), 3.0))
+    axes = np.atleast_1d(fig.subplots(1, len(cells), sharey=True))
+    for ax, (config, experiment, controller) in zip(axes, cells):
+        key, tol = (("force_ss_error_rel", doc["force_tolerance"]) if experiment == "grasp"
+                    else ("final_error_rad", doc["joint_tolerance_rad"]))
+        grid = np.full((len(periods), len(delays)), np.nan)
+        for r in doc["rows"]:
+            if (r["config"], r["experiment"], r["controller"]) == (config, experiment,
+                                                                    controller):
+                i, j = periods.index(r["period_ms"]), delays.index(r["delay_ms"])
+                grid[i, j] = r[key] / tol if r[key] is not None else np.nan
+                if not r["holds"]:
+                    ax.text(j, i, "x", ha="center", va="center", color="w", fontsize=11)
+        ax.imshow(np.nan_to_num(grid, nan=1e3), origin="lower", cmap="viridis",
+                  norm=LogNorm(1e-2, 1e2), aspect="auto")
+        ax.set_xticks(range(len(delays)), [f"{d:g}" for d in delays])
+        ax.set_yticks(range(len(periods)), [f"{p:g}" for p in periods])
+        ax.set_xlabel("delay (ms)")
+        ax.set_title(f"{experiment} {controller}\n({config})", fontsize=8)
+    axes[0].set_ylabel("control period (ms)")
+    fig.suptitle("Error / tolerance over control period x delay (x: the claim fails)",
+                 fontsize=9)
+    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.2, top=0.75, wspace=0.1)
+    fig.savefig(path, dpi=110)
+    return path

@@ -35,7 +35,23 @@ def validate(cfg: Config) -> None:
     _check_joints(cfg)
     _check_grasp(cfg)
     _check_manipulation(cfg)
+    _check_lcm(cfg)
     _check_controllers(cfg)
+
+
+def _check_lcm(cfg: Config) -> None:
+    c = cfg.lcm
+    for name in ("status_rate", "control_rate", "watchdog_timeout", "status_wait"):
+        positive(f"lcm.{name}", getattr(c, name))
+    for name in ("position_kp", "position_kd"):
+        positive(f"lcm.{name}", getattr(c, name), True)
+    for name in ("status_rate", "control_rate"):
+        if getattr(c, name) > 1.0 / cfg.plant.time_step:
+            raise ConfigError(f"lcm.{name}", getattr(c, name),
+                              f"a rate up to 1 / plant.time_step = {1 / cfg.plant.time_step:g} Hz")
+    for name in ("command_channel", "status_channel"):
+        if not getattr(c, name):
+            raise ConfigError(f"lcm.{name}", getattr(c, name), "a channel name")
 
 
 def _check_controllers(cfg: Config) -> None:

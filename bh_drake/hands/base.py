@@ -273,6 +273,12 @@ class Hand:
         (its ``experiments`` beyond EXPERIMENTS)."""
         return {}
 
+    def lcm(self):
+        """The hand's LCM messages and their wiring (bh_drake.hardware: its
+        driver's command and status, e.g. bh_drake/hands/bh8_280/lcm_wiring.py),
+        or None: this hand has no driver over LCM."""
+        return None
+
     def contact_torque_model(self) -> dict:
         """Keyword arguments of ExpectedContactTorque for this hand ({}: the
         paper's analytic Jacobians, joint torques)."""

@@ -17,6 +17,7 @@ from .breakaway import run_breakaway
 from .clutch_transmission import Bh8Transmission
 from .coupled_fingertip_reference import CoupledFingertipReference
 from .geometry import BH8_280
+from .lcm_wiring import Bh8Lcm
 
 OBJECT_SPACE_WHY = ("its 4 motors leave the planned grasps a 1-D manipulable subspace "
                     "and no object-space controller is built for them")
@@ -130,6 +131,9 @@ class Bh8Hand(Hand):
 
     def own_experiments(self) -> dict:
         return {"breakaway": run_breakaway}
+
+    def lcm(self) -> Bh8Lcm:
+        return Bh8Lcm()
 
     def contact_torque_model(self) -> dict:
         return {"tip_jacobians": self.tip_jacobians, "motor_map_of": bh8.motor_map}

@@ -1,0 +1,175 @@
+"""``bh-drake driver-sim``: the hand's station in real time behind its LCM
+command and status, a simulator for the hardware (it only sends status and
+listens for commands), writing the ground truth a real hand cannot send.
+
+The world it simulates is the grasp experiment's: the object on its pedestal
+where the grasp plan puts it. The pedestal is lowered on the grasp's schedule
+counted from the first command applied (the controller's t = 0), as a lab
+would take a support away once the hand holds the object.
+"""
+from __future__ import annotations
+
+import json
+import signal
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydrake.lcm import DrakeLcm
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder, EventStatus
+from pydrake.systems.lcm import LcmInterfaceSystem
+
+from ..config import Config
+from ..diagrams import add_loggers
+from ..grasp_setup import GraspSetup, make_grasp_setup
+from ..station import AddHandStation, ObjectPlacement
+from ..trajectories import quintic_rise
+from .interface import hand_lcm
+
+# The station's ports the driver's log keeps (with the driver's own).
+TRUTH = ("hand_state", "object_state", "normal_forces", "clutch_engaged", "pedestal_state")
+
+
+@dataclass
+class DriverDiagram:
+    diagram: object
+    station: object
+    setup: GraspSetup
+    loggers: dict
+    receiver: object          # the system behind the driver's ports (its bookkeeping)
+
+
+def build_driver(cfg: Config, lcm) -> DriverDiagram:
+    """The station with the grasp experiment's object and pedestal, the hand's
+    LCM driver (Hand.lcm().AddDriver) and an LcmInterfaceSystem on ``lcm``;
+    every port of TRUTH and the driver's logged at the status period."""
+    setup = make_grasp_setup(cfg)
+    builder = DiagramBuilder()
+    builder.AddNamedSystem("lcm", LcmInterfaceSystem(lcm))
+    placement = ObjectPlacement(setup.object_size, setup.plan.p_WO, setup.pedestal_height)
+    station = AddHandStation(builder, cfg, placement)
+    driver = hand_lcm(cfg).AddDriver(builder, cfg, station, lcm)
+    ports = {**{name: station.port(name) for name in TRUTH}, **driver}
+    loggers = add_loggers(builder, ports, ports, 1.0 / cfg.lcm.status_rate)
+    receiver = next(iter(driver.values())).get_system()
+    return DriverDiagram(builder.Build(), station, setup, loggers, receiver)
+
+
+def pedestal_schedule(cfg: Config, setup: GraspSetup):
+    """tau -> [z, z'] (m, m/s) of the pedestal tau s after the first command:
+    raised, then lowered on the grasp experiment's schedule."""
+    g = cfg.grasp
+    start = setup.withdraw_start(False)
+    traj = quintic_rise(np.zeros(1), [-g.withdraw_depth], g.withdraw_time, start + 10.0, start)
+    rate = traj.derivative(1)
+
+    def at(tau: float) -> np.ndarray:
+        tau = min(max(tau, 0.0), traj.end_time())
+        return np.r_[traj.value(tau).ravel(), rate.value(tau).ravel()]
+    return at
+
+
+class _Monitor:
+    """The simulator's monitor in real time: the driver's after_step, the
+    pedestal's schedule, the lag behind the wall clock, and a stop on SIGTERM."""
+
+    def __init__(self, dd: DriverDiagram, cfg: Config):
+        self.dd, self.schedule = dd, pedestal_schedule(cfg, dd.setup)
+        self.lags, self.stop, self.wall0, self.t0 = [], False, None, 0.0
+        self.pedestal = np.zeros(2)
+
+    def __call__(self, root):
+        dd = self.dd
+        if dd.station.after_step is not None:
+            dd.station.after_step(root)
+        now, t = time.perf_counter(), root.get_time()
+        if self.wall0 is None:
+            self.wall0, self.t0 = now, t
+        self.lags.append((t, (now - self.wall0) - (t - self.t0)))
+        rx = dd.receiver.GetMyContextFromRoot(root)
+        t_first = dd.receiver.GetOutputPort("bookkeeping").Eval(rx)[4]
+        value = self.schedule(t - t_first) if t_first >= 0 else np.zeros(2)
+        if not np.array_equal(value, self.pedestal):
+            self.pedestal = value
+            port = dd.station.system.GetInputPort("pedestal_desired_state")
+            port.FixValue(dd.station.system.GetMyContextFromRoot(root), value)
+        if self.stop:
+            return EventStatus.ReachedTermination(dd.diagram, "stopped")
+        return EventStatus.Succeeded()
+
+
+def run_driver_sim(cfg: Config, url: str, duration: float, out: Path) -> dict:
+    """Runs the driver for ``duration`` s (or until SIGTERM/SIGINT) at
+    target_realtime_rate 1, then writes DIR/driver_log.npz and
+    DIR/driver_metrics.json; returns the metrics."""
+    lcm = DrakeLcm(url)
+    dd = build_driver(cfg, lcm)
+    simulator = Simulator(dd.diagram)
+    simulator.set_target_realtime_rate(1.0)
+    monitor = _Monitor(dd, cfg)
+    simulator.set_monitor(monitor)
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, lambda *_: setattr(monitor, "stop", True))
+    context = simulator.get_mutable_context()
+    dd.station.system.GetInputPort("pedestal_desired_state").FixValue(
+        dd.station.system.GetMyContextFromRoot(context), np.zeros(2))
+    simulator.Initialize()
+    print(f"driver-sim: {cfg.hand.model} on {url}, status at {cfg.lcm.status_rate:g} Hz on "
+          f"{cfg.lcm.status_channel}, commands on "
+          f"{cfg.lcm.command_channel}", flush=True)
+    start, monitor.wall0 = time.perf_counter(), None
+    simulator.AdvanceTo(duration)
+    wall = time.perf_counter() - start
+    logs = {name: lg.FindLog(context) for name, lg in dd.loggers.items()}
+    lags = np.asarray(monitor.lags).reshape(-1, 2)
+    metrics = driver_metrics(cfg, dd.setup, logs, lags[:, 1], context.get_time(), wall)
+    write_driver_outputs(out, cfg, logs, metrics, lags)
+    return metrics
+
+
+def driver_metrics(cfg: Config, setup: GraspSetup, logs: dict, lags, t_end: float,
+                   wall: float) -> dict:
+    """The driver's run from its logs: real time, the commands' counts, the
+    watchdog's response and where the object ended (ground truth)."""
+    t = logs["bookkeeping"].sample_times()
+    book, mode = logs["bookkeeping"].data().T, logs["motor_mode"].data().T
+    p = logs["object_state"].data().T[:, 4:7]
+    m = {"sim_time_s": t_end, "wall_time_s": wall,
+         "realtime_rate": t_end / wall if wall > 0 else float("nan"),
+         "lag_p99_ms": float(np.percentile(lags, 99) * 1e3) if lags.size else float("nan"),
+         "lag_max_ms": float(lags.max() * 1e3) if lags.size else float("nan"),
+         "commands_applied": int(book[-1, 1]), "malformed_commands": int(book[-1, 2]),
+         "watchdog_trips": int(book[-1, 3]),
+         "first_command_s": float(book[-1, 4]),
+         "object_displacement_mm": float(1e3 * np.linalg.norm(p[-1] - setup.plan.p_WO)),
+         "status_rate_hz": cfg.lcm.status_rate}
+    m.update(watchdog_response(t, book[:, 1], mode))
+    return m
+
+
+def watchdog_response(t, count, mode) -> dict:
+    """The time from the last command applied (the last rise of the count) to
+    every motor idle (mode 0), and the object's state then (None if it never
+    went idle after a command)."""
+    rises = np.nonzero(np.diff(count) > 0)[0]
+    if rises.size == 0:
+        return {"last_command_s": None, "idle_after_s": None}
+    k = rises[-1] + 1
+    idle = np.nonzero(np.all(mode[k:] == 0, axis=1))[0]
+    return {"last_command_s": float(t[k]),
+            "idle_after_s": float(t[k + idle[0]] - t[k]) if idle.size else None}
+
+
+def write_driver_outputs(out: Path, cfg: Config, logs: dict, metrics: dict, lags) -> None:
+    """DIR/driver_log.npz (every logged port, t, and ``lag``: (t s, wall lag
+    behind real time s) per step) and DIR/driver_metrics.json."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    arrays = {"t": logs["hand_state"].sample_times(), "lag": lags}
+    arrays.update({name: log.data().T for name, log in logs.items()})
+    np.savez_compressed(out / "driver_log.npz", **arrays)
+    (out / "driver_metrics.json").write_text(json.dumps(
+        {"driver": metrics, "hand": cfg.hand.model,
+         "channels": [cfg.lcm.command_channel, cfg.lcm.status_channel]}, indent=2) + "\n")

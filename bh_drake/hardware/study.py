@@ -1,0 +1,110 @@
+"""``bh-drake loop-study``: the grasp and joints experiments under a fixed
+control period and a fixed delay (sampling.AddSampledStation), over a grid,
+in one process; the robustness map of AFIM and HOSM beside the baselines."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .. import plots
+from ..config import Config
+from ..diagrams import build_grasp_diagram, build_joint_tracking_diagram
+from ..experiments.grasp import drop_check, grasp_run
+from ..grasp_setup import make_grasp_setup
+from ..load import load_config
+from ..metrics import finger_force_errors, joint_metrics
+from ..simulation import simulate
+from .sampling import loop_config, sampled_adder
+
+
+def simulate_loop_grasp(cfg: Config, law: str, period: float, delay: float):
+    """The grasp experiment's run of ``law`` in a loop of ``period`` s and
+    ``delay`` s (a GraspRun: its metrics from the station's own ports)."""
+    setup = make_grasp_setup(cfg)
+    gd = build_grasp_diagram(loop_config(cfg, period), setup, law,
+                             add_station=sampled_adder(cfg, period, delay))
+    res = simulate(gd.diagram, gd.t_end, gd.station, config=cfg.simulator,
+                   label=f"grasp {law} T={period * 1e3:g} ms d={delay * 1e3:g} ms",
+                   checks=[drop_check(cfg, setup)])
+    return grasp_run(cfg, gd, law, res)
+
+
+def simulate_loop_joints(cfg: Config, controller: str, period: float, delay: float) -> dict:
+    """The joints experiment's run of ``controller`` in that loop: (ok, its metrics)."""
+    jd = build_joint_tracking_diagram(loop_config(cfg, period), controller,
+                                      add_station=sampled_adder(cfg, period, delay))
+    res = simulate(jd.diagram, cfg.duration, jd.station, config=cfg.simulator,
+                   label=f"joints {controller} T={period * 1e3:g} ms d={delay * 1e3:g} ms")
+    n = jd.station.plant.num_velocities()
+    state = jd.loggers["state"].FindLog(res.context)
+    t, x = state.sample_times(), state.data().T
+    q_des = jd.loggers["desired_state"].FindLog(res.context).data().T[:, :n]
+    tau = jd.loggers["torque"].FindLog(res.context).data().T
+    metrics = joint_metrics(t, x[:, :n], jd.q_target, q_des, tau) if t.size >= 2 else {}
+    return res.ok, metrics
+
+
+GRASP_LAWS = ("afim", "imc")
+JOINT_LAWS = ("hosm", "smc", "ctc")
+FORCE_TOLERANCE = 0.05       # of F_d: the grip holds its target
+JOINT_TOLERANCE = 0.01       # rad: the joints reach their targets
+
+
+def grasp_cell(cfg: Config, law: str, period: float, delay: float) -> dict:
+    """One grasp run's row: its metrics, the force error as a share of each
+    finger's target, and whether the claim holds (held, within FORCE_TOLERANCE)."""
+    run = simulate_loop_grasp(cfg, law, period, delay)
+    m = run.metrics
+    rel = float(np.max(finger_force_errors(run.t[run.t < run.force_window_end],
+                                           run.normal_forces[run.t < run.force_window_end],
+                                           run.setup.force_targets, run.setup.t_grasp)
+                       / run.setup.force_targets)) if run.t.size > 10 else float("nan")
+    holds = bool(run.status.ok and not m.get("object_dropped") and rel <= FORCE_TOLERANCE)
+    return {"experiment": "grasp", "controller": law, "period_ms": period * 1e3,
+            "delay_ms": delay * 1e3, "ok": run.status.ok, "message": run.status.message,
+            "holds": holds, "force_ss_error_rel": rel,
+            **{k: m.get(k) for k in ("force_ss_error_n", "force_overshoot_n", "object_dropped",
+                                     "support_removed_drift_mm")}}
+
+
+def joints_cell(cfg: Config, controller: str, period: float, delay: float) -> dict:
+    ok, m = simulate_loop_joints(cfg, controller, period, delay)
+    holds = bool(ok and m.get("final_error_rad", np.inf) <= JOINT_TOLERANCE)
+    return {"experiment": "joints", "controller": controller, "period_ms": period * 1e3,
+            "delay_ms": delay * 1e3, "ok": ok, "holds": holds,
+            **{k: m.get(k) for k in ("final_error_rad", "rms_error_rad", "overshoot_rad",
+                                     "torque_tv")}}
+
+
+def breaks_at(rows, experiment: str, controller: str) -> list:
+    """The grid's cells where the claim fails: [(period ms, delay ms)], sorted."""
+    return sorted((r["period_ms"], r["delay_ms"]) for r in rows
+                  if r["experiment"] == experiment and r["controller"] == controller
+                  and not r["holds"])
+
+
+def run_study(cfg: Config, periods, delays, out, retuned: str | None = "bh8_280_lcm") -> dict:
+    """Every grasp law and joint controller at each (period, delay), on ``cfg``
+    and (AFIM and HOSM) on the ``retuned`` preset; writes DIR/loop_study.json
+    and DIR/loop_study.png, returns the document."""
+    configs = {cfg.preset: cfg}
+    if retuned and retuned != cfg.preset:
+        configs[retuned] = load_config(retuned)
+    rows = []
+    for name, c in configs.items():
+        grasp = GRASP_LAWS if name == cfg.preset else GRASP_LAWS[:1]
+        joints = JOINT_LAWS if name == cfg.preset else JOINT_LAWS[:1]
+        for period in periods:
+            for delay in delays:
+                rows += [{"config": name, **grasp_cell(c, law, period, delay)} for law in grasp]
+                rows += [{"config": name, **joints_cell(c, j, period, delay)} for j in joints]
+    doc = {"periods_ms": [p * 1e3 for p in periods], "delays_ms": [d * 1e3 for d in delays],
+           "force_tolerance": FORCE_TOLERANCE, "joint_tolerance_rad": JOINT_TOLERANCE,
+           "configs": list(configs), "rows": rows}
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "loop_study.json").write_text(json.dumps(doc, indent=1, default=float) + "\n")
+    plots.loop_study_figure(doc, out / "loop_study.png")
+    return doc
