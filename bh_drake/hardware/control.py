@@ -28,6 +28,7 @@ from ..metrics import finger_force_errors, grasp_metrics, joint_metrics
 from ..systems.loop_clock import LoopClock
 from .interface import hand_lcm, interface_adder
 from .sampling import loop_config
+from .sockets import network_record
 from .timing import loop_metrics, round_trip_metrics
 
 GRASP_LOGS = ("state", "normal_forces", "clutch_engaged", "actuation", "phase")
@@ -62,6 +63,7 @@ class _Loop:
         metrics = {**loop_metrics(self.clock.ticks, self.period),
                    **round_trip_metrics(self.receipts),
                    "asked_rate_hz": 1.0 / self.period}
+        self.network = network_record(self.lcm.get_lcm_url())   # while its sockets are open
         return simulator.get_context(), metrics
 
 
@@ -93,7 +95,8 @@ def run_grasp_lcm(cfg: Config, url: str, out: Path, law: str | None = None) -> d
                                               "force_rise_time_s")}
     m.update(force_ss_error_rel=float(np.max(rel)), **timing)
     _write(out, "grasp", cfg, {law: m}, logs, {"force_targets_n": setup.force_targets.tolist(),
-                                               "t_grasp_s": setup.t_grasp, "url": url})
+                                               "t_grasp_s": setup.t_grasp,
+                                               "network": loop.network})
     return {law: m}
 
 
@@ -113,7 +116,7 @@ def run_joints_lcm(cfg: Config, url: str, out: Path, controller: str | None = No
     m = joint_metrics(t, x[:, :n], jd.q_target, q_des, np.zeros((t.size, n)))
     m.pop("torque_tv")
     m.update(timing)
-    _write(out, "joints", cfg, {controller: m}, logs, {"url": url})
+    _write(out, "joints", cfg, {controller: m}, logs, {"network": loop.network})
     return {controller: m}
 
 

@@ -27,6 +27,7 @@ from ..grasp_setup import GraspSetup, make_grasp_setup
 from ..station import AddHandStation, ObjectPlacement
 from ..trajectories import quintic_rise
 from .interface import hand_lcm
+from .sockets import network_record
 
 # The station's ports the driver's log keeps (with the driver's own).
 TRUTH = ("hand_state", "object_state", "normal_forces", "clutch_engaged", "pedestal_state")
@@ -125,6 +126,7 @@ def run_driver_sim(cfg: Config, url: str, duration: float, out: Path) -> dict:
     logs = {name: lg.FindLog(context) for name, lg in dd.loggers.items()}
     lags = np.asarray(monitor.lags).reshape(-1, 2)
     metrics = driver_metrics(cfg, dd.setup, logs, lags[:, 1], context.get_time(), wall)
+    metrics["network"] = network_record(url)       # its sockets, while they are open
     write_driver_outputs(out, cfg, logs, metrics, lags)
     return metrics
 

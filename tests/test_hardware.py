@@ -1,0 +1,199 @@
+"""The BH8-280 over LCM (bh_drake.hardware, docs/hardware.md): the messages as
+lcm-gen writes them, the URL kept on the host, the driver's refusal of
+malformed commands and its watchdog (in one process, over LCM's in-memory
+transport: deterministic), and the sampled, delayed loop of the study. The
+two-process runs over loopback UDP are in tests/test_hardware_processes.py."""
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.lcm import DrakeLcm
+from pydrake.systems.analysis import Simulator
+
+from bh_drake.cli import main
+from bh_drake.config import ConfigError
+from bh_drake.hands.bh8_280 import lcmtypes
+from bh_drake.hands.bh8_280.lcmtypes import bh8_command, bh8_status
+from bh_drake.hardware.driver_sim import build_driver
+from bh_drake.hardware.network import DEFAULT_URL, check_url
+from bh_drake.hardware.sampling import AddSampledStation
+from bh_drake.hardware.timing import loop_metrics, round_trip_metrics
+from bh_drake.load import load_config
+
+LCMTYPES = Path(lcmtypes.__file__).parent
+
+
+def test_the_generated_python_is_what_lcm_gen_writes(tmp_path):
+    """Regenerating the messages from their .lcm sources changes nothing."""
+    lcm_gen = shutil.which("lcm-gen", path=str(Path(sys.executable).parent)) \
+        or shutil.which("lcm-gen")
+    assert lcm_gen, "lcm-gen ships in the lcm wheel (bin/lcm-gen)"
+    sources = sorted(LCMTYPES.glob("*.lcm"))
+    assert [p.stem for p in sources] == ["bh8_command", "bh8_status"]
+    subprocess.run([lcm_gen, "-p", "--ppath", str(tmp_path), *map(str, sources)], check=True)
+    for src in sources:
+        fresh = (tmp_path / f"{src.stem}.py").read_text()
+        assert fresh == (LCMTYPES / f"{src.stem}.py").read_text(), src.stem
+
+
+def test_every_field_names_its_unit_or_is_a_count():
+    units = ("_rad", "_rad_per_s", "_nm", "_n", "utime", "mode", "engaged", "_count")
+    for msg in (bh8_command, bh8_status):
+        for field in msg.__slots__:
+            assert field.endswith(units) or field == "utime", (msg.__name__, field)
+
+
+def test_the_default_url_stays_on_the_host_and_ttl_above_0_needs_allow_network():
+    check_url(DEFAULT_URL, allow_network=False)
+    check_url("udpm://239.255.76.67:7667?ttl=1", allow_network=True)
+    for url in ("udpm://239.255.76.67:7667?ttl=1", "udpm://239.255.76.67:7667?ttl=32"):
+        with pytest.raises(ConfigError, match="--allow-network"):
+            check_url(url, allow_network=False)
+    with pytest.raises(ConfigError, match="--lcm"):
+        check_url("tcpq://localhost:7700", allow_network=True)
+
+
+@pytest.mark.parametrize("argv", [["driver-sim"], ["grasp", "--config", "bh8_280"],
+                                  ["joints", "--config", "bh8_280"]])
+def test_the_cli_refuses_ttl_above_0_in_one_line(argv, tmp_path, capsys):
+    code = main([*argv, "--lcm", "udpm://239.255.76.67:7667?ttl=1", "--out", str(tmp_path)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1
+    assert "--lcm" in err[0] and "ttl=1" in err[0] and "--allow-network" in err[0]
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_hand_without_an_lcm_driver_is_refused(tmp_path, capsys):
+    assert main(["driver-sim", "--config", "paper", "--out", str(tmp_path)]) == 2
+    assert "hand.model" in capsys.readouterr().err
+
+
+class _Driver:
+    """The driver's diagram on LCM's in-memory transport, stepped without a clock."""
+
+    def __init__(self, overrides=()):
+        self.cfg = load_config("bh8_280_lcm", list(overrides))
+        self.lcm = DrakeLcm("memq://")
+        self.dd = build_driver(self.cfg, self.lcm)
+        self.status = []
+        self.lcm.Subscribe(self.cfg.lcm.status_channel,
+                           lambda data: self.status.append(bh8_status.decode(data)))
+        self.sim = Simulator(self.dd.diagram)
+        station = self.dd.station.system
+        station.GetInputPort("pedestal_desired_state").FixValue(
+            station.GetMyContextFromRoot(self.sim.get_mutable_context()), np.zeros(2))
+        self.sim.set_monitor(lambda c: self.dd.station.after_step(c))
+        self.sim.Initialize()
+        self.utime = 0
+
+    def send(self, mode=(3, 3, 3, 3), torque=(0.0, 0.02, 0.02, 0.02)):
+        self.utime += 1000
+        msg = bh8_command()
+        msg.utime, msg.mode, msg.motor_torque_nm = self.utime, list(mode), list(torque)
+        self.lcm.Publish(self.cfg.lcm.command_channel, msg.encode())
+
+    def advance(self, dt: float):
+        self.sim.AdvanceTo(self.sim.get_context().get_time() + dt)
+        self.lcm.HandleSubscriptions(0)
+
+    def port(self, name: str) -> np.ndarray:
+        rx = self.dd.receiver
+        return rx.GetOutputPort(name).Eval(rx.GetMyContextFromRoot(self.sim.get_context()))
+
+
+def test_malformed_commands_are_counted_and_not_applied():
+    d = _Driver()
+    d.send(torque=(0.0, 0.02, 0.03, 0.04))
+    d.advance(0.005)
+    good = d.port("motor_torque").copy()
+    np.testing.assert_allclose(good, [0.0, 0.02, 0.03, 0.04])
+    bad = [dict(mode=(3, 3, 7, 3)),                                 # no such mode
+           dict(torque=(0.0, float("nan"), 0.02, 0.02)),            # NaN
+           dict(torque=(0.0, 0.02, 10.0, 0.02)),                    # beyond the 3 N m limit
+           dict(mode=(1, 3, 3, 3), torque=(0.0, float("inf"), 0.0, 0.0))]
+    for kwargs in bad:              # within the watchdog's time (malformed ones do not count)
+        d.send(**kwargs)
+        d.advance(0.003)
+        np.testing.assert_array_equal(d.port("motor_torque"), good)   # nothing applied
+    book = d.port("bookkeeping")
+    assert book[1] == 1 and book[2] == len(bad)          # applied, malformed
+    status = d.status[-1]
+    assert status.command_count == 1 and status.malformed_command_count == len(bad)
+    assert list(status.motor_mode) == [3, 3, 3, 3]
+    np.testing.assert_allclose(status.motor_torque_nm, good)
+
+
+def test_the_watchdog_idles_every_motor_and_the_worm_gears_hold():
+    d = _Driver()
+    timeout = d.cfg.lcm.watchdog_timeout
+    for _ in range(10):
+        d.send(torque=(0.0, 0.3, 0.3, 0.3))
+        d.advance(0.005)
+    assert list(d.status[-1].motor_mode) == [3, 3, 3, 3]
+    t_last = d.sim.get_context().get_time()
+    d.advance(timeout - 0.006)                              # still within the timeout
+    assert np.all(d.port("motor_mode") == 3)
+    d.advance(0.012)                                        # past it
+    assert np.all(d.port("motor_mode") == 0) and d.port("bookkeeping")[3] == 1
+    idle = [s for s in d.status if s.utime and all(m == 0 for m in s.motor_mode)]
+    assert idle and np.allclose(idle[-1].motor_torque_nm, 0.0)
+    assert d.sim.get_context().get_time() - t_last < 0.1
+    plant = d.dd.station.plant
+    pc = plant.GetMyContextFromRoot(d.sim.get_context())
+    q_idle = plant.GetPositions(pc, d.dd.station.hand).copy()
+    assert q_idle[1] > 0.01                                 # the fingers had closed
+    d.advance(0.2)                                          # gravity, disturbance: held
+    np.testing.assert_allclose(plant.GetPositions(pc, d.dd.station.hand), q_idle, atol=1e-9)
+
+
+def test_position_and_velocity_modes_servo_the_motors():
+    d = _Driver(["lcm.position_kd=0.5"])
+    for _ in range(200):
+        msg = bh8_command()
+        d.utime += 1000
+        msg.utime, msg.mode = d.utime, [1, 1, 1, 2]
+        msg.motor_position_rad = [0.3, 0.5, 0.5, 0.0]
+        msg.motor_velocity_rad_per_s = [0.0, 0.0, 0.0, 0.5]
+        d.lcm.Publish(d.cfg.lcm.command_channel, msg.encode())
+        d.advance(0.005)
+    w = np.asarray(d.status[-1].motor_position_rad)
+    np.testing.assert_allclose(w[:3], [0.3, 0.5, 0.5], atol=0.05)
+    assert d.status[-1].joint_velocity_rad_per_s[6] > 0.1     # F3 closing at its rate
+
+
+def test_the_sampled_station_holds_the_measurements_and_delays_the_command():
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+    cfg = load_config("bh8_280", [])
+    b = DiagramBuilder()
+    s = AddSampledStation(b, cfg, None, None, period=0.005, delay=0.003)
+    step = b.AddSystem(ConstantVectorSource(np.array([0.0, 0.2, 0.0, 0.0])))
+    b.Connect(step.get_output_port(), s.torque_input())
+    held = LogVectorOutput(s.port("hand_state"), b, 0.001)
+    true = LogVectorOutput(s.log_port("hand_state"), b, 0.001)
+    diagram = b.Build()
+    sim = Simulator(diagram)
+    sim.set_monitor(lambda c: s.after_step(c))
+    sim.AdvanceTo(0.03)
+    ctx = sim.get_context()
+    t, qt = true.FindLog(ctx).sample_times(), true.FindLog(ctx).data()[8 + 1]
+    qh = held.FindLog(ctx).data()[8 + 1]
+    moved = t[np.nonzero(np.abs(qt) > 1e-9)[0][0]]
+    assert moved >= 0.003 - 1e-9                     # the command arrives 3 ms late
+    assert len(set(np.round(qh[t < 0.02], 12))) <= 5   # held: one value per 5 ms
+
+
+def test_loop_and_round_trip_metrics():
+    ticks = [(k / 300, 100.0 + k / 300 + (0.002 if k == 50 else 0.0)) for k in range(301)]
+    m = loop_metrics(ticks, 1 / 300)
+    assert m["loop_rate_hz"] == pytest.approx(300, rel=1e-3)
+    assert m["jitter_p99_ms"] > m["jitter_p50_ms"] and m["deadline_misses"] == 0
+    late = loop_metrics([(k / 300, k / 300 + (0.01 if k > 100 else 0)) for k in range(200)],
+                        1 / 300)
+    assert late["deadline_misses"] == 99
+    rt = round_trip_metrics([(10.004, 10_000_000), (10.006, 10_000_000), (10.0133, 10_010_000)])
+    assert rt["round_trips"] == 2
+    assert rt["round_trip_p50_ms"] == pytest.approx(3.65, abs=1e-6)
