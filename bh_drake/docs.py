@@ -25,11 +25,13 @@ import tempfile
 from pathlib import Path
 
 from . import config_doc, report
+from .hardware.report import hardware_blocks
 
 RESULTS = Path("docs/results.json")
 README = Path("README.md")
 CONFIG_MD = Path("docs/config.md")
 PERFORMANCE_MD = Path("docs/performance.md")
+HARDWARE_MD = Path("docs/hardware.md")   # its blocks from docs/hardware/*.json
 BENCHES = Path("docs/bench")          # one bench.json per machine and day: NAME.json
 PROFILE = BENCHES / "profile_step.json"   # benchmarks/profile_step.py's output
 # The run's figures the README shows (experiment folder, file).
@@ -268,10 +270,11 @@ def profile_md(doc: dict, top: int = 8) -> list[str]:
 
 
 def rendered(results: dict) -> dict:
-    """{path: the text it must have}: README.md, docs/config.md and
-    docs/performance.md."""
+    """{path: the text it must have}: README.md, docs/config.md,
+    docs/performance.md and docs/hardware.md's generated blocks."""
     return {README: apply_blocks(README.read_text(), blocks(results)),
-            CONFIG_MD: config_doc.markdown(), PERFORMANCE_MD: performance_md()}
+            CONFIG_MD: config_doc.markdown(), PERFORMANCE_MD: performance_md(),
+            HARDWARE_MD: apply_blocks(HARDWARE_MD.read_text(), hardware_blocks())}
 
 
 def results_text(results: dict) -> str:

@@ -12,18 +12,23 @@ import numpy as np
 import pytest
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
+from bh_drake import docs
 from bh_drake.cli import main
-from bh_drake.config import ConfigError
+from bh_drake.config import ConfigError, to_dict
 from bh_drake.hands.bh8_280 import lcmtypes
 from bh_drake.hands.bh8_280.lcmtypes import bh8_command, bh8_status
 from bh_drake.hardware.driver_sim import build_driver
 from bh_drake.hardware.network import DEFAULT_URL, check_url
+from bh_drake.hardware.report import hardware_blocks
 from bh_drake.hardware.sampling import AddSampledStation
 from bh_drake.hardware.timing import loop_metrics, round_trip_metrics
 from bh_drake.load import load_config
 
 LCMTYPES = Path(lcmtypes.__file__).parent
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def test_the_generated_python_is_what_lcm_gen_writes(tmp_path):
@@ -165,8 +170,6 @@ def test_position_and_velocity_modes_servo_the_motors():
 
 
 def test_the_sampled_station_holds_the_measurements_and_delays_the_command():
-    from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
     cfg = load_config("bh8_280", [])
     b = DiagramBuilder()
     s = AddSampledStation(b, cfg, None, None, period=0.005, delay=0.003)
@@ -197,3 +200,22 @@ def test_loop_and_round_trip_metrics():
     rt = round_trip_metrics([(10.004, 10_000_000), (10.006, 10_000_000), (10.0133, 10_010_000)])
     assert rt["round_trips"] == 2
     assert rt["round_trip_p50_ms"] == pytest.approx(3.65, abs=1e-6)
+
+
+def test_the_lcm_preset_is_the_bh8_280_preset_retuned_with_point_contact():
+    a, b = to_dict(load_config("bh8_280_lcm")), to_dict(load_config("bh8_280"))
+    flat = {}
+    for key in ("plant", "impedance", "joint_hosm"):
+        flat.update({f"{key}.{k}": (a[key][k], b[key][k]) for k in a[key]
+                     if a[key][k] != b[key][k]})
+    assert flat == {"plant.contact_model": ("point", "hydroelastic_with_fallback"),
+                    "impedance.mass": (5.0, 0.5), "joint_hosm.alpha_max": (3000.0, 3e4),
+                    "joint_hosm.adapt_rate": (0.0, 3e4)}
+    assert {k for k in a if a[k] != b[k]} == {"preset", "plant", "impedance", "joint_hosm"}
+
+
+def test_hardware_md_is_what_its_json_renders(monkeypatch):
+    monkeypatch.chdir(ROOT)
+    text = docs.HARDWARE_MD.read_text()
+    assert text == docs.apply_blocks(text, hardware_blocks())
+    assert "http" not in text                         # no links outside the repository

@@ -1,0 +1,113 @@
+"""The hardware path's figures, measured: driver-sim and the controller as two
+processes over loopback UDP multicast (ttl=0), as a lab would run them.
+
+    python benchmarks/lcm_loop.py OUT_DIR [PRESET]
+
+Three runs on PRESET (default bh8_280_lcm): ``grasp --lcm`` (AFIM) to its end,
+``joints --lcm`` (HOSM) to its end, and a grasp whose controller is killed
+(SIGKILL) once the support is gone, timed by a third process listening to
+both channels (the last command's arrival to the first status with every
+motor idle). Writes OUT_DIR/lcm_loop.json: each run's controller metrics
+(loop rate, jitter, deadline misses, round trip, the grip or tracking) and
+the driver's (real-time rate, lag, commands, watchdog, sockets), the
+machine's load average; docs/hardware.md is rendered from a copy in
+docs/hardware/ (python -m bh_drake.docs render).
+"""
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import lcm
+
+from bh_drake.grasp_setup import make_grasp_setup
+from bh_drake.hands.bh8_280.lcmtypes import bh8_status
+from bh_drake.load import load_config
+
+URL = "udpm://239.255.76.67:7667?ttl=0"
+
+
+def start(args, log: Path):
+    return subprocess.Popen([sys.executable, "-m", "bh_drake", *args],
+                            stdout=log.open("w"), stderr=subprocess.STDOUT)
+
+
+def driver(out: Path, preset: str):
+    proc = start(["driver-sim", "--config", preset, "--lcm", URL, "--duration", "120",
+                  "--out", str(out)], out.with_suffix(".txt"))
+    while "driver-sim:" not in out.with_suffix(".txt").read_text():
+        assert proc.poll() is None, out.with_suffix(".txt").read_text()
+        time.sleep(0.1)
+    return proc
+
+
+def finish(proc, out: Path) -> dict:
+    proc.send_signal(signal.SIGTERM)
+    proc.wait(timeout=60)
+    return json.loads((out / "driver_metrics.json").read_text())["driver"]
+
+
+class Listener:
+    def __init__(self, cfg):
+        self.lc, self.commands, self.status, self.running = lcm.LCM(URL), [], [], True
+        self.lc.subscribe(cfg.lcm.command_channel, lambda c, d: self.commands.append(time.time()))
+        self.lc.subscribe(cfg.lcm.status_channel, lambda c, d: self.status.append(
+            (time.time(), all(m == 0 for m in bh8_status.decode(d).motor_mode))))
+        threading.Thread(target=self.spin, daemon=True).start()
+
+    def spin(self):
+        while self.running:
+            self.lc.handle_timeout(10)
+
+    def idle_after_ms(self):
+        t = self.commands[-1]
+        idle = [w for w, all_idle in self.status if w > t and all_idle]
+        return (idle[0] - t) * 1e3 if idle else None
+
+
+def run(out: Path, preset: str, experiment: str, kill_after=None) -> dict:
+    cfg = load_config(preset)
+    listener = Listener(cfg)
+    d = driver(out / f"{experiment}_driver", preset)
+    ctl = start([experiment, "--config", preset, "--lcm", URL, "--out",
+                 str(out / experiment), "--quiet"], out / f"{experiment}.txt")
+    if kill_after is not None:
+        while not listener.commands or time.time() < listener.commands[0] + kill_after:
+            time.sleep(0.01)
+        ctl.kill()
+    ctl.wait(timeout=120)
+    time.sleep(1.0)
+    result = {"driver": finish(d, out / f"{experiment}_driver"),
+              "listener_idle_after_last_command_ms": listener.idle_after_ms()}
+    listener.running = False
+    if kill_after is None:
+        doc = json.loads((out / experiment / "metrics.json").read_text())
+        result["controller"] = next(iter(doc["controllers"].values()))
+        result["controller_network"] = doc["over_lcm"]["network"]
+    return result
+
+
+def main(argv):
+    out = Path(argv[0])
+    preset = argv[1] if len(argv) > 1 else "bh8_280_lcm"
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = load_config(preset)
+    setup = make_grasp_setup(cfg)
+    kill_after = setup.withdraw_start(False) + cfg.grasp.withdraw_time + 0.4
+    doc = {"preset": preset, "url": URL, "cpus": os.cpu_count(),
+           "load_average_1min_before": os.getloadavg()[0],
+           "grasp": run(out / "runs", preset, "grasp"),
+           "joints": run(out / "runs", preset, "joints")}
+    doc["kill"] = run(out / "runs_kill", preset, "grasp", kill_after)
+    doc["kill"]["killed_after_first_command_s"] = kill_after
+    doc["load_average_1min_after"] = os.getloadavg()[0]
+    (out / "lcm_loop.json").write_text(json.dumps(doc, indent=1) + "\n")
+    print(f"wrote {out / 'lcm_loop.json'}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -1,0 +1,104 @@
+"""docs/hardware.md's generated blocks, from the measured JSON in docs/hardware/:
+the period x delay map (``bh-drake loop-study``'s loop_study.json) and the two
+processes' figures and sockets (benchmarks/lcm_loop.py's lcm_loop.json)."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ..report import format_value as v
+
+HARDWARE = Path("docs/hardware")
+STUDY = HARDWARE / "loop_study.json"
+LOOP = HARDWARE / "lcm_loop.json"
+
+
+def _cell(row: dict) -> str:
+    if row["experiment"] == "grasp":
+        what = "dropped" if row.get("object_dropped") else f"{v(100 * row['force_ss_error_rel'])}%"
+    else:
+        what = f"{v(row['final_error_rad'])} rad" if row.get("final_error_rad") is not None \
+            else "failed"
+    return f"{'holds' if row['holds'] else '**fails**'} ({what})"
+
+
+def study_block(doc: dict) -> str:
+    """One table per (config, experiment, controller): rows the periods,
+    columns the delays; each cell whether the claim holds and its error."""
+    out = []
+    keys = sorted({(r["config"], r["experiment"], r["controller"]) for r in doc["rows"]},
+                  key=lambda k: (k[0] != doc["configs"][0], k[1], k[2]))
+    delays = doc["delays_ms"]
+    for config, experiment, controller in keys:
+        rows = {(r["period_ms"], r["delay_ms"]): r for r in doc["rows"]
+                if (r["config"], r["experiment"], r["controller"]) == (config, experiment,
+                                                                        controller)}
+        out += [f"**{experiment} {controller}** (`--config {config}`)", "",
+                "| period \\ delay | " + " | ".join(f"{v(d)} ms" for d in delays) + " |",
+                "|---|" + "---|" * len(delays)]
+        for p in doc["periods_ms"]:
+            out.append(f"| {v(p)} ms | " + " | ".join(
+                _cell(rows[(p, d)]) if (p, d) in rows else "" for d in delays) + " |")
+        broken = sorted(k for k, r in rows.items() if not r["holds"])
+        first = min(broken, key=lambda k: (k[0] + k[1], k)) if broken else None
+        out += ["", f"Breaks first at {v(first[0])} ms period, {v(first[1])} ms delay; "
+                f"fails in {len(broken)} of {len(rows)} cells." if first else
+                "Holds over the whole grid.", ""]
+    return "\n".join(out).rstrip()
+
+
+def _run_rows(doc: dict) -> list[str]:
+    g, j, k = doc["grasp"], doc["joints"], doc["kill"]
+    gc, jc = g["controller"], j["controller"]
+    rows = [("controller loop rate, grasp (asked 300 Hz)", gc["loop_rate_hz"], "Hz"),
+            ("jitter p50 / p99, grasp", f"{v(gc['jitter_p50_ms'])} / {v(gc['jitter_p99_ms'])}",
+             "ms"),
+            ("deadline misses, grasp (ticks > 1 period late)", gc["deadline_misses"],
+             f"of {gc['ticks']}"),
+            ("command -> status round trip p50 / p99, grasp",
+             f"{v(gc['round_trip_p50_ms'])} / {v(gc['round_trip_p99_ms'])}", "ms"),
+            ("AFIM force error / F_d (worst finger)", 100 * gc["force_ss_error_rel"], "%"),
+            ("driver real-time rate, grasp", g["driver"]["realtime_rate"], ""),
+            ("driver lag behind the wall clock p99, grasp", g["driver"]["lag_p99_ms"], "ms"),
+            ("controller loop rate, joints", jc["loop_rate_hz"], "Hz"),
+            ("jitter p50 / p99, joints", f"{v(jc['jitter_p50_ms'])} / {v(jc['jitter_p99_ms'])}",
+             "ms"),
+            ("HOSM final error, joints", jc["final_error_rad"], "rad"),
+            ("killed controller: last command -> all idle (listener)",
+             k["listener_idle_after_last_command_ms"], "ms"),
+            ("killed controller: the driver's idle after its last command",
+             1e3 * k["driver"]["idle_after_s"], "ms"),
+            ("object displacement at the end, killed run", k["driver"]["object_displacement_mm"],
+             "mm")]
+    return [f"| {label} | {v(value)} | {unit} |" for label, value, unit in rows]
+
+
+def run_block(doc: dict) -> str:
+    return "\n".join([f"Preset `{doc['preset']}`, URL `{doc['url']}`, {doc['cpus']} cores, "
+                      f"load average {v(doc['load_average_1min_before'])} before and "
+                      f"{v(doc['load_average_1min_after'])} after.", "",
+                      "| measure | value | unit |", "|---|---|---|", *_run_rows(doc)])
+
+
+def sockets_block(doc: dict) -> str:
+    out = ["| process | local address | remote |", "|---|---|---|"]
+    net = {"driver-sim": doc["grasp"]["driver"]["network"],
+           "grasp --lcm": doc["grasp"]["controller_network"]}
+    for name, n in net.items():
+        out += [f"| {name} | {s['local']} | {s['remote']} |" for s in n["udp_sockets"]]
+    n = net["driver-sim"]
+    joined = ", ".join(n["group_joined_on"]) or "none"
+    out += ["", f"The group is joined on: {joined}. Its route on the measuring host: "
+            f"`{n['group_route'] or 'unknown'}`."]
+    return "\n".join(out)
+
+
+def hardware_blocks(root: Path = Path(".")) -> dict:
+    """{block name: body} of docs/hardware.md, from the files that exist."""
+    blocks = {}
+    if (root / STUDY).exists():
+        blocks["loop_map"] = study_block(json.loads((root / STUDY).read_text()))
+    if (root / LOOP).exists():
+        doc = json.loads((root / LOOP).read_text())
+        blocks.update(lcm_run=run_block(doc), sockets=sockets_block(doc))
+    return blocks

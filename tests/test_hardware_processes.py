@@ -1,0 +1,131 @@
+"""driver-sim and the controller as two processes over loopback UDP multicast
+(ttl=0), on the preset for the hardware path (configs/bh8_280_lcm.yaml). Each
+test's channels are its own, so a run elsewhere on the host is not heard.
+
+These run in real time (a few seconds each); what they assert is the
+outcome (the grip, the watchdog's idle, the object held) and that the loop
+figures are reported; the loop rate is asserted within 5% of the asked rate,
+as the issue asks; docs/hardware.md has the measured figures."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+import uuid
+from pathlib import Path
+
+import lcm
+import numpy as np
+import pytest
+
+from bh_drake.grasp_setup import make_grasp_setup
+from bh_drake.hands.bh8_280.lcmtypes import bh8_status
+from bh_drake.load import load_config
+
+ROOT = Path(__file__).resolve().parent.parent
+PRESET = "bh8_280_lcm"
+
+
+@pytest.fixture
+def link(tmp_path):
+    """(URL, --set overrides naming this test's channels)."""
+    tag = uuid.uuid4().hex[:8].upper()
+    url = f"udpm://239.255.76.67:{7700 + os.getpid() % 200}?ttl=0"
+    return url, ["--set", f"lcm.command_channel=CMD_{tag}", "--set",
+                 f"lcm.status_channel=STATUS_{tag}"], tag
+
+
+def _start(args, log: Path):
+    return subprocess.Popen([sys.executable, "-m", "bh_drake", *args], cwd=ROOT,
+                            stdout=log.open("w"), stderr=subprocess.STDOUT)
+
+
+def _driver(url, sets, out: Path):
+    proc = _start(["driver-sim", "--config", PRESET, "--lcm", url, "--duration", "60",
+                   "--out", str(out), *sets], out.parent / "driver.txt")
+    deadline = time.time() + 60
+    while "driver-sim:" not in (out.parent / "driver.txt").read_text():
+        assert proc.poll() is None and time.time() < deadline, \
+            (out.parent / "driver.txt").read_text()
+        time.sleep(0.1)
+    return proc
+
+
+def _stop(proc):
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=60) == 0
+
+
+def test_afim_holds_f_d_over_lcm_at_300_hz(link, tmp_path):
+    url, sets, _ = link
+    driver = _driver(url, sets, tmp_path / "driver")
+    try:
+        ctl = _start(["grasp", "--config", PRESET, "--lcm", url, "--out",
+                      str(tmp_path / "ctl"), "--quiet", *sets], tmp_path / "ctl.txt")
+        assert ctl.wait(timeout=120) == 0, (tmp_path / "ctl.txt").read_text()
+        time.sleep(0.5)                  # the watchdog idles the motors; the gears hold
+    finally:
+        _stop(driver)
+    m = json.loads((tmp_path / "ctl" / "metrics.json").read_text())["controllers"]["afim"]
+    assert m["force_ss_error_rel"] <= 0.05, m
+    assert m["loop_rate_hz"] == pytest.approx(300.0, rel=0.05), m
+    for key in ("jitter_p50_ms", "jitter_p99_ms", "deadline_misses", "round_trip_p50_ms"):
+        assert np.isfinite(m[key]), key
+    d = json.loads((tmp_path / "driver" / "driver_metrics.json").read_text())["driver"]
+    assert d["malformed_commands"] == 0 and d["commands_applied"] > 1000
+    assert d["object_displacement_mm"] < 5.0, d          # still held by the worm gears
+    assert d["network"]["udp_sockets"], "its sockets are recorded"
+
+
+class _Listener:
+    """A third process's view of the channels: when each command and status
+    arrived (wall s), and the status's motor modes."""
+
+    def __init__(self, url, tag):
+        self.lc, self.commands, self.status = lcm.LCM(url), [], []
+        self.lc.subscribe(f"CMD_{tag}", lambda c, d: self.commands.append(time.time()))
+        self.lc.subscribe(f"STATUS_{tag}", lambda c, d: self.status.append(
+            (time.time(), tuple(bh8_status.decode(d).motor_mode))))
+        self.running = True
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+        self.thread.start()
+
+    def _spin(self):
+        while self.running:
+            self.lc.handle_timeout(10)
+
+
+def test_killing_the_controller_idles_every_motor_within_100_ms_and_the_object_stays(
+        link, tmp_path):
+    url, sets, tag = link
+    setup = make_grasp_setup(load_config(PRESET))
+    cfg = load_config(PRESET)
+    kill_after = setup.withdraw_start(False) + cfg.grasp.withdraw_time + 0.4   # unsupported
+    listener = _Listener(url, tag)
+    driver = _driver(url, sets, tmp_path / "driver")
+    try:
+        ctl = _start(["grasp", "--config", PRESET, "--lcm", url, "--out",
+                      str(tmp_path / "ctl"), "--quiet", *sets], tmp_path / "ctl.txt")
+        deadline = time.time() + 90
+        while not listener.commands or time.time() < listener.commands[0] + kill_after:
+            assert ctl.poll() is None and time.time() < deadline, \
+                (tmp_path / "ctl.txt").read_text()
+            time.sleep(0.01)
+        ctl.kill()
+        ctl.wait(timeout=10)
+        time.sleep(1.0)
+    finally:
+        _stop(driver)
+        listener.running = False
+    t_last = listener.commands[-1]
+    idle = [t for t, modes in listener.status if t > t_last and all(m == 0 for m in modes)]
+    assert idle and idle[0] - t_last < 0.1, (idle[:1], t_last)
+    d = json.loads((tmp_path / "driver" / "driver_metrics.json").read_text())["driver"]
+    assert d["idle_after_s"] is not None and d["idle_after_s"] < 0.1
+    log = np.load(tmp_path / "driver" / "driver_log.npz")
+    t, p = log["t"], log["object_state"][:, 4:7]
+    k = np.searchsorted(t, d["last_command_s"])
+    assert log["pedestal_state"][-1, 0] < -0.9 * cfg.grasp.withdraw_depth   # no support
+    assert np.linalg.norm(p[-1] - p[k]) < 2e-3, (p[k], p[-1])    # held since the kill
