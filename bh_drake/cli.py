@@ -11,6 +11,7 @@ from pathlib import Path
 
 from . import report
 from .bench import run_bench
+from .checks import check_out
 from .config import ConfigError
 from .experiments.common import ExperimentFailed
 from .experiments.joint_studies import run_with_studies
@@ -71,17 +72,6 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def check_out(out: Path) -> None:
-    """ConfigError (--out) if the output folder cannot be one: it, or a folder
-    above it, is an existing file. Checked before anything is loaded or
-    simulated, not when the first output is written."""
-    for path in (out, *out.parents):
-        if path.exists() and not path.is_dir():
-            what = "is" if path == out else f"is inside {path}, which is"
-            raise ConfigError("--out", str(out), f"a folder, new or existing (this {what} "
-                              "a file)")
-
-
 def _load(args):
     """The checked config (and, for the grasp experiments, a grasp plan); for
     ``run`` also the paper preset with the same overrides (None if it is the config)."""
@@ -131,6 +121,10 @@ def main(argv=None) -> int:
         return args.handler(args)
     if getattr(args, "lcm", None) is not None:      # grasp|joints --lcm (bh_drake/hardware)
         return run_over_lcm(args)
+    if getattr(args, "rate", None) is not None or getattr(args, "allow_network", False):
+        print("bh-drake: error: --rate and --allow-network need --lcm URL (allowed: a run "
+              "over LCM, docs/hardware.md)", file=sys.stderr)
+        return 2
     if args.meshcat and args.command == "bench":
         print("bh-drake: error: --meshcat is not available with bench (allowed: joints, "
               "grasp, manipulate, run; benchmarks run without visualization)", file=sys.stderr)

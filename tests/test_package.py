@@ -38,7 +38,11 @@ def test_wheel_carries_the_model_and_the_presets(wheel):
               "bh_drake/configs/default.yaml",
               "bh_drake/configs/paper.yaml", "bh_drake/cli.py", "bh_drake/registry.py",
               "bh_drake/systems/sliding_mode_joint_controller.py",
-              "bh_drake/experiments/joints.py"):
+              "bh_drake/experiments/joints.py", "bh_drake/configs/bh8_280_lcm.yaml",
+              "bh_drake/hardware/driver_sim.py",
+              "bh_drake/hands/bh8_280/lcmtypes/bh8_command.lcm",
+              "bh_drake/hands/bh8_280/lcmtypes/bh8_status.lcm",
+              "bh_drake/hands/bh8_280/lcmtypes/bh8_status.py"):
         assert f in names, f
     assert not [n for n in names if n.startswith(("tests/", "notebooks/"))]
 

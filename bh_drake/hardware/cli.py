@@ -12,6 +12,7 @@ import json
 import sys
 from pathlib import Path
 
+from ..checks import check_out
 from ..config import ConfigError
 from ..load import load_config
 from .control import run_grasp_lcm, run_joints_lcm
@@ -92,6 +93,7 @@ def lcm_config(args, rate_key: str):
 
 def driver_main(args) -> int:
     try:
+        check_out(args.out)
         cfg = lcm_config(args, "status_rate")
     except ConfigError as e:
         return _error(e)
@@ -107,7 +109,11 @@ def run_over_lcm(args) -> int:
     if args.command not in LCM_EXPERIMENTS:
         return _error(f"--lcm is not available with {args.command} (allowed: "
                       f"{', '.join(LCM_EXPERIMENTS)})")
+    if args.meshcat:
+        return _error("--meshcat is not available with --lcm (the driver owns the plant; "
+                      "allowed: a run without --lcm)")
     try:
+        check_out(args.out)
         cfg = lcm_config(args, "control_rate")
     except ConfigError as e:
         return _error(e)
