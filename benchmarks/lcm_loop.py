@@ -63,6 +63,16 @@ class Listener:
         while self.running:
             self.lc.handle_timeout(10)
 
+    def command_rate(self):
+        c = self.commands
+        return (len(c) - 1) / (c[-1] - c[0]) if len(c) > 2 else None
+
+    def status_rate(self):
+        """Statuses per second while commands were coming (the driver's own rate)."""
+        c, s = self.commands, [w for w, _ in self.status]
+        s = [w for w in s if c and c[0] <= w <= c[-1]]
+        return (len(s) - 1) / (s[-1] - s[0]) if len(s) > 2 else None
+
     def idle_after_ms(self):
         t = self.commands[-1]
         idle = [w for w, all_idle in self.status if w > t and all_idle]
@@ -82,7 +92,9 @@ def run(out: Path, preset: str, experiment: str, kill_after=None) -> dict:
     ctl.wait(timeout=120)
     time.sleep(1.0)
     result = {"driver": finish(d, out / f"{experiment}_driver"),
-              "listener_idle_after_last_command_ms": listener.idle_after_ms()}
+              "listener_idle_after_last_command_ms": listener.idle_after_ms(),
+              "listener_status_rate_hz": listener.status_rate(),
+              "listener_command_rate_hz": listener.command_rate()}
     listener.running = False
     if kill_after is None:
         doc = json.loads((out / experiment / "metrics.json").read_text())

@@ -58,6 +58,14 @@ def _stop(proc):
     assert proc.wait(timeout=60) == 0
 
 
+def _kept_real_time(driver: dict) -> None:
+    """The driver kept (nearly) real time: otherwise what follows is the host's
+    load, not the loop's (other jobs on the cores; docs/hardware.md)."""
+    assert driver["realtime_rate"] >= 0.9 and driver["time_lost_s"] < 0.5, (
+        f"the host did not keep real time: the driver ran at {driver['realtime_rate']:.2f} "
+        f"and lost {driver['time_lost_s']:.2f} s (load average {os.getloadavg()[0]:.1f})")
+
+
 def test_afim_holds_f_d_over_lcm_at_300_hz(link, tmp_path):
     url, sets, _ = link
     driver = _driver(url, sets, tmp_path / "driver")
@@ -68,12 +76,13 @@ def test_afim_holds_f_d_over_lcm_at_300_hz(link, tmp_path):
         time.sleep(0.5)                  # the watchdog idles the motors; the gears hold
     finally:
         _stop(driver)
+    d = json.loads((tmp_path / "driver" / "driver_metrics.json").read_text())["driver"]
+    _kept_real_time(d)
     m = json.loads((tmp_path / "ctl" / "metrics.json").read_text())["controllers"]["afim"]
     assert m["force_ss_error_rel"] <= 0.05, m
     assert m["loop_rate_hz"] == pytest.approx(300.0, rel=0.05), m
     for key in ("jitter_p50_ms", "jitter_p99_ms", "deadline_misses", "round_trip_p50_ms"):
         assert np.isfinite(m[key]), key
-    d = json.loads((tmp_path / "driver" / "driver_metrics.json").read_text())["driver"]
     assert d["malformed_commands"] == 0 and d["commands_applied"] > 1000
     assert d["object_displacement_mm"] < 5.0, d          # still held by the worm gears
     assert d["network"]["udp_sockets"], "its sockets are recorded"
@@ -119,10 +128,11 @@ def test_killing_the_controller_idles_every_motor_within_100_ms_and_the_object_s
     finally:
         _stop(driver)
         listener.running = False
+    d = json.loads((tmp_path / "driver" / "driver_metrics.json").read_text())["driver"]
+    _kept_real_time(d)
     t_last = listener.commands[-1]
     idle = [t for t, modes in listener.status if t > t_last and all(m == 0 for m in modes)]
     assert idle and idle[0] - t_last < 0.1, (idle[:1], t_last)
-    d = json.loads((tmp_path / "driver" / "driver_metrics.json").read_text())["driver"]
     assert d["idle_after_s"] is not None and d["idle_after_s"] < 0.1
     log = np.load(tmp_path / "driver" / "driver_log.npz")
     t, p = log["t"], log["object_state"][:, 4:7]

@@ -73,22 +73,28 @@ def pedestal_schedule(cfg: Config, setup: GraspSetup):
 
 
 class _Monitor:
-    """The simulator's monitor in real time: the driver's after_step, the
-    pedestal's schedule, the lag behind the wall clock, and a stop on SIGTERM."""
+    """The simulator's monitor in real time: the driver's after_step (at the
+    plant's steps: nothing it reads changes between them), the pedestal's
+    schedule, the lag behind the wall clock since the last anchor, and a stop
+    on SIGTERM."""
 
     def __init__(self, dd: DriverDiagram, cfg: Config):
         self.dd, self.schedule = dd, pedestal_schedule(cfg, dd.setup)
-        self.lags, self.stop, self.wall0, self.t0 = [], False, None, 0.0
-        self.pedestal = np.zeros(2)
+        self.dt = cfg.plant.time_step
+        self.lags, self.stop, self.pedestal = [], False, np.zeros(2)
+        self.anchor(0.0)
+
+    def anchor(self, t: float) -> None:
+        self.wall0, self.t0 = time.perf_counter(), t
+
+    def lag(self, t: float) -> float:
+        return (time.perf_counter() - self.wall0) - (t - self.t0)
 
     def __call__(self, root):
-        dd = self.dd
-        if dd.station.after_step is not None:
+        dd, t = self.dd, root.get_time()
+        if dd.station.after_step is not None and abs(t / self.dt - round(t / self.dt)) < 1e-6:
             dd.station.after_step(root)
-        now, t = time.perf_counter(), root.get_time()
-        if self.wall0 is None:
-            self.wall0, self.t0 = now, t
-        self.lags.append((t, (now - self.wall0) - (t - self.t0)))
+        self.lags.append((t, self.lag(t)))
         rx = dd.receiver.GetMyContextFromRoot(root)
         t_first = dd.receiver.GetOutputPort("bookkeeping").Eval(rx)[4]
         value = self.schedule(t - t_first) if t_first >= 0 else np.zeros(2)
@@ -101,9 +107,29 @@ class _Monitor:
         return EventStatus.Succeeded()
 
 
+def advance_in_real_time(simulator, monitor: _Monitor, duration: float,
+                         chunk: float = 0.01, slack: float = 0.002) -> float:
+    """Advances to ``duration`` s at target_realtime_rate 1 in ``chunk`` s
+    pieces. Behind the wall clock by more than ``slack`` s after a piece, the
+    pacing is re-anchored (Simulator.ResetStatistics) rather than caught up:
+    a driver that fell behind never runs its plant faster than real time, which
+    would fast-forward the hand under its controller. Returns the time lost (s)."""
+    context, lost = simulator.get_context(), 0.0
+    simulator.ResetStatistics()
+    monitor.anchor(context.get_time())
+    while context.get_time() < duration - 1e-9 and not monitor.stop:
+        simulator.AdvanceTo(min(context.get_time() + chunk, duration))
+        behind = monitor.lag(context.get_time())
+        if behind > slack:
+            lost += behind
+            simulator.ResetStatistics()
+            monitor.anchor(context.get_time())
+    return lost
+
+
 def run_driver_sim(cfg: Config, url: str, duration: float, out: Path) -> dict:
-    """Runs the driver for ``duration`` s (or until SIGTERM/SIGINT) at
-    target_realtime_rate 1, then writes DIR/driver_log.npz and
+    """Runs the driver for ``duration`` s (or until SIGTERM/SIGINT) in real
+    time (advance_in_real_time), then writes DIR/driver_log.npz and
     DIR/driver_metrics.json; returns the metrics."""
     lcm = DrakeLcm(url)
     dd = build_driver(cfg, lcm)
@@ -118,14 +144,14 @@ def run_driver_sim(cfg: Config, url: str, duration: float, out: Path) -> dict:
         dd.station.system.GetMyContextFromRoot(context), np.zeros(2))
     simulator.Initialize()
     print(f"driver-sim: {cfg.hand.model} on {url}, status at {cfg.lcm.status_rate:g} Hz on "
-          f"{cfg.lcm.status_channel}, commands on "
-          f"{cfg.lcm.command_channel}", flush=True)
-    start, monitor.wall0 = time.perf_counter(), None
-    simulator.AdvanceTo(duration)
+          f"{cfg.lcm.status_channel}, commands on {cfg.lcm.command_channel}", flush=True)
+    start = time.perf_counter()
+    lost = advance_in_real_time(simulator, monitor, duration)
     wall = time.perf_counter() - start
     logs = {name: lg.FindLog(context) for name, lg in dd.loggers.items()}
     lags = np.asarray(monitor.lags).reshape(-1, 2)
     metrics = driver_metrics(cfg, dd.setup, logs, lags[:, 1], context.get_time(), wall)
+    metrics["time_lost_s"] = lost
     metrics["network"] = network_record(url)       # its sockets, while they are open
     write_driver_outputs(out, cfg, logs, metrics, lags)
     return metrics
@@ -140,6 +166,7 @@ def driver_metrics(cfg: Config, setup: GraspSetup, logs: dict, lags, t_end: floa
     p = logs["object_state"].data().T[:, 4:7]
     m = {"sim_time_s": t_end, "wall_time_s": wall,
          "realtime_rate": t_end / wall if wall > 0 else float("nan"),
+         # behind the wall clock since the last re-anchoring (advance_in_real_time)
          "lag_p99_ms": float(np.percentile(lags, 99) * 1e3) if lags.size else float("nan"),
          "lag_max_ms": float(lags.max() * 1e3) if lags.size else float("nan"),
          "commands_applied": int(book[-1, 1]), "malformed_commands": int(book[-1, 2]),

@@ -22,6 +22,18 @@ def _cell(row: dict) -> str:
     return f"{'holds' if row['holds'] else '**fails**'} ({what})"
 
 
+def _breaks(rows: dict) -> str:
+    """Where the claim fails, in words: the failing (period/delay ms) cells."""
+    broken = sorted(k for k, r in rows.items() if not r["holds"])
+    if not broken:
+        return "Holds over the whole grid."
+    cells = ", ".join(f"{v(p)}/{v(d)}" for p, d in broken)
+    base = min(rows)
+    note = " It misses the tolerance at the fastest undelayed loop too: the baseline " \
+        "itself." if base in broken else ""
+    return f"Fails in {len(broken)} of {len(rows)} cells (period/delay, ms): {cells}.{note}"
+
+
 def study_block(doc: dict) -> str:
     """One table per (config, experiment, controller): rows the periods,
     columns the delays; each cell whether the claim holds and its error."""
@@ -39,11 +51,7 @@ def study_block(doc: dict) -> str:
         for p in doc["periods_ms"]:
             out.append(f"| {v(p)} ms | " + " | ".join(
                 _cell(rows[(p, d)]) if (p, d) in rows else "" for d in delays) + " |")
-        broken = sorted(k for k, r in rows.items() if not r["holds"])
-        first = min(broken, key=lambda k: (k[0] + k[1], k)) if broken else None
-        out += ["", f"Breaks first at {v(first[0])} ms period, {v(first[1])} ms delay; "
-                f"fails in {len(broken)} of {len(rows)} cells." if first else
-                "Holds over the whole grid.", ""]
+        out += ["", _breaks(rows), ""]
     return "\n".join(out).rstrip()
 
 
@@ -58,6 +66,8 @@ def _run_rows(doc: dict) -> list[str]:
             ("command -> status round trip p50 / p99, grasp",
              f"{v(gc['round_trip_p50_ms'])} / {v(gc['round_trip_p99_ms'])}", "ms"),
             ("AFIM force error / F_d (worst finger)", 100 * gc["force_ss_error_rel"], "%"),
+            ("status rate heard by a listener, grasp (asked 300 Hz)",
+             g["listener_status_rate_hz"], "Hz"),
             ("driver real-time rate, grasp", g["driver"]["realtime_rate"], ""),
             ("driver lag behind the wall clock p99, grasp", g["driver"]["lag_p99_ms"], "ms"),
             ("controller loop rate, joints", jc["loop_rate_hz"], "Hz"),

@@ -100,7 +100,7 @@ class Bh8CommandReceiver(LeafSystem):
 
     def _update(self, context, discrete_state):
         s, t = self._s(context).copy(), context.get_time()
-        msg = self._cmd.Eval(context)
+        msg = self._cmd.EvalAbstract(context).get_value()     # not a copy
         if msg.utime > s[_SEEN]:
             s[_SEEN] = msg.utime
             if malformed(msg, self._max):
