@@ -36,9 +36,9 @@ def start(args, log: Path):
                             stdout=log.open("w"), stderr=subprocess.STDOUT)
 
 
-def driver(out: Path, preset: str):
+def driver(out: Path, preset: str, world: str):
     proc = start(["driver-sim", "--config", preset, "--lcm", URL, "--duration", "120",
-                  "--out", str(out)], out.with_suffix(".txt"))
+                  "--world", world, "--out", str(out)], out.with_suffix(".txt"))
     while "driver-sim:" not in out.with_suffix(".txt").read_text():
         assert proc.poll() is None, out.with_suffix(".txt").read_text()
         time.sleep(0.1)
@@ -82,7 +82,8 @@ class Listener:
 def run(out: Path, preset: str, experiment: str, kill_after=None) -> dict:
     cfg = load_config(preset)
     listener = Listener(cfg)
-    d = driver(out / f"{experiment}_driver", preset)
+    d = driver(out / f"{experiment}_driver", preset,
+               "grasp" if experiment == "grasp" else "free")
     ctl = start([experiment, "--config", preset, "--lcm", URL, "--out",
                  str(out / experiment), "--quiet"], out / f"{experiment}.txt")
     if kill_after is not None:

@@ -16,7 +16,7 @@ from ..checks import check_out
 from ..config import ConfigError
 from ..load import load_config
 from .control import run_grasp_lcm, run_joints_lcm
-from .driver_sim import run_driver_sim
+from .driver_sim import WORLDS, run_driver_sim
 from .interface import hand_lcm
 from .network import DEFAULT_URL, check_url
 from .study import run_study
@@ -34,6 +34,12 @@ def _positive(text: str) -> float:
     if not v > 0:
         raise argparse.ArgumentTypeError(f"a number > 0, not {text!r}")
     return v
+
+
+def _world(text: str) -> str:
+    if text not in WORLDS:
+        raise argparse.ArgumentTypeError(f"{text!r} (allowed: {', '.join(WORLDS)})")
+    return text
 
 
 def add_lcm_flags(parser, driver: bool = False) -> None:
@@ -55,6 +61,9 @@ def add_hardware_commands(sub) -> None:
     add_lcm_flags(d, driver=True)
     d.add_argument("--duration", type=_positive, default=30.0, metavar="S",
                    help="seconds to run (default 30; SIGTERM or Ctrl-C stops it sooner)")
+    d.add_argument("--world", type=_world, default="grasp",
+                   help="grasp: the grasp experiment's box on its pedestal (default); "
+                        "free: the hand alone (joints)")
     _common(d, "bh8_280")
     d.set_defaults(handler=driver_main)
     s = sub.add_parser("loop-study", help=HELP["loop-study"])
@@ -97,7 +106,7 @@ def driver_main(args) -> int:
         cfg = lcm_config(args, "status_rate")
     except ConfigError as e:
         return _error(e)
-    metrics = run_driver_sim(cfg, args.lcm, args.duration, args.out)
+    metrics = run_driver_sim(cfg, args.lcm, args.duration, args.out, args.world)
     print(json.dumps(metrics, indent=2))
     print(f"outputs in {args.out}")
     return 0

@@ -42,17 +42,24 @@ class DriverDiagram:
     receiver: object          # the system behind the driver's ports (its bookkeeping)
 
 
-def build_driver(cfg: Config, lcm) -> DriverDiagram:
-    """The station with the grasp experiment's object and pedestal, the hand's
-    LCM driver (Hand.lcm().AddDriver) and an LcmInterfaceSystem on ``lcm``;
-    every port of TRUTH and the driver's logged at the status period."""
+WORLDS = ("grasp", "free")
+
+
+def build_driver(cfg: Config, lcm, world: str = "grasp") -> DriverDiagram:
+    """The station, with the grasp experiment's object and pedestal (``world``
+    "grasp") or the hand alone ("free", for the joints experiment), the
+    hand's LCM driver (Hand.lcm().AddDriver) and an LcmInterfaceSystem on
+    ``lcm``; every port of TRUTH it has and the driver's logged at the status
+    period."""
     setup = make_grasp_setup(cfg)
     builder = DiagramBuilder()
     builder.AddNamedSystem("lcm", LcmInterfaceSystem(lcm))
-    placement = ObjectPlacement(setup.object_size, setup.plan.p_WO, setup.pedestal_height)
+    placement = ObjectPlacement(setup.object_size, setup.plan.p_WO, setup.pedestal_height) \
+        if world == "grasp" else None
     station = AddHandStation(builder, cfg, placement)
     driver = hand_lcm(cfg).AddDriver(builder, cfg, station, lcm)
-    ports = {**{name: station.port(name) for name in TRUTH}, **driver}
+    ports = {**{name: station.port(name) for name in TRUTH if station.has_port(name)},
+             **driver}
     loggers = add_loggers(builder, ports, ports, 1.0 / cfg.lcm.status_rate)
     receiver = next(iter(driver.values())).get_system()
     return DriverDiagram(builder.Build(), station, setup, loggers, receiver)
@@ -95,6 +102,8 @@ class _Monitor:
         if dd.station.after_step is not None and abs(t / self.dt - round(t / self.dt)) < 1e-6:
             dd.station.after_step(root)
         self.lags.append((t, self.lag(t)))
+        if not dd.station.has_pedestal():
+            return self._stopped()
         rx = dd.receiver.GetMyContextFromRoot(root)
         t_first = dd.receiver.GetOutputPort("bookkeeping").Eval(rx)[4]
         value = self.schedule(t - t_first) if t_first >= 0 else np.zeros(2)
@@ -102,8 +111,11 @@ class _Monitor:
             self.pedestal = value
             port = dd.station.system.GetInputPort("pedestal_desired_state")
             port.FixValue(dd.station.system.GetMyContextFromRoot(root), value)
+        return self._stopped()
+
+    def _stopped(self):
         if self.stop:
-            return EventStatus.ReachedTermination(dd.diagram, "stopped")
+            return EventStatus.ReachedTermination(self.dd.diagram, "stopped")
         return EventStatus.Succeeded()
 
 
@@ -127,12 +139,13 @@ def advance_in_real_time(simulator, monitor: _Monitor, duration: float,
     return lost
 
 
-def run_driver_sim(cfg: Config, url: str, duration: float, out: Path) -> dict:
-    """Runs the driver for ``duration`` s (or until SIGTERM/SIGINT) in real
-    time (advance_in_real_time), then writes DIR/driver_log.npz and
-    DIR/driver_metrics.json; returns the metrics."""
+def run_driver_sim(cfg: Config, url: str, duration: float, out: Path,
+                   world: str = "grasp") -> dict:
+    """Runs the driver (``world``: build_driver's) for ``duration`` s (or
+    until SIGTERM/SIGINT) in real time (advance_in_real_time), then writes
+    DIR/driver_log.npz and DIR/driver_metrics.json; returns the metrics."""
     lcm = DrakeLcm(url)
-    dd = build_driver(cfg, lcm)
+    dd = build_driver(cfg, lcm, world)
     simulator = Simulator(dd.diagram)
     simulator.set_target_realtime_rate(1.0)
     monitor = _Monitor(dd, cfg)
@@ -140,8 +153,9 @@ def run_driver_sim(cfg: Config, url: str, duration: float, out: Path) -> dict:
     for sig in (signal.SIGTERM, signal.SIGINT):
         signal.signal(sig, lambda *_: setattr(monitor, "stop", True))
     context = simulator.get_mutable_context()
-    dd.station.system.GetInputPort("pedestal_desired_state").FixValue(
-        dd.station.system.GetMyContextFromRoot(context), np.zeros(2))
+    if dd.station.has_pedestal():
+        dd.station.system.GetInputPort("pedestal_desired_state").FixValue(
+            dd.station.system.GetMyContextFromRoot(context), np.zeros(2))
     simulator.Initialize()
     print(f"driver-sim: {cfg.hand.model} on {url}, status at {cfg.lcm.status_rate:g} Hz on "
           f"{cfg.lcm.status_channel}, commands on {cfg.lcm.command_channel}", flush=True)
@@ -163,7 +177,6 @@ def driver_metrics(cfg: Config, setup: GraspSetup, logs: dict, lags, t_end: floa
     watchdog's response and where the object ended (ground truth)."""
     t = logs["bookkeeping"].sample_times()
     book, mode = logs["bookkeeping"].data().T, logs["motor_mode"].data().T
-    p = logs["object_state"].data().T[:, 4:7]
     m = {"sim_time_s": t_end, "wall_time_s": wall,
          "realtime_rate": t_end / wall if wall > 0 else float("nan"),
          # behind the wall clock since the last re-anchoring (advance_in_real_time)
@@ -172,7 +185,9 @@ def driver_metrics(cfg: Config, setup: GraspSetup, logs: dict, lags, t_end: floa
          "commands_applied": int(book[-1, 1]), "malformed_commands": int(book[-1, 2]),
          "watchdog_trips": int(book[-1, 3]),
          "first_command_s": float(book[-1, 4]),
-         "object_displacement_mm": float(1e3 * np.linalg.norm(p[-1] - setup.plan.p_WO)),
+         "object_displacement_mm": float(1e3 * np.linalg.norm(
+             logs["object_state"].data()[4:7, -1] - setup.plan.p_WO))
+         if "object_state" in logs else None,
          "status_rate_hz": cfg.lcm.status_rate}
     m.update(watchdog_response(t, book[:, 1], mode))
     return m

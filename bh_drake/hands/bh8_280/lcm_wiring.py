@@ -4,8 +4,10 @@ ports), in Add* steps. bh_drake.hardware asks the hand for these
 (``Bh8Hand.lcm``) and owns the processes, the URL and the timing."""
 from __future__ import annotations
 
+import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.lcm import LcmPublisherSystem, LcmSubscriberSystem
+from pydrake.systems.primitives import ConstantVectorSource
 
 from ...config import Config
 from .command_receiver import Bh8CommandReceiver, malformed
@@ -42,8 +44,13 @@ class Bh8Lcm:
         builder.Connect(station.port("hand_state"), rx.GetInputPort("hand_state"))
         builder.Connect(rx.GetOutputPort("motor_torque"), station.torque_input())
         tx = builder.AddNamedSystem("status_sender", Bh8StatusSender())
-        for name in ("hand_state", "clutch_engaged", "breakaway_angles", "normal_forces"):
+        for name in ("hand_state", "clutch_engaged", "breakaway_angles"):
             builder.Connect(station.port(name), tx.GetInputPort(name))
+        if station.has_port("normal_forces"):
+            builder.Connect(station.port("normal_forces"), tx.GetInputPort("normal_forces"))
+        else:                     # no object in the world: nothing to touch
+            zero = builder.AddNamedSystem("no_contact", ConstantVectorSource(np.zeros(3)))
+            builder.Connect(zero.get_output_port(), tx.GetInputPort("normal_forces"))
         for name in DRIVER_LOGS:
             builder.Connect(rx.GetOutputPort(name), tx.GetInputPort(name))
         pub = builder.AddNamedSystem("status_publisher", LcmPublisherSystem.Make(
