@@ -32,6 +32,7 @@ URL = "udpm://239.255.76.67:7667?ttl=0"
 
 
 def start(args, log: Path):
+    log.parent.mkdir(parents=True, exist_ok=True)
     return subprocess.Popen([sys.executable, "-m", "bh_drake", *args],
                             stdout=log.open("w"), stderr=subprocess.STDOUT)
 

@@ -139,3 +139,19 @@ def test_killing_the_controller_idles_every_motor_within_100_ms_and_the_object_s
     k = np.searchsorted(t, d["last_command_s"])
     assert log["pedestal_state"][-1, 0] < -0.9 * cfg.grasp.withdraw_depth   # no support
     assert np.linalg.norm(p[-1] - p[k]) < 2e-3, (p[k], p[-1])    # held since the kill
+
+
+def test_hosm_tracks_the_joint_targets_over_lcm(link, tmp_path):
+    url, sets, _ = link
+    driver = _driver(url, [*sets, "--world", "free"], tmp_path / "driver")
+    try:
+        ctl = _start(["joints", "--config", PRESET, "--lcm", url, "--out",
+                      str(tmp_path / "ctl"), "--quiet", *sets], tmp_path / "ctl.txt")
+        assert ctl.wait(timeout=120) == 0, (tmp_path / "ctl.txt").read_text()
+    finally:
+        _stop(driver)
+    _kept_real_time(json.loads((tmp_path / "driver" / "driver_metrics.json").read_text())
+                    ["driver"])
+    m = json.loads((tmp_path / "ctl" / "metrics.json").read_text())["controllers"]["hosm"]
+    assert m["final_error_rad"] <= 0.01 and m["settled"], m
+    assert m["loop_rate_hz"] == pytest.approx(300.0, rel=0.05), m

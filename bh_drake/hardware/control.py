@@ -59,10 +59,12 @@ class _Loop:
         simulator = Simulator(diagram)
         simulator.set_target_realtime_rate(1.0)
         simulator.Initialize()            # waits for the driver's first status
+        cpu = time.process_time()
         simulator.AdvanceTo(duration)
+        cpu = time.process_time() - cpu
         metrics = {**loop_metrics(self.clock.ticks, self.period),
                    **round_trip_metrics(self.receipts),
-                   "asked_rate_hz": 1.0 / self.period}
+                   "asked_rate_hz": 1.0 / self.period, "cpu_s_per_s": cpu / duration}
         self.network = network_record(self.lcm.get_lcm_url())   # while its sockets are open
         return simulator.get_context(), metrics
 

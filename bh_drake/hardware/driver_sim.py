@@ -159,13 +159,13 @@ def run_driver_sim(cfg: Config, url: str, duration: float, out: Path,
     simulator.Initialize()
     print(f"driver-sim: {cfg.hand.model} on {url}, status at {cfg.lcm.status_rate:g} Hz on "
           f"{cfg.lcm.status_channel}, commands on {cfg.lcm.command_channel}", flush=True)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     lost = advance_in_real_time(simulator, monitor, duration)
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     logs = {name: lg.FindLog(context) for name, lg in dd.loggers.items()}
     lags = np.asarray(monitor.lags).reshape(-1, 2)
     metrics = driver_metrics(cfg, dd.setup, logs, lags[:, 1], context.get_time(), wall)
-    metrics["time_lost_s"] = lost
+    metrics.update(time_lost_s=lost, cpu_s_per_sim_s=cpu / max(context.get_time(), 1e-9))
     metrics["network"] = network_record(url)       # its sockets, while they are open
     write_driver_outputs(out, cfg, logs, metrics, lags)
     return metrics
