@@ -23,6 +23,7 @@ import time
 from pathlib import Path
 
 import lcm
+import numpy as np
 
 from bh_drake.grasp_setup import make_grasp_setup
 from bh_drake.hands.bh8_280.lcmtypes import bh8_status
@@ -98,6 +99,11 @@ def run(out: Path, preset: str, experiment: str, kill_after=None) -> dict:
               "listener_status_rate_hz": listener.status_rate(),
               "listener_command_rate_hz": listener.command_rate()}
     listener.running = False
+    log = np.load(out / f"{experiment}_driver" / "driver_log.npz")
+    if "object_state" in log:
+        t, p = log["t"], log["object_state"][:, 4:7]
+        k = np.searchsorted(t, result["driver"]["last_command_s"])
+        result["object_moved_after_last_command_mm"] = float(1e3 * np.linalg.norm(p[-1] - p[k]))
     if kill_after is None:
         doc = json.loads((out / experiment / "metrics.json").read_text())
         result["controller"] = next(iter(doc["controllers"].values()))

@@ -73,6 +73,7 @@ def _run_rows(doc: dict) -> list[str]:
             ("driver CPU per simulated second, grasp", g["driver"]["cpu_s_per_sim_s"], "s"),
             ("controller CPU per second, grasp", gc["cpu_s_per_s"], "s"),
             ("controller loop rate, joints", jc["loop_rate_hz"], "Hz"),
+            ("driver real-time rate, joints (the hand alone)", j["driver"]["realtime_rate"], ""),
             ("jitter p50 / p99, joints", f"{v(jc['jitter_p50_ms'])} / {v(jc['jitter_p99_ms'])}",
              "ms"),
             ("HOSM final error, joints", jc["final_error_rad"], "rad"),
@@ -80,8 +81,9 @@ def _run_rows(doc: dict) -> list[str]:
              k["listener_idle_after_last_command_ms"], "ms"),
             ("killed controller: the driver's idle after its last command",
              1e3 * k["driver"]["idle_after_s"], "ms"),
-            ("object displacement at the end, killed run", k["driver"]["object_displacement_mm"],
-             "mm")]
+            ("driver real-time rate, killed run", k["driver"]["realtime_rate"], ""),
+            ("object's motion from the last command to the end, killed run",
+             k.get("object_moved_after_last_command_mm"), "mm")]
     return [f"| {label} | {v(value)} | {unit} |" for label, value, unit in rows]
 
 
