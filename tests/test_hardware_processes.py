@@ -59,11 +59,13 @@ def _stop(proc):
 
 
 def _kept_real_time(driver: dict) -> None:
-    """The driver kept (nearly) real time: otherwise what follows is the host's
-    load, not the loop's (other jobs on the cores; docs/hardware.md)."""
-    assert driver["realtime_rate"] >= 0.9 and driver["time_lost_s"] < 0.5, (
-        f"the host did not keep real time: the driver ran at {driver['realtime_rate']:.2f} "
-        f"and lost {driver['time_lost_s']:.2f} s (load average {os.getloadavg()[0]:.1f})")
+    """The driver kept (nearly) real time while the controller ran: otherwise
+    what follows is the host's load, not the loop's (other jobs on the cores;
+    docs/hardware.md)."""
+    rate, lost = driver["realtime_rate_commanded"], driver["time_lost_commanded_s"]
+    assert rate is not None and rate >= 0.95 and lost < 0.25, (
+        f"the host did not keep real time: while commanded the driver ran at {rate} of it "
+        f"and lost {lost} s (load average {os.getloadavg()[0]:.1f})")
 
 
 def test_afim_holds_f_d_over_lcm_at_300_hz(link, tmp_path):

@@ -120,13 +120,14 @@ class _Monitor:
 
 
 def advance_in_real_time(simulator, monitor: _Monitor, duration: float,
-                         chunk: float = 0.01, slack: float = 0.002) -> float:
+                         chunk: float = 0.01, slack: float = 0.002) -> np.ndarray:
     """Advances to ``duration`` s at target_realtime_rate 1 in ``chunk`` s
     pieces. Behind the wall clock by more than ``slack`` s after a piece, the
     pacing is re-anchored (Simulator.ResetStatistics) rather than caught up:
     a driver that fell behind never runs its plant faster than real time, which
-    would fast-forward the hand under its controller. Returns the time lost (s)."""
-    context, lost = simulator.get_context(), 0.0
+    would fast-forward the hand under its controller. Returns (t s, wall s,
+    time lost so far s) after each piece."""
+    context, lost, trace = simulator.get_context(), 0.0, []
     simulator.ResetStatistics()
     monitor.anchor(context.get_time())
     while context.get_time() < duration - 1e-9 and not monitor.stop:
@@ -136,7 +137,22 @@ def advance_in_real_time(simulator, monitor: _Monitor, duration: float,
             lost += behind
             simulator.ResetStatistics()
             monitor.anchor(context.get_time())
-    return lost
+        trace.append((context.get_time(), time.perf_counter(), lost))
+    return np.asarray(trace).reshape(-1, 3)
+
+
+def real_time_while_commanded(trace, first: float, last: float | None) -> dict:
+    """The driver's real-time rate and time lost between its first and last
+    command (the window a controller runs in), from advance_in_real_time's trace."""
+    if first < 0 or last is None or trace.size == 0:
+        return {"realtime_rate_commanded": None, "time_lost_commanded_s": None}
+    i, j = np.searchsorted(trace[:, 0], [first, last])
+    j = min(j, len(trace) - 1)
+    if j <= i:
+        return {"realtime_rate_commanded": None, "time_lost_commanded_s": None}
+    return {"realtime_rate_commanded": float((trace[j, 0] - trace[i, 0])
+                                             / (trace[j, 1] - trace[i, 1])),
+            "time_lost_commanded_s": float(trace[j, 2] - trace[i, 2])}
 
 
 def run_driver_sim(cfg: Config, url: str, duration: float, out: Path,
@@ -160,12 +176,15 @@ def run_driver_sim(cfg: Config, url: str, duration: float, out: Path,
     print(f"driver-sim: {cfg.hand.model} on {url}, status at {cfg.lcm.status_rate:g} Hz on "
           f"{cfg.lcm.status_channel}, commands on {cfg.lcm.command_channel}", flush=True)
     start, cpu = time.perf_counter(), time.process_time()
-    lost = advance_in_real_time(simulator, monitor, duration)
+    trace = advance_in_real_time(simulator, monitor, duration)
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     logs = {name: lg.FindLog(context) for name, lg in dd.loggers.items()}
     lags = np.asarray(monitor.lags).reshape(-1, 2)
     metrics = driver_metrics(cfg, dd.setup, logs, lags[:, 1], context.get_time(), wall)
-    metrics.update(time_lost_s=lost, cpu_s_per_sim_s=cpu / max(context.get_time(), 1e-9))
+    metrics.update(time_lost_s=float(trace[-1, 2]) if trace.size else 0.0,
+                   cpu_s_per_sim_s=cpu / max(context.get_time(), 1e-9),
+                   **real_time_while_commanded(trace, metrics["first_command_s"],
+                                               metrics["last_command_s"]))
     metrics["network"] = network_record(url)       # its sockets, while they are open
     write_driver_outputs(out, cfg, logs, metrics, lags)
     return metrics
