@@ -22,7 +22,7 @@ from bh_drake.hands.bh8_280 import lcmtypes
 from bh_drake.hands.bh8_280.lcmtypes import bh8_command, bh8_status
 from bh_drake.hardware.driver_sim import build_driver
 from bh_drake.hardware.network import DEFAULT_URL, check_url
-from bh_drake.hardware.report import hardware_blocks
+from bh_drake.hardware.report import hardware_blocks, study_block
 from bh_drake.hardware.sampling import AddSampledStation
 from bh_drake.hardware.timing import loop_metrics, round_trip_metrics
 from bh_drake.load import load_config
@@ -219,3 +219,19 @@ def test_hardware_md_is_what_its_json_renders(monkeypatch):
     text = docs.HARDWARE_MD.read_text()
     assert text == docs.apply_blocks(text, hardware_blocks())
     assert "http" not in text                         # no links outside the repository
+
+
+def test_the_map_names_where_each_claim_breaks():
+    def row(controller, p, d, holds):
+        return {"config": "c", "experiment": "grasp", "controller": controller,
+                "period_ms": p, "delay_ms": d, "holds": holds, "force_ss_error_rel": 0.01,
+                "object_dropped": not holds}
+    doc = {"configs": ["c"], "periods_ms": [1.0, 5.0], "delays_ms": [0.0, 3.0],
+           "rows": [row("afim", 1.0, 0.0, True), row("afim", 1.0, 3.0, True),
+                    row("afim", 5.0, 0.0, True), row("afim", 5.0, 3.0, False),
+                    *(row("imc", p, d, False) for p in (1.0, 5.0) for d in (0.0, 3.0))]}
+    text = study_block(doc)
+    afim, imc = text.split("**grasp imc**")
+    assert "Fails in 1 of 4 cells (period/delay, ms): 5/3." in afim
+    assert "**fails** (dropped)" in afim and "the baseline itself" not in afim
+    assert "Fails in 4 of 4 cells" in imc and "the baseline itself" in imc

@@ -102,7 +102,8 @@ def run_study(cfg: Config, periods, delays, out, retuned: str | None = "bh8_280_
                 rows += [{"config": name, **joints_cell(c, j, period, delay)} for j in joints]
     doc = {"periods_ms": [p * 1e3 for p in periods], "delays_ms": [d * 1e3 for d in delays],
            "force_tolerance": FORCE_TOLERANCE, "joint_tolerance_rad": JOINT_TOLERANCE,
-           "configs": list(configs), "rows": rows}
+           "configs": list(configs), "rows": rows,
+           "contact_models": {name: c.plant.contact_model for name, c in configs.items()}}
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "loop_study.json").write_text(json.dumps(doc, indent=1, default=float) + "\n")
