@@ -75,7 +75,7 @@ def pedestal_schedule(cfg: Config, setup: GraspSetup):
 
     def at(tau: float) -> np.ndarray:
         tau = min(max(tau, 0.0), traj.end_time())
-        return np.r_[traj.value(tau).ravel(), rate.value(tau).ravel()]
+        return np.array([traj.value(tau)[0, 0], rate.value(tau)[0, 0]])
     return at
 
 

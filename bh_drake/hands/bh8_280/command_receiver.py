@@ -106,8 +106,9 @@ class Bh8CommandReceiver(LeafSystem):
             if malformed(msg, self._max):
                 s[_BAD] += 1
             else:
-                s[:4 * _N] = np.r_[msg.mode, msg.motor_position_rad,
-                                   msg.motor_velocity_rad_per_s, msg.motor_torque_nm]
+                for k, values in enumerate((msg.mode, msg.motor_position_rad,
+                                            msg.motor_velocity_rad_per_s, msg.motor_torque_nm)):
+                    s[k * _N:(k + 1) * _N] = values
                 s[_T_LAST], s[_APPLIED], s[_COUNT] = t, msg.utime, s[_COUNT] + 1
                 if s[_T_FIRST] < 0:
                     s[_T_FIRST] = t
