@@ -11,6 +11,7 @@ from pathlib import Path
 
 from . import report
 from .bench import run_bench
+from .checks import check_out
 from .config import ConfigError
 from .experiments.common import ExperimentFailed
 from .experiments.joint_studies import run_with_studies
@@ -18,6 +19,8 @@ from .experiments.run_all import run_all
 from .experiments.table import EXPERIMENTS
 from .grasp_setup import make_grasp_setup
 from .hands import hand_names, hand_of
+from .hardware.cli import HELP as HARDWARE_HELP
+from .hardware.cli import LCM_EXPERIMENTS, add_hardware_commands, add_lcm_flags, run_over_lcm
 from .load import load_config
 from .simulation import set_quiet
 from .sweep.cli import HELP as SWEEP_HELP
@@ -42,7 +45,8 @@ class _Parser(argparse.ArgumentParser):
         # One line, no usage block: the message names what was wrong.
         if "invalid choice" in message:
             bad = message.split("invalid choice:")[1].split("(")[0].strip().strip("'")
-            allowed = ", ".join(SUBCOMMANDS + tuple(SWEEP_HELP) + tuple(TUNE_HELP))
+            allowed = ", ".join(SUBCOMMANDS + tuple(SWEEP_HELP) + tuple(TUNE_HELP)
+                                + tuple(HARDWARE_HELP))
             message = f"unknown subcommand {bad!r} (allowed: {allowed})"
         print(f"bh-drake: error: {message}", file=sys.stderr)
         sys.exit(2)
@@ -64,20 +68,12 @@ def _parser() -> argparse.ArgumentParser:
                             "DIR/replay*.html")
         s.add_argument("--quiet", action="store_true",
                        help="no progress bars (none are shown when stderr is not a TTY)")
+        if name in LCM_EXPERIMENTS:
+            add_lcm_flags(s)          # the hand over LCM (bh_drake.hardware)
     add_sweep_commands(sub)
     add_tune_commands(sub)
+    add_hardware_commands(sub)
     return p
-
-
-def check_out(out: Path) -> None:
-    """ConfigError (--out) if the output folder cannot be one: it, or a folder
-    above it, is an existing file. Checked before anything is loaded or
-    simulated, not when the first output is written."""
-    for path in (out, *out.parents):
-        if path.exists() and not path.is_dir():
-            what = "is" if path == out else f"is inside {path}, which is"
-            raise ConfigError("--out", str(out), f"a folder, new or existing (this {what} "
-                              "a file)")
 
 
 def _load(args):
@@ -125,8 +121,14 @@ def _run(command: str, cfg, out: Path, meshcat, paper=None) -> None:
 
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
-    if hasattr(args, "handler"):          # the sweep subcommands (bh_drake/sweep/cli.py)
+    if hasattr(args, "handler"):          # the sweep and hardware subcommands
         return args.handler(args)
+    if getattr(args, "lcm", None) is not None:      # grasp|joints --lcm (bh_drake/hardware)
+        return run_over_lcm(args)
+    if getattr(args, "rate", None) is not None or getattr(args, "allow_network", False):
+        print("bh-drake: error: --rate and --allow-network need --lcm URL (allowed: a run "
+              "over LCM, docs/hardware.md)", file=sys.stderr)
+        return 2
     if args.meshcat and args.command == "bench":
         print("bh-drake: error: --meshcat is not available with bench (allowed: joints, "
               "grasp, manipulate, run; benchmarks run without visualization)", file=sys.stderr)
