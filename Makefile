@@ -20,8 +20,11 @@ $(STAMP): pyproject.toml constraints.txt
 run: setup
 	$(PY) -m bh_drake run --out out
 
+# The real-time tests (two processes over LCM, each keeping real time) run alone, after
+# the rest, so that no other test shares their cores.
 test: setup
-	$(PY) -m pytest -q -n 2 --dist loadscope
+	$(PY) -m pytest -q -n 2 --dist loadscope -m "not realtime"
+	$(PY) -m pytest -q -m realtime
 
 bench: setup
 	$(PY) -m bh_drake bench --out out/bench
