@@ -151,11 +151,11 @@ def claims_block(r: dict, tuning: dict | None = None) -> str:
     at its tuned best (docs/tuning.json), held-out success with its interval."""
     rows = _claim_rows(r)
     tuning = tuning or {}
-    joints = tuned_cell(tuning, "joints", "hosm")
+    joints = tuned_cell(tuning, "joints")
     cells = ["tuned (held-out success, 95 % interval) |", "---|", joints,
              "as above" if rows[3] else "", "as above (TV-constrained)",
-             "as above" if rows[5] else "", tuned_cell(tuning, "grasp", "afim"),
-             tuned_cell(tuning, "manipulate", "hosm"), "not tuned"]
+             "as above" if rows[5] else "", tuned_cell(tuning, "grasp"),
+             tuned_cell(tuning, "manipulate"), "not tuned"]
     out = [rows[0] + " " + cells[0], rows[1] + cells[1]]
     out += [_with_tuned(row, cell) for row, cell in zip(rows[2:], cells[2:])]
     return "\n".join(row for row in out if row)

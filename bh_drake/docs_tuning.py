@@ -19,9 +19,17 @@ from . import report
 TUNING = Path("docs/tuning.json")
 TUNING_MD = Path("docs/tuning.md")
 TUNING_FIGURES = Path("docs/tuning")
-# The comparisons of the studies in sweeps/tune/: experiment -> laws, method first.
-COMPARISONS = {"joints": ("hosm", "hosm_fixed", "smc", "smc_adaptive", "ctc", "ctc_integral"),
-               "grasp": ("afim", "imc"), "manipulate": ("hosm", "ctc")}
+# The comparisons of the studies in sweeps/tune/, per experiment: the method, its
+# variants (not baselines: the fixed-gain super-twisting is HOSM without its
+# adaptation) and the baselines it is claimed to beat.
+COMPARISONS = {"joints": ("hosm", ("hosm_fixed",), ("smc", "smc_adaptive", "ctc",
+                                                    "ctc_integral")),
+               "grasp": ("afim", (), ("imc",)), "manipulate": ("hosm", (), ("ctc",))}
+
+
+def laws(experiment: str) -> tuple[str, ...]:
+    method, variants, baselines = COMPARISONS[experiment]
+    return (method, *variants, *baselines)
 
 
 def v(x) -> str:
@@ -66,35 +74,47 @@ def rate(cell: dict | None) -> str:
 
 
 def _entries(tuning: dict, experiment: str) -> dict:
-    return {law: tuning[f"{experiment}/{law}"] for law in COMPARISONS[experiment]
+    return {law: tuning[f"{experiment}/{law}"] for law in laws(experiment)
             if f"{experiment}/{law}" in tuning}
 
 
-def separation(entries: dict, method: str) -> str:
-    """Whether the method's held-out interval lies above (below) every other
-    law's, or they overlap."""
+def separation(entries: dict, experiment: str) -> str:
+    """Whether the method's held-out interval lies above every tuned
+    baseline's (and where a baseline's lies above it, or they overlap); then
+    each variant against the method."""
+    method, variants, baselines = COMPARISONS[experiment]
     cells = {law: e["heldout"]["tuned"] for law, e in entries.items() if e["heldout"]["tuned"]}
-    if method not in cells or len(cells) < 2:
+    if method not in cells:
         return ""
     lo, hi = cells[method]["interval"]
-    others = {law: c["interval"] for law, c in cells.items() if law != method}
+    others = {law: cells[law]["interval"] for law in baselines if law in cells}
+    if not others:
+        return ""
     if all(lo > o[1] for o in others.values()):
-        return f"{method} ahead of every tuned baseline"
-    behind = [law for law, o in others.items() if o[0] > hi]
-    if behind:
-        return f"{', '.join(behind)} ahead of {method}"
-    return f"{method} not separated from the tuned baselines (intervals overlap)"
+        text = f"{method} ahead of every tuned baseline ({', '.join(others)})"
+    elif [law for law, o in others.items() if o[0] > hi]:
+        ahead = [law for law, o in others.items() if o[0] > hi]
+        text = f"{', '.join(ahead)} ahead of {method}: the claim does not hold tuned"
+    else:
+        overlap = [law for law, o in others.items() if not lo > o[1]]
+        text = f"{method} not separated from {', '.join(overlap)} (intervals overlap)"
+    for v in variants:
+        if v in cells:
+            vlo, vhi = cells[v]["interval"]
+            rel = "below" if vhi < lo else "above" if vlo > hi else "not separated from"
+            text += f"; the variant {v}, tuned, {rel} {method}"
+    return text
 
 
-def tuned_cell(tuning: dict, experiment: str, method: str) -> str:
+def tuned_cell(tuning: dict, experiment: str) -> str:
     """The claims table's tuned column for one comparison."""
     entries = _entries(tuning, experiment)
     if not entries:
         return f"not run (`sweeps/tune/{experiment}_*.yaml`)"
     text = "; ".join(f"{law} {rate(e['heldout']['tuned'])}" for law, e in entries.items())
-    missing = [law for law in COMPARISONS[experiment] if law not in entries]
+    missing = [law for law in laws(experiment) if law not in entries]
     more = f"; not run: {', '.join(missing)}" if missing else ""
-    verdict = separation(entries, method)
+    verdict = separation(entries, experiment)
     return f"{text}{more}" + (f": {verdict}" if verdict else "")
 
 
@@ -113,7 +133,7 @@ def tuning_md(tuning: dict) -> str:
            "preset's gains and its `best.yaml` are run on fresh draws (another seed): the "
            "held-out success rates below, with Wilson 95 % intervals, are the result; the "
            "tuning score is not.", ""]
-    for experiment, laws in COMPARISONS.items():
+    for experiment in COMPARISONS:
         entries = _entries(tuning, experiment)
         out += [f"## {experiment}", ""]
         if not entries:
@@ -127,7 +147,7 @@ def tuning_md(tuning: dict) -> str:
             out.append(f"| `{law}` | {b['trials']} x {b['samples']} | "
                        f"{rate(e['heldout']['default'])} | {rate(e['heldout']['tuned'])} | "
                        f"{v(e['trials_to_95'])} | {_gains_text(e['tuned_gains'])} |")
-        verdict = separation(entries, laws[0])
+        verdict = separation(entries, experiment)
         out += ["", f"Held out on {next(iter(entries.values()))['heldout']['samples']} draws "
                 f"(seed {next(iter(entries.values()))['heldout']['seed']})"
                 + (f": {verdict}." if verdict else "."), ""]

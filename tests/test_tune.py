@@ -199,6 +199,7 @@ def test_statistics_and_constraints_by_hand():
     assert constraint_values(c, rows) == [50.0, 50.0]
     assert trials_to_fraction([0.1, None, 0.5, 0.96, 1.0], "maximize") == 4
     assert trials_to_fraction([5.0, 1.02, 1.0], "minimize") == 2
+    assert trials_to_fraction([0.0, 0.0], "maximize") is None
     assert sorted(pareto_front([(1.0, 0.5), (2.0, 0.9), (3.0, 0.8), (0.5, 0.1)],
                                "maximize")) == [0, 1, 3]
 
@@ -234,3 +235,20 @@ def test_held_out_rates_of_the_preset_and_of_the_tuned_gains(tmp_path):
     assert (tuned["uncertainty.mass_scale"] == default["uncertainty.mass_scale"]).all()
     assert summary["heldout"]["tuned"]["n"] == 2 and "same_as_default" not in \
         summary["heldout"]["tuned"]
+
+
+def test_the_tuned_column_says_whether_the_method_is_ahead_of_every_tuned_baseline():
+    from bh_drake.docs_tuning import tuned_cell
+
+    def entry(k, n=100):
+        from bh_drake.sweep.stats import wilson_interval
+        cell = {"n": n, "successes": k, "rate": k / n, "interval": list(wilson_interval(k, n))}
+        return {"heldout": {"seed": 2, "samples": n, "default": cell, "tuned": cell}}
+    tuning = {"grasp/afim": entry(90), "grasp/imc": entry(20)}
+    assert tuned_cell(tuning, "grasp").endswith("afim ahead of every tuned baseline (imc)")
+    tuning["grasp/imc"] = entry(97)
+    assert "imc ahead of afim: the claim does not hold tuned" in tuned_cell(tuning, "grasp")
+    tuning["grasp/imc"] = entry(88)
+    assert "afim not separated from imc" in tuned_cell(tuning, "grasp")
+    assert tuned_cell({}, "manipulate").startswith("not run")
+    assert "not run: ctc" in tuned_cell({"manipulate/hosm": entry(50)}, "manipulate")

@@ -108,6 +108,8 @@ def trials_to_fraction(values, goal: str, fraction: float = 0.95) -> int | None:
     if not finite:
         return None
     best = max(v for _, v in finite) if goal == "maximize" else min(v for _, v in finite)
+    if goal == "maximize" and best <= 0:
+        return None                      # nothing was reached: no fraction of it either
     target = fraction * best if goal == "maximize" else (best / fraction if best >= 0
                                                          else best * fraction)
     for i, v in finite:
