@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from bh_drake import config_doc, docs
+from bh_drake import config_doc, docs, docs_tuning
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -20,8 +20,16 @@ def in_repo(monkeypatch):
 
 def test_readme_blocks_are_what_the_generator_writes(in_repo):
     results = json.loads(docs.RESULTS.read_text())
+    tuning = docs_tuning.load_tuning()
     assert docs.README.read_text() == docs.apply_blocks(docs.README.read_text(),
-                                                        docs.blocks(results))
+                                                        docs.blocks(results, tuning))
+
+
+def test_tuning_md_is_what_the_generator_writes_from_docs_tuning_json(in_repo):
+    tuning = docs_tuning.load_tuning()
+    assert docs_tuning.TUNING_MD.read_text() == docs_tuning.tuning_md(tuning)
+    for key, entry in tuning.items():          # every study quoted has its held-out rates
+        assert entry["heldout"]["default"] is not None, key
 
 
 def test_config_md_is_current(in_repo):
