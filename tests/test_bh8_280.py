@@ -186,7 +186,9 @@ def test_the_joint_controllers_have_the_motor_ports():
     from bh_drake.plant import make_controller_plant
     cfg = load_config(overrides=BH8)
     plant = make_controller_plant(cfg)
-    for name in registry.REGISTRY["joint"]:
+    for name, e in registry.REGISTRY["joint"].items():
+        if e.one_actuator_per_joint:        # refused on the motors at load (test_registry)
+            continue
         system = registry.make("joint", name, plant, cfg)
         assert system.GetOutputPort("generalized_force").size() == 4, name
     assert registry.port_problem(registry.make("joint", "ctc", plant, load_config()),
