@@ -106,7 +106,7 @@ def test_the_controller_loops_at_300_hz_over_lcm_and_reports_its_timing(afim_run
 @pytest.mark.xfail(strict=False, reason=(
     "issue 23, open: AFIM over LCM at 300 Hz holds F_d within 5% in about one run in "
     "three here. The commanded driver needs ~0.85 of a core and loses 0.3-0.6 s of real "
-    "time in bursts; then the fingers meet the box 10-25 N over F_d and the grip drops it. "
+    "time in bursts; then the fingers meet the box 10-14 N over F_d and the grip drops it. "
     "In process (docs/hardware.md's map) AFIM breaks at a 3.3 ms period from 5 ms of delay."))
 def test_afim_holds_f_d_within_5_percent_over_lcm(afim_run):
     d, m = afim_run
