@@ -357,6 +357,16 @@ GRASP_LOGS = ("state", "object_state", "normal_forces", "contact_forces", "conta
               "pedestal_state", "clutch_engaged", "actuation")
 
 
+def _object_laws(cfg: Config, manipulation) -> tuple[tuple, object]:
+    """(the manipulation laws as a tuple, what the object controller runs: those
+    laws, grasp.hold_controller, or None with hold_controller none)."""
+    laws = (manipulation,) if isinstance(manipulation, str) or manipulation is None \
+        else tuple(manipulation)
+    if laws[0]:
+        return laws, laws
+    return laws, None if cfg.grasp.hold_controller == "none" else cfg.grasp.hold_controller
+
+
 def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", meshcat=None,
                         manipulation: str | tuple | None = None, log=GRASP_LOGS,
                         add_station=None) -> GraspDiagram:
@@ -380,11 +390,8 @@ def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", mes
     as in build_joint_tracking_diagram; without a pedestal input (a real
     hand's interface) the support is the driver's, not withdrawn from here.
     """
-    laws = (manipulation,) if isinstance(manipulation, str) or manipulation is None \
-        else tuple(manipulation)
+    laws, object_law = _object_laws(cfg, manipulation)
     manipulation = laws[0]
-    object_law = laws if manipulation else (None if cfg.grasp.hold_controller == "none"
-                                            else cfg.grasp.hold_controller)
     builder = DiagramBuilder()
     plan = setup.plan
     placement = ObjectPlacement(setup.object_size, plan.p_WO, setup.pedestal_height)
