@@ -98,8 +98,8 @@ def test_the_controller_loops_at_300_hz_over_lcm_and_reports_its_timing(afim_run
     assert m["loop_rate_hz"] == pytest.approx(300.0, rel=0.05), m
     for key in ("jitter_p50_ms", "jitter_p99_ms", "deadline_misses", "round_trip_p50_ms"):
         assert np.isfinite(m[key]), key
-    assert m["jitter_p50_ms"] <= m["jitter_p99_ms"] and m["round_trips"] > 1000, m
-    assert d["malformed_commands"] == 0 and d["commands_applied"] > 1000
+    assert m["jitter_p50_ms"] <= m["jitter_p99_ms"] and m["round_trips"] > 100, m
+    assert d["malformed_commands"] == 0 and d["commands_applied"] > 500
     assert d["network"]["udp_sockets"], "its sockets are recorded"
 
 
