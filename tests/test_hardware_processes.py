@@ -31,13 +31,17 @@ PRESET = "bh8_280_lcm"
 pytestmark = pytest.mark.realtime
 
 
-@pytest.fixture
-def link(tmp_path):
-    """(URL, --set overrides naming this test's channels)."""
+def _channels():
+    """(URL, --set overrides naming channels of their own, their tag)."""
     tag = uuid.uuid4().hex[:8].upper()
     url = f"udpm://239.255.76.67:{7700 + os.getpid() % 200}?ttl=0"
     return url, ["--set", f"lcm.command_channel=CMD_{tag}", "--set",
                  f"lcm.status_channel=STATUS_{tag}"], tag
+
+
+@pytest.fixture
+def link():
+    return _channels()
 
 
 def _start(args, log: Path):
@@ -76,10 +80,7 @@ def afim_run(tmp_path_factory):
     """One grasp (AFIM) by a controller process against driver-sim: (the
     driver's metrics, the controller's AFIM metrics)."""
     tmp = tmp_path_factory.mktemp("afim")
-    tag = uuid.uuid4().hex[:8].upper()
-    url = f"udpm://239.255.76.67:{7700 + os.getpid() % 200}?ttl=0"
-    sets = ["--set", f"lcm.command_channel=CMD_{tag}", "--set",
-            f"lcm.status_channel=STATUS_{tag}"]
+    url, sets, tag = _channels()
     driver = _driver(url, sets, tmp / "driver")
     try:
         ctl = _start(["grasp", "--config", PRESET, "--lcm", url, "--out",
@@ -147,10 +148,7 @@ def killed_run(tmp_path_factory):
     """A grasp whose controller is killed once the support is gone: (the
     listener, the driver's metrics, its log, the config)."""
     tmp = tmp_path_factory.mktemp("killed")
-    tag = uuid.uuid4().hex[:8].upper()
-    url = f"udpm://239.255.76.67:{7700 + os.getpid() % 200}?ttl=0"
-    sets = ["--set", f"lcm.command_channel=CMD_{tag}", "--set",
-            f"lcm.status_channel=STATUS_{tag}"]
+    url, sets, tag = _channels()
     setup = make_grasp_setup(load_config(PRESET))
     cfg = load_config(PRESET)
     kill_after = setup.withdraw_start(False) + cfg.grasp.withdraw_time + 0.4   # unsupported
