@@ -9,6 +9,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from . import kinematics as kin
 
@@ -29,27 +30,50 @@ def contact_jacobian(q, p_WC, angular: bool = False):
     taken as fixed on its distal link: J_WTc + the shift from the tip-sphere
     centre to the contact point (p_WC - p_WTc). With ``angular`` also the three
     distal links' angular-velocity Jacobians (3, 3, 8) it was built from."""
-    p_Tc, J = kin.tip_kinematics(q, offset=kin.L_TIP_CENTER)
-    J_w = distal_angular_jacobians(q)
-    r = np.asarray(p_WC, float).reshape(3, 3) - p_Tc
-    for i in range(3):
-        # A point on the distal link off its axis: v = v_Tc + w_distal x r.
-        J[i] -= kin.skew(r[i]) @ J_w[i]
-    J = J.reshape(9, 8)
+    J, J_w = _contact_jacobian(kin._check_q(q), np.asarray(p_WC, float).reshape(3, 3))
     return (J, J_w) if angular else J
+
+
+@njit(cache=True)
+def _contact_jacobian(q, p_WC):
+    p_Tc, J = kin._tip_kinematics(q, kin.L_TIP_CENTER)
+    J_w = _distal_angular_jacobians(q)
+    for i in range(3):
+        # A point on the distal link off its axis: v = v_Tc + w_distal x r, i.e.
+        # J_i -= [r x] J_w,i.
+        x, y, z = p_WC[i, 0] - p_Tc[i, 0], p_WC[i, 1] - p_Tc[i, 1], p_WC[i, 2] - p_Tc[i, 2]
+        for col in range(kin.NUM_JOINTS):
+            a, b, c = J_w[i, 0, col], J_w[i, 1, col], J_w[i, 2, col]
+            J[i, 0, col] -= -z * b + y * c
+            J[i, 1, col] -= z * a - x * c
+            J[i, 2, col] -= -y * a + x * b
+    return J.reshape(9, kin.NUM_JOINTS), J_w
 
 
 def distal_angular_jacobians(q) -> np.ndarray:
     """(3, 3, 8): distal_angular_jacobian of f1, f2, f3 at once."""
-    q = np.asarray(q, float).tolist()
-    J = np.zeros((3, 3, 8))
-    for i, (sign, spread) in enumerate(((1.0, 0), (-1.0, 3))):
+    return _distal_angular_jacobians(kin._check_q(q))
+
+
+# Per finger (f1, f2, f3): the spread's sign, its column (-1: none), the flexion
+# columns.
+_SIGN_A = np.array([1.0, -1.0, 0.0])
+_SPREAD_A = np.array([kin.FINGER_JOINTS["f1"][0], kin.FINGER_JOINTS["f2"][0], -1])
+_FLEX_A = np.array([kin.FINGER_JOINTS[f][-2:] for f in kin.FINGERS])
+
+
+@njit(cache=True)
+def _distal_angular_jacobians(q):
+    J = np.zeros((3, 3, kin.NUM_JOINTS))
+    for i in range(2):
+        sign, spread = _SIGN_A[i], _SPREAD_A[i]
         J[i, 2, spread] = sign
         # Both flexion axes are the knuckle's x axis, turned by the spread.
-        axis = (math.cos(sign * q[spread]), math.sin(sign * q[spread]))
-        for col in kin.FINGER_JOINTS[kin.FINGERS[i]][1:]:
-            J[i, :2, col] = axis
-    J[2, 0, list(kin.FINGER_JOINTS["f3"])] = -1.0     # F3's knuckle is yawed by pi
+        cx, sx = math.cos(sign * q[spread]), math.sin(sign * q[spread])
+        for col in _FLEX_A[i]:
+            J[i, 0, col], J[i, 1, col] = cx, sx
+    for col in _FLEX_A[2]:
+        J[2, 0, col] = -1.0                         # F3's knuckle is yawed by pi
     return J
 
 
@@ -88,9 +112,15 @@ def internal_forces(G, normals, magnitudes) -> np.ndarray:
     balanced pattern nearest to them is taken rather than one that pushes
     the object. The tangential parts are the friction the grasp must supply
     (for the box pinch, F3's push shared by F1 and F2)."""
-    G = np.asarray(G, float)
+    return _internal_forces(np.asarray(G, float).reshape(6, 9),
+                            np.asarray(normals, float).reshape(3, 3),
+                            np.asarray(magnitudes, float).reshape(3))
+
+
+@njit(cache=True)
+def _internal_forces(G, normals, magnitudes):
     _, _, Vt = np.linalg.svd(G)
-    Z = Vt[6:].T                                       # (9, 3): null(G), rank G = 6
+    Z = np.ascontiguousarray(Vt[6:].T)                 # (9, 3): null(G), rank G = 6
     N = np.zeros((3, 9))
     for i in range(3):
         N[i, 3 * i:3 * i + 3] = normals[i]
@@ -98,7 +128,7 @@ def internal_forces(G, normals, magnitudes) -> np.ndarray:
     # two_against_one) has no normal component: its singular value is rounding
     # noise (~1e-16, the others >= 0.5 in every planned grasp). lstsq's default
     # cutoff kept it on some steps and returned 6e15 N; drop it explicitly.
-    c = np.linalg.lstsq(N @ Z, np.asarray(magnitudes, float), rcond=1e-3)[0]
+    c = np.linalg.lstsq(N @ Z, magnitudes, rcond=1e-3)[0]
     return Z @ c
 
 

@@ -33,6 +33,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 
 @dataclass(frozen=True)
@@ -200,26 +201,42 @@ def tip_kinematics(q, offset: float = L_DIST):
     """(p (3, 3), J (3, 3, 8)): eq. 14-15's position p_WF (m, W) of the point
     at ``offset`` (m) along each distal link's axis and its translational
     Jacobian d p_WF / d q (m/rad, W), every finger at once (row i:
-    FINGERS[i]). Scalar arithmetic: the controllers need them every step, and
-    numpy's per-call cost dominates on arrays this small."""
-    q = _check_q(q).tolist()
+    FINGERS[i]). Compiled (the controllers need them every step, and
+    numpy's per-call cost dominates on arrays this small)."""
+    return _tip_kinematics(_check_q(q), float(offset))
+
+
+# The tip kinematics' per-finger constants as arrays the compiled code reads:
+# (s, c) of _PLANE, the base (x, y), the spread column (-1: none), the flexion
+# columns.
+_PLANE_A = np.array(_PLANE)
+_BASES_A = np.array([FINGER_BASES[f] for f in FINGERS])
+_SPREAD_A = np.array([-1 if c is None else c for c in _SPREAD_COLS])
+_FLEX_A = np.array(_FLEX_COLS)
+
+
+@njit(cache=True)
+def _tip_kinematics(q, offset):
     p = np.empty((3, 3))
     J = np.zeros((3, 3, NUM_JOINTS))
-    for i, ((s, c), spread, (j2, j3)) in enumerate(zip(_PLANE, _SPREAD_COLS, _FLEX_COLS)):
-        phi = 0.0 if spread is None else q[spread]
+    for i in range(3):
+        s, c = _PLANE_A[i, 0], _PLANE_A[i, 1]
+        spread, j2, j3 = _SPREAD_A[i], _FLEX_A[i, 0], _FLEX_A[i, 1]
+        phi = 0.0 if spread < 0 else q[spread]
         t1 = q[j2] + Q_OFF_PROX
         t2 = t1 + q[j3] + Q_OFF_DIST
         c1, s1, c2, s2 = math.cos(t1), math.sin(t1), math.cos(t2), math.sin(t2)
         sp, cp = math.sin(phi), math.cos(phi)
         ux, uy = -s * sp, c * cp            # u = (-s sin phi, c cos phi, 0)
         reach = L_KNUCKLE + L_PROX * c1 + offset * c2
-        bx, by = FINGER_BASES[FINGERS[i]]
-        p[i] = (bx + reach * ux, by + reach * uy, H_BASE + L_PROX * s1 + offset * s2)
+        p[i, 0] = _BASES_A[i, 0] + reach * ux
+        p[i, 1] = _BASES_A[i, 1] + reach * uy
+        p[i, 2] = H_BASE + L_PROX * s1 + offset * s2
         dr2, dr3 = -L_PROX * s1 - offset * s2, -offset * s2
-        J[i, :, j2] = (dr2 * ux, dr2 * uy, L_PROX * c1 + offset * c2)
-        J[i, :, j3] = (dr3 * ux, dr3 * uy, offset * c2)
-        if spread is not None:             # d u / d phi = (-s cos phi, -sin phi, 0)
-            J[i, :2, spread] = (-s * cp * reach, -sp * reach)
+        J[i, 0, j2], J[i, 1, j2], J[i, 2, j2] = dr2 * ux, dr2 * uy, L_PROX * c1 + offset * c2
+        J[i, 0, j3], J[i, 1, j3], J[i, 2, j3] = dr3 * ux, dr3 * uy, offset * c2
+        if spread >= 0:                    # d u / d phi = (-s cos phi, -sin phi, 0)
+            J[i, 0, spread], J[i, 1, spread] = -s * cp * reach, -sp * reach
     return p, J
 
 
@@ -373,11 +390,19 @@ def grasp_matrix(p_contacts, p_object) -> np.ndarray:
     P = np.atleast_2d(np.asarray(p_contacts, dtype=float))
     if P.shape[1] != 3:
         raise ValueError(f"p_contacts must be (n, 3), got {P.shape}")
-    r = P - np.asarray(p_object, dtype=float).reshape(3)
-    G = np.zeros((6, 3 * len(r)))
-    for i, (x, y, z) in enumerate(r):
-        G[:, 3 * i:3 * i + 3] = [[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0],
-                                 [0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]]
+    return _grasp_matrix(P, np.asarray(p_object, dtype=float).reshape(3))
+
+
+@njit(cache=True)
+def _grasp_matrix(P, p_o):
+    G = np.zeros((6, 3 * P.shape[0]))
+    for i in range(P.shape[0]):
+        x, y, z = P[i, 0] - p_o[0], P[i, 1] - p_o[1], P[i, 2] - p_o[2]
+        for j in range(3):
+            G[j, 3 * i + j] = 1.0
+        G[3, 3 * i + 1], G[3, 3 * i + 2] = -z, y
+        G[4, 3 * i], G[4, 3 * i + 2] = z, -x
+        G[5, 3 * i], G[5, 3 * i + 1] = -y, x
     return G
 
 

@@ -3,6 +3,7 @@ and scalars (tests/test_kinematics.py checks them against Drake's rotation types
 import math
 
 import numpy as np
+from numba import njit
 
 
 def rot_z(a):
@@ -52,8 +53,14 @@ def rotation_log(R) -> np.ndarray:
     unit quaternion (Shepperd's branch on the largest of w, x, y, z), then
     angle = 2 atan2(|v|, w), which stays accurate at small angles where
     acos((tr R - 1) / 2) loses half the digits. Drake's ToAngleAxis to
-    rounding, in scalars (the object controller needs it every step)."""
-    (a, b, c), (d, e, f), (g, h, i) = np.asarray(R, float).tolist()
+    rounding, compiled (the object controller needs it every step)."""
+    return _rotation_log(np.asarray(R, float).reshape(3, 3))
+
+
+@njit(cache=True)
+def _rotation_log(R):
+    a, b, c, d, e, f, g, h, i = (R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2],
+                                 R[2, 0], R[2, 1], R[2, 2])
     tr = a + e + i
     if tr >= max(a, e, i):
         w = 0.5 * math.sqrt(1.0 + tr)
@@ -78,7 +85,12 @@ def rotation_log(R) -> np.ndarray:
 
 def rotation_exp(r) -> np.ndarray:
     """R = exp([r x]) of a rotation vector r (rad)."""
-    x, y, z = np.asarray(r, float).tolist()
+    return _rotation_exp(np.asarray(r, float).reshape(3))
+
+
+@njit(cache=True)
+def _rotation_exp(r):
+    x, y, z = r[0], r[1], r[2]
     angle = math.sqrt(x * x + y * y + z * z)
     if angle < 1e-12:
         return np.eye(3)
@@ -99,9 +111,14 @@ def orientation_error(R, R_d) -> np.ndarray:
 
 def quaternion_to_rotation(wxyz) -> np.ndarray:
     """R of a (not necessarily unit) quaternion [w, x, y, z], Drake's order."""
+    return _quaternion_to_rotation(np.asarray(wxyz, float).reshape(4))
+
+
+@njit(cache=True)
+def _quaternion_to_rotation(wxyz):
     # Closed form (Drake's RotationMatrix(Quaternion) to rounding): the sensor
     # and the object controller need it every step.
-    w, x, y, z = np.asarray(wxyz, float).tolist()
+    w, x, y, z = wxyz[0], wxyz[1], wxyz[2], wxyz[3]
     s = 2.0 / (w * w + x * x + y * y + z * z)
     wx, wy, wz, xx, xy, xz = s * w * x, s * w * y, s * w * z, s * x * x, s * x * y, s * x * z
     yy, yz, zz = s * y * y, s * y * z, s * z * z

@@ -1,20 +1,13 @@
 """Per-finger contact force on the object, from the plant's contact results."""
-import math
-
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from ..contact_summary import SHAPE_CODES, SUMMARY_SIZE, summarize_contacts
 from ..kinematics import FINGERS
-from ..object_kinematics import quaternion_to_rotation
 
-# forces (9), points (9), normals (9), normal forces (3), moments (9), external wrench (6)
-SUMMARY_SIZE = 45
-
-
-def _sign(x: float) -> float:
-    return (x > 0) - (x < 0)
+_ZERO3 = np.zeros(3)
 
 
 class ContactForceSensor(LeafSystem):
@@ -69,9 +62,12 @@ class ContactForceSensor(LeafSystem):
 
     def __init__(self, plant, object_body, shape: str, size):
         super().__init__()
-        self._shape, self._size = shape, np.asarray(size, float)
-        self._half = (self._size / 2).tolist() if shape != "cylinder" else \
-            [self._size[0], self._size[1] / 2]   # cylinder: (radius, half length)
+        if shape not in SHAPE_CODES:
+            raise ValueError(f"shape={shape!r}: allowed {', '.join(SHAPE_CODES)}")
+        size = np.asarray(size, float)
+        self._shape_code = SHAPE_CODES[shape]
+        self._half = size / 2 if shape != "cylinder" else \
+            np.array([size[0], size[1] / 2])      # cylinder: (radius, half length)
         self._object_geoms = set(plant.GetCollisionGeometriesForBody(object_body))
         self._geom = {}     # geometry id -> (finger index, finger, link)
         for i, finger in enumerate(FINGERS):
@@ -103,34 +99,11 @@ class ContactForceSensor(LeafSystem):
     def get_input_port_object_state(self):
         return self.get_input_port(1)
 
-    def _normal(self, R, p_WO, P, fallback):
-        """Inward unit normal (W, a 3-tuple) of the object's surface nearest the
-        centroid P; ``fallback`` where that is undefined. R: R_WO as nested
-        lists. Scalar arithmetic: a step has a handful of contacts, and
-        numpy's per-call cost dominates on arrays that small."""
-        d = [P[k] - p_WO[k] for k in range(3)]
-        p = [R[0][j] * d[0] + R[1][j] * d[1] + R[2][j] * d[2] for j in range(3)]  # O frame
-        n_O = [0.0, 0.0, 0.0]
-        if self._shape == "box":
-            ratios = [abs(p[j]) / self._half[j] for j in range(3)]
-            k = ratios.index(max(ratios))
-            n_O[k] = -_sign(p[k])
-        elif self._shape == "sphere":
-            n_O = [-p[0], -p[1], -p[2]]
-        elif math.hypot(p[0], p[1]) / self._half[0] >= abs(p[2]) / self._half[1]:
-            n_O = [-p[0], -p[1], 0.0]              # the cylinder's side
-        else:
-            n_O[2] = -_sign(p[2])                  # a cap
-        n = [R[i][0] * n_O[0] + R[i][1] * n_O[1] + R[i][2] * n_O[2] for i in range(3)]
-        norm = math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
-        if norm < 1e-12:
-            n, norm = list(fallback), math.sqrt(sum(v * v for v in fallback))
-        return [v / norm for v in n] if norm > 1e-12 else [0.0, 0.0, 0.0]
-
     def _contacts(self, results):
-        """(finger index or -1, force on the object, point, moment about it,
-        fallback normal) of every contact the object has."""
-        out = []
+        """Per contact the object has (rows): finger index (-1: not a finger),
+        and (12) the force on the object, its point, the moment about it and
+        the fallback normal."""
+        fingers, rows = [], []
         for k in range(results.num_hydroelastic_contacts()):
             info = results.hydroelastic_contact_info(k)
             surface = info.contact_surface()
@@ -142,82 +115,31 @@ class ContactForceSensor(LeafSystem):
             else:
                 continue
             F = sign * info.F_Ac_W().get_coeffs()       # [moment; force] on M
-            out.append((finger, F[3:], surface.centroid(), F[:3], F[3:]))
+            fingers.append(finger)
+            rows.append(np.concatenate([F[3:], surface.centroid(), F[:3], F[3:]]))
         for k in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(k)
             pair = info.point_pair()
             f_B = info.contact_force()
             if pair.id_B in self._object_geoms:
-                out.append((self._finger(pair.id_A), f_B, info.contact_point(), np.zeros(3),
-                            -pair.nhat_BA_W))
+                fingers.append(self._finger(pair.id_A))
+                rows.append(np.concatenate([f_B, info.contact_point(), _ZERO3,
+                                            -pair.nhat_BA_W]))
             elif pair.id_A in self._object_geoms:
-                out.append((self._finger(pair.id_B), -f_B, info.contact_point(), np.zeros(3),
-                            pair.nhat_BA_W))
-        return out
+                fingers.append(self._finger(pair.id_B))
+                rows.append(np.concatenate([-f_B, info.contact_point(), _ZERO3,
+                                            pair.nhat_BA_W]))
+        return np.array(fingers, dtype=np.int64), np.array(rows).reshape(-1, 12)
 
     def _finger(self, geometry) -> int:
         g = self._geom.get(geometry)
         return -1 if g is None else g[0]
 
     def _calc_summary(self, context, output: BasicVector):
-        contacts = self._contacts(self.get_input_port(0).Eval(context))
+        fingers, rows = self._contacts(self.get_input_port(0).Eval(context))
         summary = np.zeros(SUMMARY_SIZE)
-        if contacts:
+        if len(fingers):
             x = self.get_input_port(1).Eval(context)
-            summary[:] = self._summarize(contacts, quaternion_to_rotation(x[:4]), x[4:7])
+            summary = summarize_contacts(fingers, rows, x[:4].copy(), x[4:7].copy(),
+                                         self._shape_code, self._half)
         output.SetFromVector(summary)
-
-    def _summarize(self, contacts, R_WO, p_WO) -> np.ndarray:
-        """Per finger: force, force-weighted centroid, normal, normal force and
-        moment about the centroid; the non-finger contacts' wrench about p_WO."""
-        R, p_o = R_WO.tolist(), p_WO.tolist()
-        # Per finger (rows 0-2) and the rest (row 3): force, w p, w n, moment
-        # about p_o, with w = |force|.
-        f, pw, nw, mom = ([[0.0] * 3 for _ in range(4)] for _ in range(4))
-        wsum = [0.0] * 3
-        for i, F, P, M, fallback in contacts:
-            F, P, M = F.tolist(), P.tolist(), M.tolist()
-            r = [P[0] - p_o[0], P[1] - p_o[1], P[2] - p_o[2]]
-            _add(f[i], F)
-            _add(mom[i], [a + b for a, b in zip(_cross(r, F), M)])
-            if i < 0:
-                continue
-            w = math.sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2])
-            wsum[i] += w
-            _add(pw[i], [w * v for v in P])
-            _add(nw[i], [w * v for v in self._normal(R, p_o, P, fallback.tolist())])
-        out = np.zeros(SUMMARY_SIZE)
-        out[39:] = f[3] + mom[3]                    # row 3 is index -1: not a finger
-        for i in range(3):
-            if wsum[i] > 0:
-                out[_FIELDS[:, i]] = _finger_summary(f[i], pw[i], nw[i], mom[i], wsum[i], p_o)
-        return out
-
-
-# Where finger i's values sit in the summary: force, point, normal, normal
-# force, moment (13 entries).
-_FIELDS = np.array([[*range(3 * i, 3 * i + 3), *range(9 + 3 * i, 12 + 3 * i),
-                     *range(18 + 3 * i, 21 + 3 * i), 27 + i, *range(30 + 3 * i, 33 + 3 * i)]
-                    for i in range(3)]).T
-
-
-def _cross(a, b) -> list:
-    """a x b of two 3-sequences of floats, as a list."""
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-
-
-def _add(acc, v):
-    acc[0] += v[0]
-    acc[1] += v[1]
-    acc[2] += v[2]
-
-
-def _finger_summary(f, pw, nw, m_O, wsum, p_o):
-    """One held finger's force, centroid, unit normal, normal force and its
-    moment about the centroid (from the moment about p_o), as 13 floats."""
-    pt = [v / wsum for v in pw]
-    norm = math.sqrt(nw[0] * nw[0] + nw[1] * nw[1] + nw[2] * nw[2])
-    n = [v / norm for v in nw] if norm > 0 else [0.0, 0.0, 0.0]
-    r = [pt[0] - p_o[0], pt[1] - p_o[1], pt[2] - p_o[2]]
-    m = [a - b for a, b in zip(m_O, _cross(r, f))]
-    return f + pt + n + [f[0] * n[0] + f[1] * n[1] + f[2] * n[2]] + m

@@ -3,11 +3,8 @@ import numpy as np
 from pydrake.multibody.tree import MultibodyForces
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from .. import kinematics as kin
-from ..grasp_analysis import contact_jacobian, internal_forces
-from ..object_kinematics import orientation_error, quaternion_to_rotation, rotation_exp
-
-GRAVITY = np.array([0.0, 0.0, -9.81])
+from ..object_kinematics import quaternion_to_rotation
+from ..object_law import law_parameters, object_errors, object_law
 
 
 class ObjectSlidingModeController(LeafSystem):
@@ -107,12 +104,12 @@ class ObjectSlidingModeController(LeafSystem):
         self._plant = hand_plant
         self._ctx = hand_plant.CreateDefaultContext()
         self._forces = MultibodyForces(hand_plant)
-        self._m = float(object_mass)
-        self._I_B = np.asarray(object_inertia_B, float)
-        self._lam, self._k = float(lam), float(k)
+        self._lam = float(lam)
         self._alpha = np.array([alpha] * 3 + [alpha_rotation] * 3, float)
-        self._k1 = 1.5 * np.sqrt(self._alpha)
         self._law = law
+        self._params = law_parameters(float(object_mass), self._lam, float(k), self._alpha,
+                                      self._P, self._n_plan, object_inertia_B,
+                                      law == "super_twisting")
         self._dt, self._active = float(time_step), float(active_phase)
         self._hand = self.DeclareVectorInputPort("hand_state", 16)
         self._obj = self.DeclareVectorInputPort("object_state", 13)
@@ -137,20 +134,6 @@ class ObjectSlidingModeController(LeafSystem):
     def get_output_port_generalized_force(self):
         return self.get_output_port(0)
 
-    def _errors(self, context, x):
-        # The update and the output never see the same context (the update
-        # the state before a step, the output the state after it), so nothing
-        # is shared between them.
-        obj = self._obj.Eval(context)
-        R = quaternion_to_rotation(obj[:4])
-        p, w, v = obj[4:7], obj[7:10], obj[10:13]
-        d = self._des.Eval(context)
-        p_d = x[1:4] + d[0:3]
-        R_d = rotation_exp(d[3:6]) @ x[4:13].reshape(3, 3)
-        e = np.concatenate([p - p_d, orientation_error(R, R_d)])
-        de = np.concatenate([v - d[6:9], w - d[9:12]])
-        return R, p, w, e, de, de + self._lam * e, d[12:18]
-
     def _update(self, context, state):
         x = context.get_discrete_state(0).get_value().copy()
         if x[0] == 0.0:
@@ -161,7 +144,7 @@ class ObjectSlidingModeController(LeafSystem):
             x[4:13] = quaternion_to_rotation(obj[:4]).ravel()
             x[19:27] = self._prev.Eval(context) - self._law_torque(context, x)
         elif self._law == "super_twisting":
-            *_, s, _ = self._errors(context, x)
+            s = object_errors(self._obj.Eval(context), self._des.Eval(context), x, self._lam)[3]
             x[13:19] -= self._alpha * np.sign(self._P @ s) * self._dt
         state.set_value(0, x)
 
@@ -174,43 +157,11 @@ class ObjectSlidingModeController(LeafSystem):
         output.SetFromVector(self._law_torque(context, x) + decay * x[19:27])
 
     def _law_torque(self, context, x):
-        R, p_o, w, e, de, s, a_d = self._errors(context, x)
         hand = self._hand.Eval(context)
-        q = hand[:8]
-        feedback = -self._lam * de - self._k * s
-        if self._law == "super_twisting":
-            s_m = self._P @ s
-            feedback = feedback - self._k1 * np.sqrt(np.abs(s_m)) * np.sign(s_m) + x[13:19]
-        a = a_d + self._P @ feedback
-        I_W = R @ self._I_B @ R.T
-        F_o = np.concatenate([self._m * (a[:3] - GRAVITY), I_W @ a[3:] + kin.cross(w, I_W @ w)])
-        p_c = self._pc.Eval(context).reshape(3, 3).copy()
-        n_c = self._nc.Eval(context).reshape(3, 3).copy()
-        m_c = self._mc.Eval(context).reshape(3, 3).copy()
-        lost = ~n_c.any(axis=1)
-        if lost.any():                  # no contact this step: the planned normal at the tip
-            n_c[lost] = self._n_plan[lost]
-            p_c[lost] = kin.tip_kinematics(q, kin.L_TIP_CENTER)[0][lost] \
-                + kin.TIP_RADIUS * n_c[lost]
-            m_c[lost] = 0.0
-        G = kin.grasp_matrix(p_c, p_o)
-        # The measured wrench the commanded forces do not produce: the contacts'
-        # moments about their points (N, N m about p_o, W).
-        W_m = np.concatenate([np.zeros(3), m_c.sum(axis=0)])
-        # Minimum-norm G^+ F_o = G^T (G G^T)^-1 F_o; J_h^+ by its normal equations
-        # (G and J_h have full row / column rank in the planned grasps).
-        F_c = G.T @ np.linalg.solve(G @ G.T, F_o - W_m) + internal_forces(
-            G, n_c, self._fi.Eval(context))
-        # J_h of the points where G applies F_c (fixed on the distal links).
-        J, J_w = contact_jacobian(q, p_c, angular=True)
-        # J_h^+ G^T of the commanded acceleration and of the object's measured twist:
-        # the joint rates that roll with the object; the fingers' own motion away
-        # from them (sliding on the object) is damped at rate k.
-        v_obj = np.concatenate([self._obj.Eval(context)[10:13], w])
-        both = np.linalg.solve(J.T @ J, J.T @ (G.T @ np.column_stack([a, v_obj])))
-        qdd = both[:, 0] - self._k * (hand[8:] - both[:, 1])
+        contacts = np.concatenate([self._pc.Eval(context), self._nc.Eval(context),
+                                   self._mc.Eval(context)])
+        qdd, tau_c = object_law(self._obj.Eval(context), self._des.Eval(context), x, hand,
+                                contacts, self._fi.Eval(context), self._params)
         self._plant.SetPositionsAndVelocities(self._ctx, hand)
         self._plant.CalcForceElementsContribution(self._ctx, self._forces)
-        # The moments load the distal links: sum_i J_wi^T m_i.
-        return (self._plant.CalcInverseDynamics(self._ctx, qdd, self._forces) + J.T @ F_c
-                + J_w.reshape(9, 8).T @ m_c.ravel())
+        return self._plant.CalcInverseDynamics(self._ctx, qdd, self._forces) + tau_c

@@ -1,0 +1,119 @@
+"""The object-space law's algebra, compiled: errors (eq. 23, 29), the commanded
+object acceleration and wrench (eq. 9-11), the contact forces (eq. 35) and the
+joint accelerations and torques beyond the hand's own dynamics (eq. 13, 17-20).
+
+bh_drake.systems.object_sliding_mode_controller reads its inputs, calls
+``object_law`` and adds the hand plant's inverse dynamics (M_f q_r'' + C_f v +
+N_f, from the MultibodyPlant, which a compiled function cannot call). One
+function with every small product inside it: numpy's per-call cost was most
+of the controller's step (docs/performance.md). Frames and units as in that
+controller's docstring: W frame, m, rad, N, N m.
+"""
+import numpy as np
+from numba import njit
+
+from . import kinematics as kin
+from .grasp_analysis import _contact_jacobian, _internal_forces
+from .object_kinematics import _quaternion_to_rotation, _rotation_exp, _rotation_log
+
+GRAVITY = np.array([0.0, 0.0, -9.81])
+
+# Layout of the parameter vector (law_parameters): m_o, lam, k, 1.0 for the
+# super-twisting term (0.0: none), alpha (6), k1 (6), P (6 x 6), the planned
+# push directions (3 x 3), I_O in body axes (3 x 3).
+_SIZE = 4 + 6 + 6 + 36 + 9 + 9
+
+
+def law_parameters(object_mass, lam, k, alpha, projection, n_plan, inertia_B,
+                   super_twisting: bool) -> np.ndarray:
+    """The constants of ``object_law`` as one vector: masses kg, inertia kg m^2,
+    poles lam, k (1/s), alpha (6, m/s^2 and rad/s^2: the robust term's
+    amplitudes), the projection P (6 x 6) on the manipulable twists."""
+    alpha = np.asarray(alpha, float).reshape(6)
+    out = np.concatenate([[object_mass, lam, k, 1.0 if super_twisting else 0.0], alpha,
+                          1.5 * np.sqrt(alpha), np.asarray(projection, float).ravel(),
+                          np.asarray(n_plan, float).ravel(),
+                          np.asarray(inertia_B, float).ravel()])
+    assert out.shape == (_SIZE,)
+    return out
+
+
+@njit(cache=True)
+def object_errors(obj, des, x, lam):
+    """(R_WO, e, de, s) of eq. 23, 29 for the object state ``obj`` (13), the
+    desired motion ``des`` (18, relative to the latched pose in the
+    controller's state ``x``)."""
+    R = _quaternion_to_rotation(obj[:4])
+    R_d = _rotation_exp(des[3:6]) @ np.ascontiguousarray(x[4:13]).reshape(3, 3)
+    e = np.empty(6)
+    e[:3] = obj[4:7] - (x[1:4] + des[0:3])
+    e[3:] = _rotation_log(R @ R_d.T)
+    de = np.empty(6)
+    de[:3] = obj[10:13] - des[6:9]
+    de[3:] = obj[7:10] - des[9:12]
+    return R, e, de, de + lam * e
+
+
+@njit(cache=True)
+def _object_wrench(params, R, w, a):
+    """F_o = [m_o (a_lin - g); I_W a_ang + w x I_W w] (eq. 9-11)."""
+    I_B = np.ascontiguousarray(params[61:70]).reshape(3, 3)
+    I_W = R @ I_B @ R.T
+    Iw = I_W @ w
+    F_o = np.empty(6)
+    F_o[:3] = params[0] * (a[:3] - GRAVITY)
+    F_o[3:] = I_W @ a[3:] + np.cross(w, Iw)
+    return F_o
+
+
+@njit(cache=True)
+def _contacts(q, contacts, n_plan):
+    """p_WC, n, m_i (3 x 3 each) of the sensor's 27 values; a finger with no
+    contact this step gets its planned normal at its tip and no moment."""
+    p_c = contacts[0:9].copy().reshape(3, 3)
+    n_c = contacts[9:18].copy().reshape(3, 3)
+    m_c = contacts[18:27].copy().reshape(3, 3)
+    tips = np.empty((0, 3))
+    for i in range(3):
+        if n_c[i, 0] == 0.0 and n_c[i, 1] == 0.0 and n_c[i, 2] == 0.0:
+            if tips.shape[0] == 0:
+                tips = kin._tip_kinematics(q, kin.L_TIP_CENTER)[0]
+            n_c[i] = n_plan[i]
+            p_c[i] = tips[i] + kin.TIP_RADIUS * n_c[i]
+            m_c[i] = 0.0
+    return p_c, n_c, m_c
+
+
+@njit(cache=True)
+def object_law(obj, des, x, hand, contacts, internal_force, params):
+    """(q_r'' (8, rad/s^2), tau_c (8, N m)): the joint accelerations whose
+    inverse dynamics the controller adds, and J_h^T F_c + sum_i J_wi^T m_i.
+    ``contacts``: the sensor's p_WC, n, m (27); ``internal_force``: the grip's
+    normal-force magnitudes (3, N); ``params``: law_parameters."""
+    lam, k = params[1], params[2]
+    P = np.ascontiguousarray(params[16:52]).reshape(6, 6)
+    R, _e, de, s = object_errors(obj, des, x, lam)
+    w, q = obj[7:10].copy(), hand[:8].copy()
+    feedback = -lam * de - k * s
+    if params[3] != 0.0:
+        s_m = P @ s
+        feedback = feedback - params[10:16] * np.sqrt(np.abs(s_m)) * np.sign(s_m) + x[13:19]
+    a = des[12:18] + P @ feedback
+    F_o = _object_wrench(params, R, w, a)
+    p_c, n_c, m_c = _contacts(q, contacts, np.ascontiguousarray(params[52:61]).reshape(3, 3))
+    G = kin._grasp_matrix(p_c, obj[4:7].copy())
+    # The measured wrench the commanded forces do not produce: the contacts'
+    # moments about their points; minimum-norm G^+ = G^T (G G^T)^-1.
+    F_o[3:] -= m_c[0] + m_c[1] + m_c[2]
+    F_c = G.T @ np.linalg.solve(G @ G.T, F_o) + _internal_forces(G, n_c, internal_force)
+    J, J_w = _contact_jacobian(q, p_c)
+    # J_h^+ G^T of the commanded acceleration and of the measured twist (the
+    # joint rates that roll with the object); sliding away from them is
+    # damped at rate k.
+    twists = np.empty((6, 2))
+    twists[:, 0] = a
+    twists[:3, 1], twists[3:, 1] = obj[10:13], w
+    both = np.linalg.solve(J.T @ J, J.T @ (G.T @ twists))
+    qdd = both[:, 0] - k * (hand[8:] - both[:, 1])
+    tau_c = J.T @ F_c + np.ascontiguousarray(J_w).reshape(9, 8).T @ m_c.ravel()
+    return qdd, tau_c
