@@ -5,6 +5,8 @@ import numpy as np
 from pydrake.multibody.tree import MultibodyForces
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from ..joint_law import LAW_CODES, commanded_acceleration, joint_errors, robust_term
+
 LAWS = ("super_twisting", "adaptive_super_twisting", "quasi_continuous", "first_order",
         "adaptive_first_order")
 ADAPTIVE = ("adaptive_super_twisting", "adaptive_first_order")
@@ -110,7 +112,8 @@ class SlidingModeJointController(LeafSystem):
         self._n = n = self._T.shape[1]
         self._lam, self._k, self._alpha = float(lam), float(k), float(alpha)
         self._k1 = 1.5 * np.sqrt(self._alpha)
-        self._law = law
+        self._law, self._code = law, LAW_CODES[law]
+        self._gains = np.array([self._lam, self._k, self._alpha, self._k1])
         self._dt = float(time_step)
         self._x = self.DeclareVectorInputPort("estimated_state", 2 * nq)
         self._xd = self.DeclareVectorInputPort("desired_state", 2 * n)
@@ -154,16 +157,8 @@ class SlidingModeJointController(LeafSystem):
         """L (rad/s^3) per joint: alpha, or the adaptive law's current gain."""
         return self.get_output_port(1)
 
-    def _errors(self, context):
-        x = self._x.Eval(context)
-        xd = self._xd.Eval(context)
-        n, nq = self._n, self._T.shape[0]
-        e = self._P @ x[:nq] - xd[:n]
-        de = self._P @ x[nq:] - xd[n:]
-        return x, e, de, de + self._lam * e
-
     def _update_integral(self, context, discrete_state):
-        _, _, _, s = self._errors(context)
+        s = joint_errors(self._P, self._x.Eval(context), self._xd.Eval(context), self._lam)[2]
         z = context.get_discrete_state(self._z).get_value()
         L = context.get_discrete_state(self._gain).get_value()
         if self._law != "adaptive_first_order":     # the only law without an integral
@@ -176,28 +171,16 @@ class SlidingModeJointController(LeafSystem):
     def robust_term(self, e, de, s, z, gain=None):
         """w of the chosen law (rad/s^2), given errors, the integral state and
         (adaptive law) the gain L per joint (rad/s^3; default alpha)."""
-        if self._law == "first_order":
-            return -self._alpha * np.sign(s)
-        if self._law == "adaptive_first_order":
-            L = np.full(self._n, self._alpha) if gain is None else np.asarray(gain)
-            return -L * np.sign(s)
-        if self._law == "super_twisting":
-            return -self._k1 * np.sqrt(np.abs(s)) * np.sign(s) + z
-        if self._law == "adaptive_super_twisting":
-            L = np.full(self._n, self._alpha) if gain is None else np.asarray(gain)
-            return -1.5 * np.sqrt(L) * np.sqrt(np.abs(s)) * np.sign(s) + z
-        root = np.sqrt(np.abs(e))
-        den = np.abs(de) + root
-        with np.errstate(invalid="ignore", divide="ignore"):
-            w = -self._alpha * (de + root * np.sign(e)) / den
-        return np.where(den > 0, w, 0.0)
+        gain = np.full(self._n, self._alpha) if gain is None else gain
+        return robust_term(self._code, *(np.asarray(v, float) for v in (e, de, s, z, gain)),
+                           self._alpha, self._k1)
 
     def _calc_force(self, context, output: BasicVector):
-        x, e, de, s = self._errors(context)
-        z = context.get_discrete_state(self._z).get_value()
-        L = context.get_discrete_state(self._gain).get_value()
-        a_cmd = (self._ad.Eval(context) - self._lam * de - self._k * s
-                 + self.robust_term(e, de, s, z, L))
+        x = self._x.Eval(context)
+        a_cmd = commanded_acceleration(
+            self._code, self._P, x, self._xd.Eval(context), self._ad.Eval(context),
+            context.get_discrete_state(self._z).get_value(),
+            context.get_discrete_state(self._gain).get_value(), self._gains)
         self._plant.SetPositionsAndVelocities(self._context, x)
         self._plant.CalcForceElementsContribution(self._context, self._forces)
         T = self._T if self._clutch is None else self._map_of(self._clutch.Eval(context) > 0.5)
