@@ -51,3 +51,21 @@ def commanded_acceleration(law, P, x, xd, a_d, z, gain, gains):
     lam, k, alpha, k1 = gains[0], gains[1], gains[2], gains[3]
     e, de, s = joint_errors(P, x, xd, lam)
     return a_d - lam * de - k * s + robust_term(law, e, de, s, z, gain, alpha, k1)
+
+
+@njit(cache=True)
+def integral_update(law, P, x, xd, z, gain, params):
+    """(z, L) one explicit-Euler step on: z' = -L sign(s) (every law with an
+    integral), and the adaptive laws' gain L' = adapt_rate where |s| >
+    adapt_boundary, else -adapt_decay, held in [alpha, alpha_max].
+    ``params``: (lam, time step s, adapt_boundary, adapt_rate, adapt_decay,
+    alpha, alpha_max)."""
+    lam, dt, mu, up, down, lo, hi = (params[0], params[1], params[2], params[3], params[4],
+                                     params[5], params[6])
+    s = joint_errors(P, x, xd, lam)[2]
+    z_new = z - gain * np.sign(s) * dt if law != 1 else z.copy()
+    gain_new = gain.copy()
+    if law == 1 or law == 3:
+        rate = np.where(np.abs(s) > mu, up, -down)
+        gain_new = np.minimum(np.maximum(gain + rate * dt, lo), hi)
+    return z_new, gain_new

@@ -240,6 +240,36 @@ def _tip_kinematics(q, offset):
     return p, J
 
 
+def tip_rates_along(q, normals, offset: float = L_DIST) -> np.ndarray:
+    """(8,) joint rates (rad/s) that move each finger's point at ``offset``
+    at 1 m/s along its direction normals[i] (3 x 3, W): J_i^+ n_i, least
+    squares per finger (F3's J is 3 x 2, with n in its plane), the tip
+    Jacobian at q."""
+    return _tip_rates_along(_check_q(q), np.asarray(normals, float).reshape(3, 3),
+                            float(offset))
+
+
+@njit(cache=True)
+def _tip_rates_along(q, normals, offset):
+    J_all = _tip_kinematics(q, offset)[1]
+    sol = np.zeros(NUM_JOINTS)
+    for i in range(3):
+        cols = _FINGER_COLS[i, :_FINGER_NCOLS[i]]
+        J = np.empty((3, cols.shape[0]))
+        for c in range(cols.shape[0]):
+            J[:, c] = J_all[i, :, cols[c]]
+        x = np.linalg.solve(J.T @ J, J.T @ normals[i])
+        for c in range(cols.shape[0]):
+            sol[cols[c]] = x[c]
+    return sol
+
+
+# Each finger's joint columns (padded with -1) and how many it has.
+_FINGER_COLS = np.array([list(FINGER_JOINTS[f]) + [-1] * (3 - len(FINGER_JOINTS[f]))
+                         for f in FINGERS])
+_FINGER_NCOLS = np.array([len(FINGER_JOINTS[f]) for f in FINGERS])
+
+
 def hand_jacobian(q, offset: float = L_DIST) -> np.ndarray:
     """(9, 8) stacked [J_WF1; J_WF2; J_WF3] (m/rad, world frame) of the points
     of fingertip_position for f1, f2, f3 (the hand Jacobian J_h; the fingertip

@@ -63,12 +63,7 @@ class FingertipReference(LeafSystem):
             # Within the planned stroke the in-limit branch exists (the plan
             # checked it); check_limits also picks that branch of the spread.
             q[idx] = kin.inverse_kinematics(P[i], f, offset=kin.L_TIP_CENTER)
-        J_all = kin.tip_kinematics(q, offset=kin.L_TIP_CENTER)[1]
-        sol = np.zeros(8)
-        for i, (_, idx) in enumerate(self._joints):
-            # J^+ n (least squares): F3's J is 3 x 2, with n in its plane.
-            J = J_all[i][:, idx]
-            sol[idx] = np.linalg.solve(J.T @ J, J.T @ self._n[i])
+        sol = kin.tip_rates_along(q, self._n, kin.L_TIP_CENTER)
         out = np.empty(24)
         out[:8], out[8:16], out[16:] = q, sol * (vr * inside)[_FINGER_OF], \
             sol * (ar * inside)[_FINGER_OF]

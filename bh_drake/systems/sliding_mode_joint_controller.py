@@ -5,7 +5,7 @@ import numpy as np
 from pydrake.multibody.tree import MultibodyForces
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from ..joint_law import LAW_CODES, commanded_acceleration, joint_errors, robust_term
+from ..joint_law import LAW_CODES, commanded_acceleration, integral_update, robust_term
 
 LAWS = ("super_twisting", "adaptive_super_twisting", "quasi_continuous", "first_order",
         "adaptive_first_order")
@@ -124,6 +124,8 @@ class SlidingModeJointController(LeafSystem):
         # The ceiling is never below the floor: alpha_max < alpha fixes the gain at alpha.
         self._rate_down = float(gains.adapt_decay)
         self._alpha_max = max(float(gains.alpha_max), alpha)
+        self._adapt = np.array([self._lam, self._dt, self._mu, self._rate_up, self._rate_down,
+                                self._alpha, self._alpha_max])
         self._z = self.DeclareDiscreteState(n)
         # The integral gain L (rad/s^3) per joint: constant alpha except for the
         # adaptive law, whose update event moves it.
@@ -158,15 +160,12 @@ class SlidingModeJointController(LeafSystem):
         return self.get_output_port(1)
 
     def _update_integral(self, context, discrete_state):
-        s = joint_errors(self._P, self._x.Eval(context), self._xd.Eval(context), self._lam)[2]
-        z = context.get_discrete_state(self._z).get_value()
-        L = context.get_discrete_state(self._gain).get_value()
-        if self._law != "adaptive_first_order":     # the only law without an integral
-            discrete_state.set_value(self._z, z - L * np.sign(s) * self._dt)
-        if self._law in ADAPTIVE:
-            rate = np.where(np.abs(s) > self._mu, self._rate_up, -self._rate_down)
-            L = np.minimum(np.maximum(L + rate * self._dt, self._alpha), self._alpha_max)
-            discrete_state.set_value(self._gain, L)
+        z, L = integral_update(
+            self._code, self._P, self._x.Eval(context), self._xd.Eval(context),
+            context.get_discrete_state(self._z).get_value(),
+            context.get_discrete_state(self._gain).get_value(), self._adapt)
+        discrete_state.set_value(self._z, z)
+        discrete_state.set_value(self._gain, L)
 
     def robust_term(self, e, de, s, z, gain=None):
         """w of the chosen law (rad/s^2), given errors, the integral state and
