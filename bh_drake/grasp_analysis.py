@@ -112,13 +112,23 @@ def internal_forces(G, normals, magnitudes) -> np.ndarray:
     balanced pattern nearest to them is taken rather than one that pushes
     the object. The tangential parts are the friction the grasp must supply
     (for the box pinch, F3's push shared by F1 and F2)."""
-    return _internal_forces(np.asarray(G, float).reshape(6, 9),
-                            np.asarray(normals, float).reshape(3, 3),
-                            np.asarray(magnitudes, float).reshape(3))
+    # numpy here, and a compiled twin for the control loop (_internal_forces): the
+    # grasp plan and the grip's force basis are made of these, and an ulp of
+    # difference in them moved the paper's IMC grasp (imc_surface, a stick-slip
+    # case) by 6% in drift; numpy's LAPACK keeps the plan's bits.
+    G = np.asarray(G, float)
+    _, _, Vt = np.linalg.svd(G)
+    Z = Vt[6:].T                                       # (9, 3): null(G), rank G = 6
+    N = np.zeros((3, 9))
+    for i in range(3):
+        N[i, 3 * i:3 * i + 3] = normals[i]
+    c = np.linalg.lstsq(N @ Z, np.asarray(magnitudes, float), rcond=1e-3)[0]
+    return Z @ c
 
 
 @njit(cache=True)
 def _internal_forces(G, normals, magnitudes):
+    """internal_forces, compiled (the object law's, every step)."""
     _, _, Vt = np.linalg.svd(G)
     Z = np.ascontiguousarray(Vt[6:].T)                 # (9, 3): null(G), rank G = 6
     N = np.zeros((3, 9))
