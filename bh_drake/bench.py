@@ -6,6 +6,9 @@ import copy
 import json
 import os
 import platform
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -211,6 +214,23 @@ def machine_speed(repeats: int = 3) -> dict:
             "load_average_1min": os.getloadavg()[0]}
 
 
+def bench_compile() -> dict:
+    """What the compiled kernels cost before they are fast: a fresh process
+    importing bh_drake (``import_s``) and calling each kernel once
+    (bh_drake.compiled.warm_up) with NUMBA_CACHE_DIR an empty directory
+    (``cold_s``: numba's compile, once per install) and then with that cache
+    (``warm_s``: what every later process pays, a sweep worker's first task
+    among them)."""
+    code = ("import time; t = time.perf_counter(); import bh_drake.compiled as c; "
+            "i = time.perf_counter() - t; print(i, c.warm_up())")
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        runs = [subprocess.run([sys.executable, "-c", code], env=env, check=True,
+                               capture_output=True, text=True).stdout.split() for _ in range(2)]
+    return {"cold_s": float(runs[0][1]), "warm_s": float(runs[1][1]),
+            "import_s": float(runs[1][0])}
+
+
 def run_bench(cfg: Config, out: Path) -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -218,7 +238,7 @@ def run_bench(cfg: Config, out: Path) -> dict:
                        "platform": platform.platform(), **machine_speed()},
            "config": to_dict(cfg), "joints": bench_joints(cfg),
            "pipeline": bench_pipeline(cfg), "finger_mesh_resolution": bench_resolution(cfg),
-           "fast": bench_fast(cfg, out)}
+           "fast": bench_fast(cfg, out), "compile": bench_compile()}
     doc["sweep"] = {**bench_sweep_rates(), **bench_overhead(cfg)}
     (out / "bench.json").write_text(json.dumps(doc, indent=2) + "\n")
     m = doc["machine"]
@@ -241,6 +261,9 @@ def run_bench(cfg: Config, out: Path) -> dict:
     for hint, row in doc["finger_mesh_resolution"].items():
         print(f"finger mesh {hint}: {row['s_per_sim_s']:.2f} s/s, AFIM ss error "
               f"{row['force_ss_error_n']:.4f} N, ripple std {row['force_ripple_std_n']:.3f} N")
+    c = doc["compile"]
+    print(f"compiled kernels: {c['cold_s']:.1f} s on a first call with an empty cache, "
+          f"{c['warm_s']:.2f} s from the cache; importing bh_drake {c['import_s']:.2f} s")
     print(format_speed(doc))
     return doc
 

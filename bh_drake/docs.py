@@ -234,6 +234,9 @@ BENCH_ROWS = (
     ("fast preset speed-up (grasp)", "fast.speedup", ""),
     ("fast preset success agreement", "fast.success_agreement", ""),
     ("sweep samples per minute, 2 workers", "sweep.samples_per_minute.2", ""),
+    ("compiled kernels, first call, empty cache", "compile.cold_s", "s"),
+    ("compiled kernels, first call, from the cache", "compile.warm_s", "s"),
+    ("importing bh_drake", "compile.import_s", "s"),
 )
 
 

@@ -19,6 +19,7 @@ import numpy as np
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 
+from ..compiled import warm_up
 from ..config import Config
 from ..diagrams import build_grasp_diagram, build_joint_tracking_diagram
 from ..experiments.common import write_metrics
@@ -58,6 +59,7 @@ class _Loop:
         loop's metrics)."""
         simulator = Simulator(diagram)
         simulator.set_target_realtime_rate(1.0)
+        warm_up()                         # no kernel compiles inside a tick
         simulator.Initialize()            # waits for the driver's first status
         cpu = time.process_time()
         simulator.AdvanceTo(duration)

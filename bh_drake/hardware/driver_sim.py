@@ -21,6 +21,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.lcm import LcmInterfaceSystem
 
+from ..compiled import warm_up
 from ..config import Config
 from ..diagrams import add_loggers
 from ..grasp_setup import GraspSetup, make_grasp_setup
@@ -172,6 +173,7 @@ def run_driver_sim(cfg: Config, url: str, duration: float, out: Path,
     if dd.station.has_pedestal():
         dd.station.system.GetInputPort("pedestal_desired_state").FixValue(
             dd.station.system.GetMyContextFromRoot(context), np.zeros(2))
+    warm_up()                       # the contact summary's kernel, before the clock
     simulator.Initialize()
     print(f"driver-sim: {cfg.hand.model} on {url}, status at {cfg.lcm.status_rate:g} Hz on "
           f"{cfg.lcm.status_channel}, commands on {cfg.lcm.command_channel}", flush=True)

@@ -1,0 +1,72 @@
+"""The compiled kernels, called once: numba compiles a kernel (or loads it from
+its cache, bh_drake/__pycache__) on its first call, and a real-time loop or a
+timed run must not pay that inside a step. ``warm_up`` is called before a
+run over LCM starts its clock, and ``bh-drake bench`` times it cold and warm."""
+import time
+
+import numpy as np
+
+from . import grasp_analysis as ga
+from . import kinematics as kin
+from . import object_kinematics as ok
+from .contact_summary import summarize_contacts
+from .joint_law import LAW_CODES, commanded_acceleration, integral_update
+from .object_law import law_parameters, object_errors, object_law
+
+# Every compiled function a simulation calls from Python (the ones they call
+# are compiled with them).
+KERNELS = (kin._tip_kinematics, kin._tip_rates_along, kin._grasp_matrix,
+           ga._contact_jacobian, ga._distal_angular_jacobians, ok._rotation_log,
+           ok._rotation_exp, ok._quaternion_to_rotation, summarize_contacts,
+           commanded_acceleration, integral_update, object_errors, object_law)
+
+
+def _read_only(a):
+    """A read-only copy: a discrete state's get_value() is read-only, and numba
+    compiles a kernel apart for each array type it meets."""
+    a = np.array(a, float)
+    a.setflags(write=False)
+    return a
+
+
+def _joint_laws():
+    P, x = np.eye(kin.NUM_JOINTS), np.zeros(2 * kin.NUM_JOINTS)
+    # The integral and the gain are the controller's discrete state (read-only).
+    z, gain = _read_only(np.zeros(kin.NUM_JOINTS)), _read_only(np.ones(kin.NUM_JOINTS))
+    for code in LAW_CODES.values():
+        commanded_acceleration(code, P, x, x, np.zeros(kin.NUM_JOINTS), z, gain, np.ones(4))
+        integral_update(code, P, x, x, z, gain, np.ones(7))
+
+
+def _object_law(p_tips):
+    x = np.zeros(28)
+    x[4:13] = np.eye(3).ravel()
+    obj = np.zeros(13)
+    obj[0] = 1.0
+    contacts = np.concatenate([p_tips.ravel(), np.eye(3).ravel(), np.zeros(9)])
+    for super_twisting in (False, True):
+        params = law_parameters(0.1, 10.0, 20.0, np.ones(6), np.eye(6), np.eye(3),
+                                1e-4 * np.eye(3), super_twisting)
+        object_errors(obj, np.zeros(18), x, 10.0)
+        # The output reads the state (read-only), the update a copy of it.
+        for state in (x, _read_only(x)):
+            object_law(obj, np.zeros(18), state, np.zeros(16), contacts, np.ones(3), params)
+
+
+def warm_up() -> float:
+    """Calls every compiled kernel once; the seconds it took."""
+    start = time.perf_counter()
+    q = np.full(kin.NUM_JOINTS, 0.5)
+    p, _ = kin.tip_kinematics(q, kin.L_TIP_CENTER)
+    kin.tip_rates_along(q, np.eye(3), kin.L_TIP_CENTER)
+    ga.contact_jacobian(q, p, angular=True)
+    ga.distal_angular_jacobians(q)
+    ok.rotation_log(ok.rotation_exp(np.array([0.1, 0.2, 0.3])))
+    ok.quaternion_to_rotation(np.array([1.0, 0.0, 0.0, 0.0]))
+    for shape in (0, 1, 2):
+        summarize_contacts(np.array([0, 1, 2, -1]), np.ones((4, 12)),
+                           np.array([1.0, 0.0, 0.0, 0.0]), np.zeros(3), shape, np.full(3, 0.02))
+    kin.grasp_matrix(p, np.zeros(3))
+    _joint_laws()
+    _object_law(p)
+    return time.perf_counter() - start
