@@ -9,7 +9,7 @@ import numpy as np
 from . import grasp_analysis as ga
 from . import kinematics as kin
 from . import object_kinematics as ok
-from .contact_summary import summarize_contacts
+from .contact_summary import hydroelastic_rows, summarize_contacts
 from .joint_law import LAW_CODES, commanded_acceleration, integral_update
 from .object_law import law_parameters, object_errors, object_law
 
@@ -17,7 +17,7 @@ from .object_law import law_parameters, object_errors, object_law
 # are compiled with them).
 KERNELS = (kin._tip_kinematics, kin._tip_rates_along, kin._grasp_matrix,
            ga._contact_jacobian, ga._distal_angular_jacobians, ok._rotation_log,
-           ok._rotation_exp, ok._quaternion_to_rotation, summarize_contacts,
+           ok._rotation_exp, ok._quaternion_to_rotation, hydroelastic_rows, summarize_contacts,
            commanded_acceleration, integral_update, object_errors, object_law)
 
 
@@ -63,6 +63,7 @@ def warm_up() -> float:
     ga.distal_angular_jacobians(q)
     ok.rotation_log(ok.rotation_exp(np.array([0.1, 0.2, 0.3])))
     ok.quaternion_to_rotation(np.array([1.0, 0.0, 0.0, 0.0]))
+    hydroelastic_rows(np.ones(2), np.ones((2, 6)), np.ones((2, 3)))
     for shape in (0, 1, 2):
         summarize_contacts(np.array([0, 1, 2, -1]), np.ones((4, 12)),
                            np.array([1.0, 0.0, 0.0, 0.0]), np.zeros(3), shape, np.full(3, 0.02))

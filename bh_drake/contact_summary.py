@@ -78,6 +78,22 @@ def _finger_summary(out, i, f, pw, nw, m_O, wsum, p_o):
 
 
 @njit(cache=True)
+def hydroelastic_rows(signs, wrenches, points):
+    """summarize_contacts' rows (k, 12) of k hydroelastic contacts: each one's
+    F_Ac_W coefficients ([moment; force] on geometry M, 6) times ``signs``
+    (+1: M is the object's, -1: N is), its centroid; the fallback normal is
+    the force's direction."""
+    rows = np.empty((signs.shape[0], 12))
+    for c in range(signs.shape[0]):
+        for j in range(3):
+            rows[c, j] = signs[c] * wrenches[c, 3 + j]
+            rows[c, 3 + j] = points[c, j]
+            rows[c, 6 + j] = signs[c] * wrenches[c, j]
+            rows[c, 9 + j] = rows[c, j]
+    return rows
+
+
+@njit(cache=True)
 def summarize_contacts(fingers, rows, q_WO, p_o, shape, half):
     """The 45-vector of ContactForceSensor from its contacts: ``fingers`` (k,
     the finger index or -1), ``rows`` (k, 12: force on the object, point,

@@ -4,10 +4,11 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from ..contact_summary import SHAPE_CODES, SUMMARY_SIZE, summarize_contacts
+from ..contact_summary import SHAPE_CODES, SUMMARY_SIZE, hydroelastic_rows, summarize_contacts
 from ..kinematics import FINGERS
 
 _ZERO3 = np.zeros(3)
+_OBJECT = -2            # the role of the object's geometries (fingers: 0-2, others: -1)
 
 
 class ContactForceSensor(LeafSystem):
@@ -68,13 +69,13 @@ class ContactForceSensor(LeafSystem):
         self._shape_code = SHAPE_CODES[shape]
         self._half = size / 2 if shape != "cylinder" else \
             np.array([size[0], size[1] / 2])      # cylinder: (radius, half length)
-        self._object_geoms = set(plant.GetCollisionGeometriesForBody(object_body))
-        self._geom = {}     # geometry id -> (finger index, finger, link)
+        # geometry id -> _OBJECT or its finger's index (absent: neither, -1)
+        self._role = {g: _OBJECT for g in plant.GetCollisionGeometriesForBody(object_body)}
         for i, finger in enumerate(FINGERS):
             for link in ("proximal", "distal", "knuckle"):
                 body = plant.GetBodyByName(f"{finger}_{link}_link")
                 for g in plant.GetCollisionGeometriesForBody(body):
-                    self._geom[g] = (i, finger, link)
+                    self._role[g] = i
         self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
         self.DeclareVectorInputPort("object_state", 13)
         summary = self.DeclareVectorOutputPort(
@@ -102,38 +103,40 @@ class ContactForceSensor(LeafSystem):
     def _contacts(self, results):
         """Per contact the object has (rows): finger index (-1: not a finger),
         and (12) the force on the object, its point, the moment about it and
-        the fallback normal."""
-        fingers, rows = [], []
+        the fallback normal. Few calls per contact: they are most of this
+        system's step."""
+        role = self._role
+        fingers, signs, wrenches, points = [], [], [], []
         for k in range(results.num_hydroelastic_contacts()):
             info = results.hydroelastic_contact_info(k)
             surface = info.contact_surface()
-            gM, gN = surface.id_M(), surface.id_N()
-            if gM in self._object_geoms:
-                sign, finger = 1.0, self._finger(gN)
-            elif gN in self._object_geoms:
-                sign, finger = -1.0, self._finger(gM)
+            rM, rN = role.get(surface.id_M(), -1), role.get(surface.id_N(), -1)
+            if rM == _OBJECT:
+                signs.append(1.0)
+                fingers.append(rN)
+            elif rN == _OBJECT:
+                signs.append(-1.0)
+                fingers.append(rM)
             else:
                 continue
-            F = sign * info.F_Ac_W().get_coeffs()       # [moment; force] on M
-            fingers.append(finger)
-            rows.append(np.concatenate([F[3:], surface.centroid(), F[:3], F[3:]]))
+            wrenches.append(info.F_Ac_W().get_coeffs())  # [moment; force] on M
+            points.append(surface.centroid())
+        rows = [hydroelastic_rows(np.array(signs), np.array(wrenches), np.array(points))] \
+            if fingers else []
         for k in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(k)
             pair = info.point_pair()
-            f_B = info.contact_force()
-            if pair.id_B in self._object_geoms:
-                fingers.append(self._finger(pair.id_A))
-                rows.append(np.concatenate([f_B, info.contact_point(), _ZERO3,
-                                            -pair.nhat_BA_W]))
-            elif pair.id_A in self._object_geoms:
-                fingers.append(self._finger(pair.id_B))
-                rows.append(np.concatenate([-f_B, info.contact_point(), _ZERO3,
-                                            pair.nhat_BA_W]))
-        return np.array(fingers, dtype=np.int64), np.array(rows).reshape(-1, 12)
-
-    def _finger(self, geometry) -> int:
-        g = self._geom.get(geometry)
-        return -1 if g is None else g[0]
+            rA, rB = role.get(pair.id_A, -1), role.get(pair.id_B, -1)
+            if rB == _OBJECT:
+                fingers.append(rA)
+                rows.append(np.concatenate([info.contact_force(), info.contact_point(), _ZERO3,
+                                            -pair.nhat_BA_W])[None])
+            elif rA == _OBJECT:
+                fingers.append(rB)
+                rows.append(np.concatenate([-info.contact_force(), info.contact_point(),
+                                            _ZERO3, pair.nhat_BA_W])[None])
+        return np.array(fingers, dtype=np.int64), \
+            (np.concatenate(rows) if rows else np.zeros((0, 12)))
 
     def _calc_summary(self, context, output: BasicVector):
         fingers, rows = self._contacts(self.get_input_port(0).Eval(context))
