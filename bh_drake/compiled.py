@@ -9,6 +9,7 @@ import numpy as np
 from . import grasp_analysis as ga
 from . import kinematics as kin
 from . import object_kinematics as ok
+from .afim_law import ROWS, afim_update
 from .contact_summary import hydroelastic_rows, summarize_contacts
 from .joint_law import LAW_CODES, commanded_acceleration, integral_update
 from .object_law import law_parameters, object_errors, object_law
@@ -18,7 +19,7 @@ from .object_law import law_parameters, object_errors, object_law
 KERNELS = (kin._tip_kinematics, kin._tip_rates_along, kin._grasp_matrix,
            ga._contact_jacobian, ga._distal_angular_jacobians, ok._rotation_log,
            ok._rotation_exp, ok._quaternion_to_rotation, hydroelastic_rows, summarize_contacts,
-           commanded_acceleration, integral_update, object_errors, object_law)
+           commanded_acceleration, integral_update, object_errors, object_law, afim_update)
 
 
 def _read_only(a):
@@ -70,4 +71,7 @@ def warm_up() -> float:
     kin.grasp_matrix(p, np.zeros(3))
     _joint_laws()
     _object_law(p)
+    # AFIM's state is its discrete state (read-only).
+    afim_update(_read_only(np.zeros(3 * ROWS)), np.ones(3), np.ones(3), np.ones(3), np.ones(3),
+                np.ones(12), 1e-3)
     return time.perf_counter() - start

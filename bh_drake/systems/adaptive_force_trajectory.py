@@ -2,9 +2,8 @@
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-# Discrete state layout, 3 fingers each.
-INT_Q, INT_QE, INT_QED, E_PREV, ED_FILT, XD_PREV, XD_RATE, CONTACT = range(8)
-ROWS = 8
+from ..afim_law import E_PREV, INT_Q, INT_QE, INT_QED, ROWS, XD_PREV, XD_RATE, afim_update, \
+    gain_vector
 
 
 class AdaptiveForceTrajectory(LeafSystem):
@@ -51,8 +50,7 @@ class AdaptiveForceTrajectory(LeafSystem):
         self._dt = float(time_step)
         self._t0 = float(start_time)
         self._a0 = self._fd / self._k
-        self._fd_list, self._k_list, self._a0_list = (
-            v.tolist() for v in (self._fd, self._k, self._a0))
+        self._gains = gain_vector(gains)
         self._force = self.DeclareVectorInputPort("normal_forces", 3)
         x0 = np.zeros((ROWS, 3))
         x0[E_PREV] = self._fd / self._k
@@ -76,30 +74,11 @@ class AdaptiveForceTrajectory(LeafSystem):
         return a + kp * e + kd * ed
 
     def _update(self, context, discrete_state):
-        # Scalar arithmetic per finger, each operation in _law's order (the same
-        # floats as the arrays': numpy's elementwise ops round as Python's), as
-        # numpy's per-call cost dominates on 3-vectors.
         if context.get_time() < self._t0 - 0.5 * self._dt:
             return
-        x = context.get_discrete_state(0).get_value().reshape(ROWS, 3).T.tolist()
-        g, dt = self._g, self._dt
-        beta = dt / (g.rate_filter_time + dt)
-        for xi, fn, fd, k, a0 in zip(x, self._force.Eval(context).tolist(), self._fd_list,
-                                     self._k_list, self._a0_list):
-            e = (fd - fn) / k
-            ed = xi[ED_FILT] + beta * ((e - xi[E_PREV]) / dt - xi[ED_FILT])
-            contact = max(xi[CONTACT], 1.0 if fn > g.integrate_above * fd else 0.0)
-            q = g.wp * e + g.wd * ed
-            xi[INT_Q] += contact * q * dt
-            xi[INT_QE] += contact * q * e * dt
-            xi[INT_QED] += contact * q * ed * dt
-            xi[E_PREV], xi[ED_FILT], xi[CONTACT] = e, ed, contact
-            xd = (a0 + g.alpha1 * xi[INT_Q] + g.alpha2 * q
-                  + (g.kp0 + g.beta1 * xi[INT_QE] + g.beta2 * q * e) * e
-                  + (g.kd0 + g.gamma1 * xi[INT_QED] + g.gamma2 * q * ed) * ed)
-            xi[XD_RATE] = (xd - xi[XD_PREV]) / dt
-            xi[XD_PREV] = xd
-        discrete_state.set_value(0, np.array(x).T.ravel())
+        discrete_state.set_value(0, afim_update(
+            context.get_discrete_state(0).get_value(), self._force.Eval(context), self._fd,
+            self._k, self._a0, self._gains, self._dt))
 
     def _calc_xd(self, context, output: BasicVector):
         x = context.get_discrete_state(0).get_value().reshape(ROWS, 3)

@@ -1,4 +1,6 @@
 """Which phase the experiment is in, and which torque/reference source is live."""
+import bisect
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import InputPortIndex, LeafSystem
@@ -25,6 +27,7 @@ class PhaseSupervisor(LeafSystem):
     def __init__(self, start_times, time_step: float):
         super().__init__()
         self._starts = np.asarray(start_times, float)
+        self._starts_list = self._starts.tolist()      # bisect: numpy's call costs more
         self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
         self.DeclareVectorOutputPort("phase", 1, self._calc_phase,
@@ -35,7 +38,7 @@ class PhaseSupervisor(LeafSystem):
 
     def _update(self, context, discrete_state):
         t = context.get_time()
-        k = int(np.searchsorted(self._starts, t + 1e-9, side="right") - 1)
+        k = bisect.bisect_right(self._starts_list, t + 1e-9) - 1
         discrete_state.set_value(0, [max(k, 0)])
 
     def _calc_phase(self, context, output):
