@@ -16,7 +16,8 @@ from .object_law import law_parameters, object_errors, object_law
 
 # Every compiled function a simulation calls from Python (the ones they call
 # are compiled with them).
-KERNELS = (kin._tip_kinematics, kin._tip_rates_along, kin._grasp_matrix,
+KERNELS = (kin._tip_kinematics, kin._tip_rates_along, kin._grasp_matrix, kin._hand_ik,
+           kin._finger_ik,
            ga._contact_jacobian, ga._distal_angular_jacobians, ok._rotation_log,
            ok._rotation_exp, ok._quaternion_to_rotation, hydroelastic_rows, summarize_contacts,
            commanded_acceleration, integral_update, object_errors, object_law, afim_update)
@@ -60,6 +61,8 @@ def warm_up() -> float:
     q = np.full(kin.NUM_JOINTS, 0.5)
     p, _ = kin.tip_kinematics(q, kin.L_TIP_CENTER)
     kin.tip_rates_along(q, np.eye(3), kin.L_TIP_CENTER)
+    kin.hand_inverse_kinematics(p, kin.L_TIP_CENTER)
+    kin.inverse_kinematics(p[0], "f1", kin.L_TIP_CENTER)
     ga.contact_jacobian(q, p, angular=True)
     ga.distal_angular_jacobians(q)
     ok.rotation_log(ok.rotation_exp(np.array([0.1, 0.2, 0.3])))

@@ -277,12 +277,6 @@ def hand_jacobian(q, offset: float = L_DIST) -> np.ndarray:
     return np.vstack([fingertip_jacobian(q, f, offset) for f in FINGERS])
 
 
-def _wrap(a: float) -> float:
-    """Wrap an angle into (-pi, pi]."""
-    a = (a + np.pi) % (2 * np.pi) - np.pi
-    return np.pi if abs(a + np.pi) <= 1e-15 else a
-
-
 _ELBOWS = {"flexed": 1.0, "extended": -1.0}
 
 
@@ -321,68 +315,140 @@ def inverse_kinematics(p_target, finger: str, offset: float = L_DIST,
     p = np.asarray(p_target, dtype=float).reshape(-1)
     if p.shape != (3,):
         raise ValueError(f"p_target must be a 3-vector, got shape {p.shape}")
-    def what():      # formatted only when an error is raised: IK runs every step
-        return f"target [{p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}] m for finger {finger!r}"
-    candidates = _spread_candidates(p, finger, check_limits, plane_tol, limit_tol, what)
-    b = float(p[2]) - H_BASE
-    reasons = []
-    for phi, s in candidates:
-        sol, why = _planar_ik(s - L_KNUCKLE, b, offset, _ELBOWS[elbow], phi)
-        if sol is None:
-            reasons.append(why)
-            continue
-        if not check_limits:
-            return np.array(sol)
-        lims = ([] if phi is None else [("spread", LIM_SPREAD)]) + [
-            ("proximal", LIM_PROX), ("distal", LIM_DIST)]
-        bad = [f"{n} {v:.6g} not in [{lo:.6g}, {hi:.6g}]"
-               for v, (n, (lo, hi)) in zip(sol, lims)
-               if not lo - limit_tol <= v <= hi + limit_tol]
-        if bad:
-            reasons.append("joint limits violated: " + ", ".join(bad))
-            continue
-        return np.array([min(max(v, lo), hi) for v, (_, (lo, hi)) in zip(sol, lims)])
-    raise ValueError(f"{what()} is unreachable: " + "; ".join(reasons))
+    i = FINGERS.index(finger)
+    dx, dy, rho = _horizontal(p, i, plane_tol)
+    out, info = np.empty(3), np.empty((2, 5))
+    n = _finger_ik(i, dx, dy, rho, float(p[2]) - H_BASE, float(offset), offset**2,
+                   _ELBOWS[elbow], check_limits, limit_tol, out, info)
+    if n > 0:
+        return out[:n].copy()
+    raise ValueError(f"{_target(p, finger)} is unreachable: " + "; ".join(
+        _ik_reason(row, offset, limit_tol) for row in info[:-n]))
 
 
-def _spread_candidates(p, finger, check_limits, plane_tol, limit_tol, what):
-    """(phi, signed horizontal distance s along u(phi)) to try: F3's plane, or
-    F1/F2's two spread branches (the target in front of the knuckle, then behind)."""
-    # Python floats and math: IK runs every step, numpy's scalar calls cost more.
-    bx, by = FINGER_BASES[finger].tolist()
+def hand_inverse_kinematics(P, offset: float = L_DIST) -> np.ndarray:
+    """(8,) q: inverse_kinematics of every finger at once (flexed, within the
+    limits), P (3, 3) the targets (row i: FINGERS[i]); the same values and
+    errors, one compiled call (the fingertip reference runs it every step)."""
+    P = np.asarray(P, dtype=float).reshape(3, 3)
+    rows = np.array([_horizontal(P[i], i, math.inf) for i in range(3)])
+    q, info = np.empty(NUM_JOINTS), np.empty((2, 5))
+    if _hand_ik(P, rows, float(offset), offset**2, q, info) < 3 or abs(rows[2, 0]) > 1e-9:
+        for i, f in enumerate(FINGERS):      # the failing finger's error
+            inverse_kinematics(P[i], f, offset)
+    return q
+
+
+@njit(cache=True)
+def _hand_ik(P, rows, offset, offset_sq, q, info):
+    """_finger_ik of the three fingers into q (8,): how many succeeded in a row."""
+    out = np.empty(3)
+    for i in range(3):
+        n = _finger_ik(i, rows[i, 0], rows[i, 1], rows[i, 2], P[i, 2] - H_BASE, offset,
+                       offset_sq, 1.0, True, 1e-9, out, info)
+        if n <= 0:
+            return i
+        for k in range(n):
+            q[_FINGER_COLS[i, k]] = out[k]
+    return 3
+
+
+def _target(p, finger: str) -> str:
+    return f"target [{p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}] m for finger {finger!r}"
+
+
+def _horizontal(p, i: int, plane_tol: float):
+    """(dx, dy, rho): the target's horizontal offset from finger i's base and
+    its length (Python's math.hypot, whose bits the compiled one does not
+    share); F3's target must lie in its plane x = 0."""
+    bx, by = _BASES_LIST[i]
     dx, dy = float(p[0]) - bx, float(p[1]) - by
-    if finger == "f3":
-        if abs(dx) > plane_tol:
-            raise ValueError(
-                f"{what()} is not in f3's plane x = 0 (|x| = {abs(dx):.3g} m "
-                f"> {plane_tol:.3g} m); f3 has no spread joint")
-        return [(None, -dy)]
-    rho = math.hypot(dx, dy)
-    if rho < 1e-12:      # on the spread axis: any phi; take 0.
-        return [(0.0, rho)]
-    phi0 = math.atan2(-_SPREAD_SIGN[finger] * dx, dy)
-    candidates = [(_wrap(phi0), rho), (_wrap(phi0 + np.pi), -rho)]
-    if check_limits:
-        # The boundary phi = -pi / 0 are the in-limit pi / 0; map them.
-        candidates = [(np.pi if abs(ph + np.pi) <= limit_tol else
-                       0.0 if abs(ph) <= limit_tol else ph, s) for ph, s in candidates]
-    return candidates
+    if i == 2 and abs(dx) > plane_tol:
+        raise ValueError(
+            f"{_target(p, 'f3')} is not in f3's plane x = 0 (|x| = {abs(dx):.3g} m "
+            f"> {plane_tol:.3g} m); f3 has no spread joint")
+    return dx, dy, math.hypot(dx, dy)
 
 
-def _planar_ik(a, b, offset, sgn, phi):
-    """Eq. 14-15 inverted for the point (a, b) (m) from the proximal joint:
-    ([phi,] q2, q3) and '', or None and why it is out of reach."""
-    D2 = a * a + b * b
-    c = (D2 - L_PROX**2 - offset**2) / (2 * L_PROX * offset)
-    if abs(c) > 1 + 1e-12:
-        return None, (f"distance {np.sqrt(D2):.6g} m from the proximal joint is outside the "
-                      f"reach [{abs(L_PROX - offset):.6g}, {L_PROX + offset:.6g}] m"
-                      + ("" if phi is None else f" (spread {phi:.6g} rad)"))
-    beta = sgn * math.acos(min(max(c, -1.0), 1.0))   # q3 + q_i2
-    t1 = math.atan2(b, a) - math.atan2(offset * math.sin(beta), L_PROX + offset * math.cos(beta))
-    q2 = _wrap(t1 - Q_OFF_PROX)
-    q3 = _wrap(beta - Q_OFF_DIST)
-    return ([q2, q3] if phi is None else [phi, q2, q3]), ""
+def _ik_reason(row, offset: float, limit_tol: float) -> str:
+    """Why one spread candidate failed, from _finger_ik's info row
+    [code, D2 or the solution (3), phi (nan: F3)]."""
+    phi = None if math.isnan(row[4]) else row[4]
+    if row[0] == 1:
+        return (f"distance {np.sqrt(row[1]):.6g} m from the proximal joint is outside the "
+                f"reach [{abs(L_PROX - offset):.6g}, {L_PROX + offset:.6g}] m"
+                + ("" if phi is None else f" (spread {phi:.6g} rad)"))
+    sol = row[1:4] if phi is not None else row[2:4]
+    lims = ([] if phi is None else [("spread", LIM_SPREAD)]) + [
+        ("proximal", LIM_PROX), ("distal", LIM_DIST)]
+    return "joint limits violated: " + ", ".join(
+        f"{n} {v:.6g} not in [{lo:.6g}, {hi:.6g}]" for v, (n, (lo, hi)) in zip(sol, lims)
+        if not lo - limit_tol <= v <= hi + limit_tol)
+
+
+_BASES_LIST = [tuple(FINGER_BASES[f].tolist()) for f in FINGERS]
+_SPREAD_SIGN_A = np.array([_SPREAD_SIGN["f1"], _SPREAD_SIGN["f2"], 0.0])
+_LIMITS_A = np.array([LIM_SPREAD, LIM_PROX, LIM_DIST])
+_L_PROX_SQ = L_PROX**2
+
+
+@njit(cache=True)
+def _wrap_c(a):
+    a = (a + math.pi) % (2 * math.pi) - math.pi
+    return math.pi if abs(a + math.pi) <= 1e-15 else a
+
+
+@njit(cache=True)
+def _finger_ik(i, dx, dy, rho, b, offset, offset_sq, sgn, check, limit_tol, out, info):
+    """inverse_kinematics of finger i (0-2) from its target's horizontal offset
+    (dx, dy, rho) and height b above the palm top: n > 0 joint values in out[:n],
+    or -k with k spread candidates tried, each failure in info[c] = [code (1:
+    out of reach, 2: joint limits), D2 or the solution, phi]. Python's float
+    and math semantics throughout (the reference bits of the uncompiled IK)."""
+    ncand = 1
+    phis, ss = np.empty(2), np.empty(2)
+    if i == 2:
+        phis[0], ss[0] = math.nan, -dy
+    elif rho < 1e-12:      # on the spread axis: any phi; take 0.
+        phis[0], ss[0] = 0.0, rho
+    else:
+        phi0 = math.atan2(-_SPREAD_SIGN_A[i] * dx, dy)
+        phis[0], ss[0], phis[1], ss[1] = _wrap_c(phi0), rho, _wrap_c(phi0 + math.pi), -rho
+        ncand = 2
+        if check:      # the boundary phi = -pi / 0 are the in-limit pi / 0
+            for c in range(2):
+                if abs(phis[c] + math.pi) <= limit_tol:
+                    phis[c] = math.pi
+                elif abs(phis[c]) <= limit_tol:
+                    phis[c] = 0.0
+    for c in range(ncand):
+        info[c, 4] = phis[c]
+        a = ss[c] - L_KNUCKLE
+        D2 = a * a + b * b
+        cb = (D2 - _L_PROX_SQ - offset_sq) / (2 * L_PROX * offset)
+        if abs(cb) > 1 + 1e-12:
+            info[c, 0], info[c, 1] = 1.0, D2
+            continue
+        cb = -1.0 if -1.0 > cb else cb
+        beta = sgn * math.acos(1.0 if 1.0 < cb else cb)     # q3 + q_i2
+        t1 = math.atan2(b, a) - math.atan2(offset * math.sin(beta),
+                                           L_PROX + offset * math.cos(beta))
+        info[c, 0], info[c, 1], info[c, 2], info[c, 3] = 2.0, phis[c], \
+            _wrap_c(t1 - Q_OFF_PROX), _wrap_c(beta - Q_OFF_DIST)
+        first = 1 if i == 2 else 0
+        ok = True
+        for k in range(first, 3):
+            v, lo, hi = info[c, 1 + k], _LIMITS_A[k, 0], _LIMITS_A[k, 1]
+            ok = ok and (not check or lo - limit_tol <= v <= hi + limit_tol)
+        if ok:
+            for k in range(first, 3):
+                v, lo, hi = info[c, 1 + k], _LIMITS_A[k, 0], _LIMITS_A[k, 1]
+                if check:      # Python's min(max(v, lo), hi)
+                    v = lo if lo > v else v
+                    v = hi if hi < v else v
+                out[k - first] = v
+            return 3 - first
+    return -ncand
 
 
 def cross(a, b) -> np.ndarray:

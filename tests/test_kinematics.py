@@ -206,3 +206,23 @@ def test_small_vector_helpers_match_numpy_and_drake():
             R = RotationMatrix(AngleAxis(angle, axis)).matrix()
             np.testing.assert_allclose(rotation_log(R), angle * axis, atol=1e-14)
     np.testing.assert_array_equal(rotation_exp(np.zeros(3)), np.eye(3))
+
+
+def test_hand_ik_equals_the_per_finger_ik():
+    """The fingertip reference's one-call IK gives inverse_kinematics' values
+    bit for bit, and the first failing finger's error."""
+    rng = np.random.default_rng(5)
+    for q in random_q(rng):
+        P = kin.tip_kinematics(q, kin.L_TIP_CENTER)[0]
+        got = kin.hand_inverse_kinematics(P, kin.L_TIP_CENTER)
+        want = np.concatenate([kin.inverse_kinematics(P[i], f, kin.L_TIP_CENTER)
+                               for i, f in enumerate(kin.FINGERS)])
+        assert got.tobytes() == want.tobytes()
+    P = kin.tip_kinematics(np.full(8, 0.5), kin.L_TIP_CENTER)[0]
+    far, off_plane = P.copy(), P.copy()
+    far[1] = [0.0, 0.5, 0.1]
+    off_plane[2, 0] = 0.01
+    with pytest.raises(ValueError, match="'f2'.*unreachable"):
+        kin.hand_inverse_kinematics(far, kin.L_TIP_CENTER)
+    with pytest.raises(ValueError, match="'f3'.*plane"):
+        kin.hand_inverse_kinematics(off_plane, kin.L_TIP_CENTER)

@@ -35,7 +35,6 @@ class FingertipReference(LeafSystem):
         self._lo, self._hi = stroke
         self._p = np.asarray(p_touch, float).reshape(3, 3)
         self._n = np.asarray(normals, float).reshape(3, 3)
-        self._joints = tuple((f, np.array(kin.FINGER_JOINTS[f])) for f in kin.FINGERS)
         self._x = self.DeclareVectorInputPort("regulated_position", 3)
         self._v = self.DeclareVectorInputPort("regulated_rate", 3)
         self._a = self.DeclareVectorInputPort("regulated_acceleration", 3)
@@ -57,12 +56,9 @@ class FingertipReference(LeafSystem):
         xr, vr, ar = self._x.Eval(context), self._v.Eval(context), self._a.Eval(context)
         inside = (xr > self._lo) & (xr < self._hi)
         xr = np.minimum(np.maximum(xr, self._lo), self._hi)
-        P = self._p + xr[:, None] * self._n
-        q = np.zeros(8)
-        for i, (f, idx) in enumerate(self._joints):
-            # Within the planned stroke the in-limit branch exists (the plan
-            # checked it); check_limits also picks that branch of the spread.
-            q[idx] = kin.inverse_kinematics(P[i], f, offset=kin.L_TIP_CENTER)
+        # Within the planned stroke the in-limit branch exists (the plan
+        # checked it); the limits also pick that branch of the spread.
+        q = kin.hand_inverse_kinematics(self._p + xr[:, None] * self._n, kin.L_TIP_CENTER)
         sol = kin.tip_rates_along(q, self._n, kin.L_TIP_CENTER)
         out = np.empty(24)
         out[:8], out[8:16], out[16:] = q, sol * (vr * inside)[_FINGER_OF], \
