@@ -152,13 +152,18 @@ def bench_fast(cfg: Config, out: Path) -> dict:
     preset (point contact) over it; ``success_agreement`` is read from
     OUT/fast_agreement.json (benchmarks/bench_fast_agreement.py) if present."""
     rows = {}
-    for name, c in (("default", cfg), ("fast", load_config("fast", base=cfg))):
+    fast = load_config("fast", base=cfg)
+    # The fast preset at 2 ms too (the issue's question; the preset keeps 1 ms:
+    # the contact time-constant check refuses stiff objects at 2 ms).
+    for name, c in (("default", cfg), ("fast", fast),
+                    ("fast_2ms", load_config(None, ["plant.time_step=0.002"], base=fast))):
         c = load_config(None, ["grasp.hold_time=2.0"], base=c)
         run = simulate_grasp(c, "afim")
         rows[name] = {"wall_s": run.status.wall_time,
                       "force_ss_error_n": run.metrics["force_ss_error_n"],
                       "object_dropped": run.metrics["object_dropped"]}
     doc = {"grasp": rows, "speedup": rows["default"]["wall_s"] / rows["fast"]["wall_s"],
+           "speedup_2ms": rows["default"]["wall_s"] / rows["fast_2ms"]["wall_s"],
            "success_agreement": None}
     agreement = Path(out) / "fast_agreement.json"
     if agreement.is_file():
@@ -277,6 +282,10 @@ def format_speed(doc: dict) -> str:
         f"{f['grasp']['fast']['wall_s']:.1f} s (x{f['speedup']:.2f}); success agreement "
         + (f"{100 * agreement:.1f}%" if agreement is not None else
            "not measured (benchmarks/bench_fast_agreement.py)"),
+        *([f"fast preset at a 2 ms step: {f['grasp']['fast_2ms']['wall_s']:.1f} s "
+           f"(x{f['speedup_2ms']:.2f}), force error "
+           f"{f['grasp']['fast_2ms']['force_ss_error_n']:.3f} N (1 ms: "
+           f"{f['grasp']['fast']['force_ss_error_n']:.3f} N)"] if "speedup_2ms" in f else []),
         f"sweep: samples/min {rates}; per-task overhead {100 * sw['overhead_share']:.1f}% "
         f"(joints {100 * sw['joints']['overhead_share']:.1f}%, grasp "
         f"{100 * sw['grasp']['overhead_share']:.1f}%)"])

@@ -232,6 +232,7 @@ BENCH_ROWS = (
     ("joints HOSM wall / floor", "joints.rows.hosm.ratio_to_floor", ""),
     ("joints SMC wall / floor", "joints.rows.smc.ratio_to_floor", ""),
     ("fast preset speed-up (grasp)", "fast.speedup", ""),
+    ("fast preset speed-up at a 2 ms step (grasp)", "fast.speedup_2ms", ""),
     ("fast preset success agreement", "fast.success_agreement", ""),
     ("sweep samples per minute, 2 workers", "sweep.samples_per_minute.2", ""),
     ("compiled kernels, first call, empty cache", "compile.cold_s", "s"),

@@ -49,6 +49,8 @@ class SimResult:
         return self.simulator.get_context()
 
 
+_SUCCEEDED = EventStatus.Succeeded()      # made once: monitors return it at every step
+
 def _monitor(station, checks, check_every: int, bar, count=None):
     # count: the monitor's calls so far, one per step and one at Initialize (a
     # branch carries its prefix's on, so the checks fall on the same steps).
@@ -61,18 +63,18 @@ def _monitor(station, checks, check_every: int, bar, count=None):
         pc = plant.GetMyContextFromRoot(root_context)
         x = plant.GetPositionsAndVelocities(pc)
         t = root_context.get_time()
-        if not np.all(np.isfinite(x)):
+        if not np.isfinite(x).all():     # the method: np.all costs ~10x more a step
             return EventStatus.Failed(plant, f"non-finite plant state at t={t:.4f} s")
         count[0] += 1
         if count[0] % check_every:
-            return EventStatus.Succeeded()
+            return _SUCCEEDED
         if bar is not None and count[0] % (5 * check_every) == 0:
             bar.update(round(t - bar.n, 3))
         for check in checks:
             why = check(plant, pc)
             if why:
                 return EventStatus.Failed(plant, f"{why} at t={t:.4f} s")
-        return EventStatus.Succeeded()
+        return _SUCCEEDED
     return monitor
 
 

@@ -31,6 +31,7 @@ from .interface import hand_lcm
 from .sockets import network_record
 
 # The station's ports the driver's log keeps (with the driver's own).
+_SUCCEEDED = EventStatus.Succeeded()      # made once: the monitor returns it at every step
 TRUTH = ("hand_state", "object_state", "normal_forces", "clutch_engaged", "pedestal_state")
 
 
@@ -81,15 +82,20 @@ def pedestal_schedule(cfg: Config, setup: GraspSetup):
 
 
 class _Monitor:
-    """The simulator's monitor in real time: the driver's after_step (at the
-    plant's steps: nothing it reads changes between them), the pedestal's
-    schedule, the lag behind the wall clock since the last anchor, and a stop
-    on SIGTERM."""
+    """The simulator's monitor in real time: the lag behind the wall clock since
+    the last anchor, a stop on SIGTERM, and at each plant step (once) the
+    driver's after_step and the pedestal's schedule (nothing they read changes
+    between steps, and the plant reads the pedestal's input only at its steps)."""
 
     def __init__(self, dd: DriverDiagram, cfg: Config):
         self.dd, self.schedule = dd, pedestal_schedule(cfg, dd.setup)
         self.dt = cfg.plant.time_step
         self.lags, self.stop, self.pedestal = [], False, np.zeros(2)
+        self._bookkeeping = dd.receiver.GetOutputPort("bookkeeping")
+        self._pedestal_port = dd.station.system.GetInputPort("pedestal_desired_state") \
+            if dd.station.has_pedestal() else None
+        self._t_first = -1.0      # the first command's time, once there is one (it stays)
+        self._last_step = None
         self.anchor(0.0)
 
     def anchor(self, t: float) -> None:
@@ -99,25 +105,32 @@ class _Monitor:
         return (time.perf_counter() - self.wall0) - (t - self.t0)
 
     def __call__(self, root):
+        # Called after every step, each in the real-time budget: what it reads is
+        # kept across calls where it cannot change (ports, the first command's time).
         dd, t = self.dd, root.get_time()
-        if dd.station.after_step is not None and abs(t / self.dt - round(t / self.dt)) < 1e-6:
-            dd.station.after_step(root)
         self.lags.append((t, self.lag(t)))
-        if not dd.station.has_pedestal():
+        # Only a plant step changes what the rest reads or sets: the status
+        # publishes between steps change nothing the plant sees until the next.
+        if t == self._last_step or abs(t / self.dt - round(t / self.dt)) >= 1e-6:
             return self._stopped()
-        rx = dd.receiver.GetMyContextFromRoot(root)
-        t_first = dd.receiver.GetOutputPort("bookkeeping").Eval(rx)[4]
-        value = self.schedule(t - t_first) if t_first >= 0 else np.zeros(2)
-        if not np.array_equal(value, self.pedestal):
+        self._last_step = t
+        if dd.station.after_step is not None:
+            dd.station.after_step(root)
+        if self._pedestal_port is None:
+            return self._stopped()
+        if self._t_first < 0:
+            self._t_first = self._bookkeeping.Eval(
+                dd.receiver.GetMyContextFromRoot(root))[4]
+        value = self.schedule(t - self._t_first) if self._t_first >= 0 else np.zeros(2)
+        if (value != self.pedestal).any():
             self.pedestal = value
-            port = dd.station.system.GetInputPort("pedestal_desired_state")
-            port.FixValue(dd.station.system.GetMyContextFromRoot(root), value)
+            self._pedestal_port.FixValue(dd.station.system.GetMyContextFromRoot(root), value)
         return self._stopped()
 
     def _stopped(self):
         if self.stop:
             return EventStatus.ReachedTermination(self.dd.diagram, "stopped")
-        return EventStatus.Succeeded()
+        return _SUCCEEDED
 
 
 def advance_in_real_time(simulator, monitor: _Monitor, duration: float,

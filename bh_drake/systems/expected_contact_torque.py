@@ -85,7 +85,7 @@ class ExpectedContactTorque(LeafSystem):
     def _calc(self, context, output: BasicVector):
         forces = self.expected_forces(self._xr.Eval(context))
         tau = np.zeros(8)
-        if np.any(forces):
+        if forces.any():
             q = self._x.Eval(context)[:8]
             share = min(max(float(self._share.Eval(context)[0]), 0.0), 1.0)
             f = (self._B @ forces + share * self._load).reshape(3, 3)

@@ -98,7 +98,7 @@ class Bh8Transmission(LeafSystem):
 
     def _update(self, context, discrete_state):
         s = self._s(context).copy()
-        u, x = self._u.Eval(context), self._x.Eval(context)
+        u, x = self._u.Eval(context).tolist(), self._x.Eval(context).tolist()
         for k, (p, d) in enumerate(bh8.FLEX_JOINTS):
             if s[k] > 0.5:
                 pushing = u[k + 1] > self._tau_b and abs(x[8 + p]) < self._v_stall

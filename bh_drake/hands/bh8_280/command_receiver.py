@@ -12,6 +12,7 @@ from .lcmtypes import bh8_command
 MODES = (bh8_command.MODE_IDLE, bh8_command.MODE_POSITION, bh8_command.MODE_VELOCITY,
          bh8_command.MODE_TORQUE)
 _N = bh8.NUM_MOTORS
+_ALL_TORQUE = [float(bh8_command.MODE_TORQUE)] * _N
 # The discrete state: the command in effect [mode, position, velocity, torque] (4 each),
 # then the bookkeeping below.
 _T_LAST, _SEEN, _APPLIED, _COUNT, _BAD, _TRIPS, _T_FIRST = range(4 * _N, 4 * _N + 7)
@@ -83,6 +84,9 @@ class Bh8CommandReceiver(LeafSystem):
 
     def _calc_torque(self, context, output: BasicVector):
         s = self._s(context)
+        if s[:_N].tolist() == _ALL_TORQUE:      # a controller's usual command
+            output.SetFromVector(s[3 * _N:4 * _N])
+            return
         u, w = np.zeros(_N), None
         for k in range(_N):
             mode = s[k]
@@ -99,8 +103,12 @@ class Bh8CommandReceiver(LeafSystem):
         output.SetFromVector(u)
 
     def _update(self, context, discrete_state):
-        s, t = self._s(context).copy(), context.get_time()
+        s, t = self._s(context), context.get_time()
         msg = self._cmd.EvalAbstract(context).get_value()     # not a copy
+        tripped = t - s[_T_LAST] >= self._timeout and (s[:_N] != bh8_command.MODE_IDLE).any()
+        if msg.utime <= s[_SEEN] and not tripped:
+            return      # discrete_state holds the state as it is (Drake copies it in)
+        s = s.copy()
         if msg.utime > s[_SEEN]:
             s[_SEEN] = msg.utime
             if malformed(msg, self._max):
@@ -112,6 +120,6 @@ class Bh8CommandReceiver(LeafSystem):
                 s[_T_LAST], s[_APPLIED], s[_COUNT] = t, msg.utime, s[_COUNT] + 1
                 if s[_T_FIRST] < 0:
                     s[_T_FIRST] = t
-        if np.any(s[:_N] != bh8_command.MODE_IDLE) and t - s[_T_LAST] >= self._timeout:
+        if (s[:_N] != bh8_command.MODE_IDLE).any() and t - s[_T_LAST] >= self._timeout:
             s[:_N], s[_TRIPS] = bh8_command.MODE_IDLE, s[_TRIPS] + 1
         discrete_state.set_value(self._state, s)

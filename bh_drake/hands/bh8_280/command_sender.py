@@ -36,5 +36,6 @@ class Bh8CommandSender(LeafSystem):
         msg = bh8_command()
         msg.utime = int(time.time() * 1e6)
         msg.mode = [bh8_command.MODE_TORQUE] * bh8.NUM_MOTORS
-        msg.motor_torque_nm = list(np.clip(self._u.Eval(context), -self._max, self._max))
+        msg.motor_torque_nm = np.minimum(np.maximum(self._u.Eval(context), -self._max),
+                                         self._max).tolist()
         output.set_value(msg)

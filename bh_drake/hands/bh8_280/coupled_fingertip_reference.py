@@ -73,7 +73,7 @@ class CoupledFingertipReference(LeafSystem):
     def _calc(self, context, output: BasicVector):
         xr, vr, ar = self._x.Eval(context), self._v.Eval(context), self._a.Eval(context)
         inside = (xr > self._lo) & (xr < self._hi)
-        xr = np.clip(xr, self._lo, self._hi)
+        xr = np.minimum(np.maximum(xr, self._lo), self._hi)      # np.clip, cheaper
         engaged = self._clutch.Eval(context) > 0.5
         latched = self._latched.Eval(context).reshape(3, 2)[:, 0]
         w = self._w_touch.copy()

@@ -38,13 +38,12 @@ class Bh8StatusSender(LeafSystem):
     def __init__(self):
         super().__init__()
         self._P = bh8.motor_projection()
-        for name, size in INPUTS:
-            self.DeclareVectorInputPort(name, size)
+        self._inputs = [(name, self.DeclareVectorInputPort(name, size)) for name, size in INPUTS]
         self.DeclareAbstractOutputPort("status", lambda: AbstractValue.Make(bh8_status()),
                                        self._calc)
 
     def _calc(self, context, output):
-        u = {name: self.GetInputPort(name).Eval(context) for name, _ in INPUTS}
+        u = {name: port.Eval(context) for name, port in self._inputs}
         x, book = u["hand_state"], u["bookkeeping"]
         msg = bh8_status()
         msg.utime = int(time.time() * 1e6)

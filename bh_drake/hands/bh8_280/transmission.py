@@ -77,15 +77,16 @@ def joint_torques(u, engaged=(True, True, True)) -> np.ndarray:
     over the two spread joints, a flexion torque on the proximal joint while the
     clutch is engaged (the constraint passes the distal its share), on the distal
     x 1 / COUPLING (= 3) once it has broken away. T^T tau = u either way."""
-    u = np.asarray(u, float)
-    tau = np.zeros(8)
-    tau[list(SPREAD_JOINTS)] = 0.5 * u[0]
+    u = np.asarray(u, float).tolist()     # Python floats: it runs every step
+    tau = [0.0] * 8
+    for j in SPREAD_JOINTS:
+        tau[j] = 0.5 * u[0]
     for k, (p, d) in enumerate(FLEX_JOINTS):
         if engaged[k]:
             tau[p] = u[k + 1]
         else:
             tau[d] = u[k + 1] / COUPLING
-    return tau
+    return np.array(tau)
 
 
 @dataclass(frozen=True)
@@ -114,6 +115,19 @@ def couplers(plant) -> Couplers:
     return Couplers(ids[0], tuple(ids[1:]))
 
 
+def _sync_targets(engaged, idle) -> tuple:
+    """(locked (8), active (4): the spread coupler, then each distal's) that
+    TransmissionSync sets for the clutches ``engaged`` (3) and motors ``idle`` (4)."""
+    locked = np.zeros(8, bool)
+    locked[list(SPREAD_JOINTS)] = idle[0]
+    active = [not idle[0]]
+    for k, (p, d) in enumerate(FLEX_JOINTS):
+        locked[p] = idle[k + 1] or not engaged[k]
+        locked[d] = idle[k + 1]
+        active.append(bool(engaged[k] and not idle[k + 1]))
+    return tuple(bool(v) for v in locked), tuple(bool(v) for v in active)
+
+
 class TransmissionSync:
     """Applies a Bh8Transmission's clutch state to the plant's context after
     every step (the driver's ``after_step``): couplers on or off, joints locked
@@ -139,19 +153,20 @@ class TransmissionSync:
         self._couplers = couplers(plant)
         j = [plant.get_joint(i) for i in plant.GetJointIndices(hand)]
         self._joints = [x for x in j if x.num_velocities() == 1]
+        self._coupler_ids = (self._couplers.spread, *self._couplers.distal)
+        self._targets = {}
 
     def __call__(self, root_context) -> None:
         pc = self._plant.GetMyContextFromRoot(root_context)
         tc = self._tx.GetMyContextFromRoot(root_context)
-        engaged = self._tx.get_output_port_clutch_engaged().Eval(tc) > 0.5
-        idle = self._tx.get_output_port_motor_idle().Eval(tc) > 0.5
-        locked = np.zeros(8, bool)
-        locked[list(SPREAD_JOINTS)] = idle[0]
-        self._set(pc, self._couplers.spread, not idle[0])
-        for k, (p, d) in enumerate(FLEX_JOINTS):
-            locked[p] = idle[k + 1] or not engaged[k]
-            locked[d] = idle[k + 1]
-            self._set(pc, self._couplers.distal[k], engaged[k] and not idle[k + 1])
+        key = ((self._tx.get_output_port_clutch_engaged().Eval(tc) > 0.5).tobytes(),
+               (self._tx.get_output_port_motor_idle().Eval(tc) > 0.5).tobytes())
+        if key not in self._targets:      # 2^7 keys at most, each worked out once
+            self._targets[key] = _sync_targets(np.frombuffer(key[0], bool),
+                                               np.frombuffer(key[1], bool))
+        locked, active = self._targets[key]
+        for cid, on in zip(self._coupler_ids, active):
+            self._set(pc, cid, on)
         for joint, lock in zip(self._joints, locked):
             if lock and not joint.is_locked(pc):
                 joint.Lock(pc)
