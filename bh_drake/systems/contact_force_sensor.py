@@ -69,13 +69,15 @@ class ContactForceSensor(LeafSystem):
         self._shape_code = SHAPE_CODES[shape]
         self._half = size / 2 if shape != "cylinder" else \
             np.array([size[0], size[1] / 2])      # cylinder: (radius, half length)
-        # geometry id -> _OBJECT or its finger's index (absent: neither, -1)
-        self._role = {g: _OBJECT for g in plant.GetCollisionGeometriesForBody(object_body)}
+        # geometry id's value -> _OBJECT or its finger's index (absent: neither, -1);
+        # keyed by the int, which hashes cheaper than a GeometryId
+        self._role = {g.get_value(): _OBJECT
+                      for g in plant.GetCollisionGeometriesForBody(object_body)}
         for i, finger in enumerate(FINGERS):
             for link in ("proximal", "distal", "knuckle"):
                 body = plant.GetBodyByName(f"{finger}_{link}_link")
                 for g in plant.GetCollisionGeometriesForBody(body):
-                    self._role[g] = i
+                    self._role[g.get_value()] = i
         self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
         self.DeclareVectorInputPort("object_state", 13)
         summary = self.DeclareVectorOutputPort(
@@ -110,7 +112,8 @@ class ContactForceSensor(LeafSystem):
         for k in range(results.num_hydroelastic_contacts()):
             info = results.hydroelastic_contact_info(k)
             surface = info.contact_surface()
-            rM, rN = role.get(surface.id_M(), -1), role.get(surface.id_N(), -1)
+            rM = role.get(surface.id_M().get_value(), -1)
+            rN = role.get(surface.id_N().get_value(), -1)
             if rM == _OBJECT:
                 signs.append(1.0)
                 fingers.append(rN)
@@ -126,7 +129,7 @@ class ContactForceSensor(LeafSystem):
         for k in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(k)
             pair = info.point_pair()
-            rA, rB = role.get(pair.id_A, -1), role.get(pair.id_B, -1)
+            rA, rB = role.get(pair.id_A.get_value(), -1), role.get(pair.id_B.get_value(), -1)
             if rB == _OBJECT:
                 fingers.append(rA)
                 rows.append(np.concatenate([info.contact_force(), info.contact_point(), _ZERO3,
