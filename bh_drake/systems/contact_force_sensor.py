@@ -7,7 +7,6 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from ..contact_summary import SHAPE_CODES, SUMMARY_SIZE, hydroelastic_rows, summarize_contacts
 from ..kinematics import FINGERS
 
-_ZERO3 = np.zeros(3)
 _OBJECT = -2            # the role of the object's geometries (fingers: 0-2, others: -1)
 
 
@@ -126,18 +125,23 @@ class ContactForceSensor(LeafSystem):
             points.append(surface.centroid())
         rows = [hydroelastic_rows(np.array(signs), np.array(wrenches), np.array(points))] \
             if fingers else []
+        points_rows = []      # Python lists: a handful of pairs, numpy's calls cost more
         for k in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(k)
             pair = info.point_pair()
             rA, rB = role.get(pair.id_A.get_value(), -1), role.get(pair.id_B.get_value(), -1)
-            if rB == _OBJECT:
-                fingers.append(rA)
-                rows.append(np.concatenate([info.contact_force(), info.contact_point(), _ZERO3,
-                                            -pair.nhat_BA_W])[None])
+            if rB == _OBJECT:      # the force acts on B, the object; nhat_BA points out of it
+                sign, finger = 1.0, rA
             elif rA == _OBJECT:
-                fingers.append(rB)
-                rows.append(np.concatenate([-info.contact_force(), info.contact_point(),
-                                            _ZERO3, pair.nhat_BA_W])[None])
+                sign, finger = -1.0, rB
+            else:
+                continue
+            fingers.append(finger)
+            points_rows.append([sign * v for v in info.contact_force().tolist()]
+                               + info.contact_point().tolist() + [0.0, 0.0, 0.0]
+                               + [-sign * v for v in pair.nhat_BA_W.tolist()])
+        if points_rows:
+            rows.append(np.array(points_rows))
         return np.array(fingers, dtype=np.int64), \
             (np.concatenate(rows) if rows else np.zeros((0, 12)))
 
