@@ -17,10 +17,13 @@ command, the hand free; ``closing`` 1-3 s; ``pressing`` 3-5 s):
   plant step, the monitor and its after_step included; the rest of a step is
   the plant (C++) and the framework.
 
-Writes OUT_DIR/driver_step.json (default out/bench) and prints a table.
+Writes OUT_DIR/driver_step.json (default out/bench) and prints a table;
+docs/hardware.md's driver-step block is rendered from a copy in docs/hardware/
+(python -m bh_drake.docs render).
 """
 import collections
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -102,7 +105,7 @@ def main(out: Path, config: str, overrides: list) -> dict:
     simulator.Initialize()
     msg, period = _command(hand_lcm(cfg).command_type), 1.0 / cfg.lcm.control_rate
     doc = {"config": config, "overrides": overrides, "time_step_s": cfg.plant.time_step,
-           "windows": {}}
+           "cpus": os.cpu_count(), "load_average_1min": os.getloadavg()[0], "windows": {}}
     for name, end in WINDOWS:
         timer.own.clear()
         timer.calls.clear()

@@ -20,7 +20,7 @@ from bh_drake.cli import main
 from bh_drake.config import ConfigError, to_dict
 from bh_drake.hands.bh8_280 import lcmtypes
 from bh_drake.hands.bh8_280.lcmtypes import bh8_command, bh8_status
-from bh_drake.hardware.driver_sim import build_driver
+from bh_drake.hardware.driver_sim import _Monitor, build_driver
 from bh_drake.hardware.network import DEFAULT_URL, check_url
 from bh_drake.hardware.report import hardware_blocks, study_block
 from bh_drake.hardware.sampling import AddSampledStation
@@ -107,6 +107,28 @@ class _Driver:
     def port(self, name: str) -> np.ndarray:
         rx = self.dd.receiver
         return rx.GetOutputPort(name).Eval(rx.GetMyContextFromRoot(self.sim.get_context()))
+
+
+def test_the_driver_monitor_works_once_per_plant_step():
+    """The driver's monitor runs the clutch sync (after_step) once at each plant
+    step: the status publishes between steps, and an AdvanceTo ending on a step,
+    call the monitor again, and only add a lag record."""
+    cfg = load_config("bh8_280_lcm")
+    dd = build_driver(cfg, DrakeLcm("memq://"))
+    times, sync = [], dd.station.after_step
+    object.__setattr__(dd.station, "after_step",
+                       lambda context: (times.append(context.get_time()), sync(context)))
+    monitor = _Monitor(dd, cfg)
+    sim = Simulator(dd.diagram)
+    sim.set_monitor(monitor)
+    station = dd.station.system
+    station.GetInputPort("pedestal_desired_state").FixValue(
+        station.GetMyContextFromRoot(sim.get_mutable_context()), np.zeros(2))
+    sim.Initialize()
+    for _ in range(10):     # 0.03 is reached twice: the step, and 0.02 + 3/300 an ulp past it
+        sim.AdvanceTo(sim.get_context().get_time() + (0.005 if len(times) < 20 else 1 / 300))
+    assert np.round(np.array(times) / cfg.plant.time_step).tolist() == list(range(41))
+    assert len(monitor.lags) > len(times) + 8        # the publishes between steps too
 
 
 def test_malformed_commands_are_counted_and_not_applied():

@@ -111,9 +111,10 @@ class _Monitor:
         self.lags.append((t, self.lag(t)))
         # Only a plant step changes what the rest reads or sets: the status
         # publishes between steps change nothing the plant sees until the next.
-        if t == self._last_step or abs(t / self.dt - round(t / self.dt)) >= 1e-6:
+        step = round(t / self.dt)     # an AdvanceTo ending an ulp past a step: the same step
+        if step == self._last_step or abs(t / self.dt - step) >= 1e-6:
             return self._stopped()
-        self._last_step = t
+        self._last_step = step
         if dd.station.after_step is not None:
             dd.station.after_step(root)
         if self._pedestal_port is None:

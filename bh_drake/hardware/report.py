@@ -1,6 +1,7 @@
 """docs/hardware.md's generated blocks, from the measured JSON in docs/hardware/:
 the period x delay map (``bh-drake loop-study``'s loop_study.json) and the two
-processes' figures and sockets (benchmarks/lcm_loop.py's lcm_loop.json)."""
+processes' figures and sockets (benchmarks/lcm_loop.py's lcm_loop.json) and the
+driver's step (benchmarks/bench_driver.py's driver_step.json)."""
 from __future__ import annotations
 
 import json
@@ -11,6 +12,7 @@ from ..report import format_value as v
 HARDWARE = Path("docs/hardware")
 STUDY = HARDWARE / "loop_study.json"
 LOOP = HARDWARE / "lcm_loop.json"
+DRIVER_STEP = HARDWARE / "driver_step.json"
 
 
 def _cell(row: dict) -> str:
@@ -111,6 +113,25 @@ def sockets_block(doc: dict) -> str:
     return "\n".join(out)
 
 
+def driver_step_block(doc: dict, top: int = 6) -> str:
+    """benchmarks/bench_driver.py's figures: the driver's step, unpaced, by window,
+    and the Python callbacks of its last window by own time."""
+    step_us = 1e6 * doc["time_step_s"]
+    out = [f"Config `{doc['config']}`, {doc['cpus']} cores, load average "
+           f"{v(doc['load_average_1min'])}; a plant step is {v(step_us)} us of simulated "
+           "time, so real time needs less wall time than that a step.", "",
+           "| window | wall us a step | CPU us a step | Python us a step |", "|---|---|---|---|"]
+    out += [f"| {name} (t = {v(w['t'][0])} to {v(w['t'][1])} s) | {v(w['us_per_step'])} | "
+            f"{v(w['cpu_us_per_step'])} | {v(w['python_us_per_step'])} |"
+            for name, w in doc["windows"].items()]
+    name, last = list(doc["windows"].items())[-1]
+    out += ["", f"The Python callbacks of `{name}` by own time:", "",
+            "| callback | us a step | calls a step |", "|---|---|---|"]
+    out += [f"| `{e['callback']}` | {v(e['us_per_step'])} | {v(e['calls_per_step'])} |"
+            for e in last["top"][:top]]
+    return "\n".join(out)
+
+
 def hardware_blocks(root: Path = Path(".")) -> dict:
     """{block name: body} of docs/hardware.md, from the files that exist."""
     blocks = {}
@@ -119,4 +140,6 @@ def hardware_blocks(root: Path = Path(".")) -> dict:
     if (root / LOOP).exists():
         doc = json.loads((root / LOOP).read_text())
         blocks.update(lcm_run=run_block(doc), sockets=sockets_block(doc))
+    if (root / DRIVER_STEP).exists():
+        blocks["driver_step"] = driver_step_block(json.loads((root / DRIVER_STEP).read_text()))
     return blocks
