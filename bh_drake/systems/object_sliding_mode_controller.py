@@ -135,10 +135,11 @@ class ObjectSlidingModeController(LeafSystem):
         return self.get_output_port(0)
 
     def _update(self, context, state):
-        x = context.get_discrete_state(0).get_value().copy()
+        x = context.get_discrete_state(0).get_value()
+        if x[0] == 0.0 and self._phase.Eval(context)[0] < self._active - 0.5:
+            return      # not yet active: ``state`` holds the state as it is
+        x = x.copy()
         if x[0] == 0.0:
-            if self._phase.Eval(context)[0] < self._active - 0.5:
-                return
             obj = self._obj.Eval(context)
             x[0], x[1:4], x[27] = 1.0, obj[4:7], context.get_time()
             x[4:13] = quaternion_to_rotation(obj[:4]).ravel()
@@ -146,6 +147,8 @@ class ObjectSlidingModeController(LeafSystem):
         elif self._law == "super_twisting":
             s = object_errors(self._obj.Eval(context), self._des.Eval(context), x, self._lam)[3]
             x[13:19] -= self._alpha * np.sign(self._P @ s) * self._dt
+        else:
+            return      # an active law without an integral: nothing of the state moves
         state.set_value(0, x)
 
     def _calc(self, context, output: BasicVector):
