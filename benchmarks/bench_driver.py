@@ -2,6 +2,8 @@
 
     python benchmarks/bench_driver.py [OUT_DIR] [CONFIG] [OVERRIDE ...]
 
+(the least of 3 runs per window)
+
 Builds `bh-drake driver-sim`'s diagram (bh_drake.hardware.driver_sim.build_driver,
 default config bh8_280_lcm) on an in-process LCM (``memq://``), with the driver's
 own monitor, and feeds it what the controller would: a torque-mode bh8_command
@@ -86,9 +88,24 @@ def _command(msg_type):
     return msg
 
 
-def main(out: Path, config: str, overrides: list) -> dict:
+def main(out: Path, config: str, overrides: list, repeats: int = 3) -> dict:
+    """The least of ``repeats`` runs per window (other jobs, and this host's
+    neighbours, only ever add time), into OUT/driver_step.json."""
     timer = CallbackTimer()
     timer.patch_leaf_system()
+    runs = [run_once(timer, config, overrides) for _ in range(repeats)]
+    doc = runs[0]
+    doc["repeats"] = repeats
+    for name in doc["windows"]:
+        doc["windows"][name] = min((r["windows"][name] for r in runs),
+                                   key=lambda w: w["us_per_step"])
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "driver_step.json").write_text(json.dumps(doc, indent=2) + "\n")
+    return doc
+
+
+def run_once(timer: CallbackTimer, config: str, overrides: list) -> dict:
+    """One run of the driver's diagram through WINDOWS: its figures per window."""
     cfg = load_config(config, overrides)
     lcm = DrakeLcm("memq://")
     dd = build_driver(cfg, lcm)
@@ -123,8 +140,6 @@ def main(out: Path, config: str, overrides: list) -> dict:
             "top": [{"callback": k, "us_per_step": 1e6 * v / steps,
                      "calls_per_step": timer.calls[k] / steps}
                     for k, v in timer.own.most_common(12)]}
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "driver_step.json").write_text(json.dumps(doc, indent=2) + "\n")
     return doc
 
 

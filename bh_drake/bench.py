@@ -167,7 +167,10 @@ def bench_fast(cfg: Config, out: Path) -> dict:
            "success_agreement": None}
     agreement = Path(out) / "fast_agreement.json"
     if agreement.is_file():
-        doc["success_agreement"] = json.loads(agreement.read_text())["success_agreement"]
+        measured = json.loads(agreement.read_text())
+        doc["success_agreement"] = measured["success_agreement"]
+        doc["success_agreement_by_controller"] = {
+            c: row["success_agreement"] for c, row in measured["controllers"].items()}
     return doc
 
 

@@ -234,6 +234,8 @@ BENCH_ROWS = (
     ("fast preset speed-up (grasp)", "fast.speedup", ""),
     ("fast preset speed-up at a 2 ms step (grasp)", "fast.speedup_2ms", ""),
     ("fast preset success agreement", "fast.success_agreement", ""),
+    ("fast preset success agreement, AFIM's samples", "fast.success_agreement_by_controller.afim",
+     ""),
     ("sweep samples per minute, 2 workers", "sweep.samples_per_minute.2", ""),
     ("compiled kernels, first call, empty cache", "compile.cold_s", "s"),
     ("compiled kernels, first call, from the cache", "compile.warm_s", "s"),
@@ -256,7 +258,11 @@ def performance_md(bench_dir: Path = BENCHES) -> str:
            "Generated from `docs/bench/*.json` (each written by `bh-drake bench --out DIR`, "
            "copied there under the machine's and the day's name) by `python -m bh_drake.docs "
            "render`. Speed is measured by `bh-drake bench` and `benchmarks/`, never asserted in "
-           "tests; `benchmarks/profile_step.py` writes the per-phase profile.", ""]
+           "tests; `benchmarks/profile_step.py` writes the per-phase profile. The measuring "
+           "host's speed drifts by tens of percent within minutes (the same code's "
+           "`pipeline.python_us_per_step` has been measured at twice another run's), so compare "
+           "two tables only where they differ by more than that, or run both versions side by "
+           "side with repeats, as the profile does (the least of its repeats).", ""]
     for path in sorted(Path(bench_dir).glob("*.json")):
         if path.name == PROFILE.name:
             continue
