@@ -68,7 +68,8 @@ def _stop(proc):
 def _kept_real_time(driver: dict, least: float = 0.85, most_lost: float = 0.5) -> None:
     """The driver kept (nearly) real time while the controller ran: otherwise
     what follows is the host's load, not the loop's (other jobs on the cores;
-    docs/hardware.md). The commanded driver takes about 0.85 of a core here."""
+    docs/hardware.md). Paced, the commanded driver takes about a core per simulated
+    second here (docs/hardware.md, the driver's step)."""
     rate, lost = driver["realtime_rate_commanded"], driver["time_lost_commanded_s"]
     assert rate is not None and rate >= least and lost < most_lost, (
         f"the host did not keep real time: while commanded the driver ran at {rate} of it "
@@ -106,9 +107,10 @@ def test_the_controller_loops_at_300_hz_over_lcm_and_reports_its_timing(afim_run
 
 @pytest.mark.xfail(strict=False, reason=(
     "issue 23, open: AFIM over LCM at 300 Hz holds F_d within 5% in about one run in "
-    "three here. The commanded driver needs ~0.85 of a core and loses 0.3-0.6 s of real "
-    "time in bursts; then the fingers meet the box 10-14 N over F_d and the grip drops it. "
-    "In process (docs/hardware.md's map) AFIM breaks at a 3.3 ms period from 5 ms of delay."))
+    "three here (2 of 6 on 2026-12-18). Paced, the commanded driver needs about a core per "
+    "simulated second and loses real time in bursts; then the fingers meet the box over F_d "
+    "and the grip can drop it. In process (docs/hardware.md's map) AFIM breaks at a 3.3 ms "
+    "period from 5 ms of delay."))
 def test_afim_holds_f_d_within_5_percent_over_lcm(afim_run):
     d, m = afim_run
     _kept_real_time(d)
@@ -186,7 +188,7 @@ def test_killing_the_controller_idles_every_motor_within_100_ms(killed_run):
 @pytest.mark.xfail(strict=False, reason=(
     "issue 23, open: the object held by the worm gears once its controller is killed "
     "needs AFIM's grip to have held it first; over LCM it moved 4-14 mm after the kill in "
-    "2 of 7 runs here (the AFIM xfail above)."))
+    "2 of 7 runs here, and was dropped in 1 of 4 on 2026-12-18 (the AFIM xfail above)."))
 def test_the_worm_gears_hold_the_object_once_the_controller_is_killed(killed_run):
     _, d, log, cfg = killed_run
     t, p = log["t"], log["object_state"][:, 4:7]
