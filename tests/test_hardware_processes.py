@@ -107,7 +107,7 @@ def test_the_controller_loops_at_300_hz_over_lcm_and_reports_its_timing(afim_run
 
 @pytest.mark.xfail(strict=False, reason=(
     "issue 23, open: AFIM over LCM at 300 Hz holds F_d within 5% in about one run in "
-    "three here (2 of 6 on 2026-12-18). Paced, the commanded driver needs about a core per "
+    "three here (3 of 7 on 2026-12-18). Paced, the commanded driver needs about a core per "
     "simulated second and loses real time in bursts; then the fingers meet the box over F_d "
     "and the grip can drop it. In process (docs/hardware.md's map) AFIM breaks at a 3.3 ms "
     "period from 5 ms of delay."))
@@ -188,7 +188,7 @@ def test_killing_the_controller_idles_every_motor_within_100_ms(killed_run):
 @pytest.mark.xfail(strict=False, reason=(
     "issue 23, open: the object held by the worm gears once its controller is killed "
     "needs AFIM's grip to have held it first; over LCM it moved 4-14 mm after the kill in "
-    "2 of 7 runs here, and was dropped in 1 of 4 on 2026-12-18 (the AFIM xfail above)."))
+    "2 of 7 runs here, and moved or was dropped in 2 of 5 on 2026-12-18 (the AFIM xfail above)."))
 def test_the_worm_gears_hold_the_object_once_the_controller_is_killed(killed_run):
     _, d, log, cfg = killed_run
     t, p = log["t"], log["object_state"][:, 4:7]
