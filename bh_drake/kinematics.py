@@ -318,8 +318,8 @@ def inverse_kinematics(p_target, finger: str, offset: float = L_DIST,
     i = FINGERS.index(finger)
     dx, dy, rho = _horizontal(p, i, plane_tol)
     out, info = np.empty(3), np.empty((2, 5))
-    n = _finger_ik(i, dx, dy, rho, float(p[2]) - H_BASE, float(offset), offset**2,
-                   _ELBOWS[elbow], check_limits, limit_tol, out, info)
+    target = np.array([dx, dy, rho, float(p[2]) - H_BASE, float(offset), offset**2])
+    n = _finger_ik(i, target, _ELBOWS[elbow], check_limits, limit_tol, out, info)
     if n > 0:
         return out[:n].copy()
     raise ValueError(f"{_target(p, finger)} is unreachable: " + "; ".join(
@@ -342,10 +342,12 @@ def hand_inverse_kinematics(P, offset: float = L_DIST) -> np.ndarray:
 @njit(cache=True)
 def _hand_ik(P, rows, offset, offset_sq, q, info):
     """_finger_ik of the three fingers into q (8,): how many succeeded in a row."""
-    out = np.empty(3)
+    out, target = np.empty(3), np.empty(6)
+    target[4], target[5] = offset, offset_sq
     for i in range(3):
-        n = _finger_ik(i, rows[i, 0], rows[i, 1], rows[i, 2], P[i, 2] - H_BASE, offset,
-                       offset_sq, 1.0, True, 1e-9, out, info)
+        target[0], target[1], target[2], target[3] = rows[i, 0], rows[i, 1], rows[i, 2], \
+            P[i, 2] - H_BASE
+        n = _finger_ik(i, target, 1.0, True, 1e-9, out, info)
         if n <= 0:
             return i
         for k in range(n):
@@ -399,12 +401,15 @@ def _wrap_c(a):
 
 
 @njit(cache=True)
-def _finger_ik(i, dx, dy, rho, b, offset, offset_sq, sgn, check, limit_tol, out, info):
-    """inverse_kinematics of finger i (0-2) from its target's horizontal offset
-    (dx, dy, rho) and height b above the palm top: n > 0 joint values in out[:n],
+def _finger_ik(i, target, sgn, check, limit_tol, out, info):
+    """inverse_kinematics of finger i (0-2) from ``target`` = [its horizontal
+    offset from the finger's base (dx, dy, rho), its height b above the palm top,
+    offset, offset**2]: n > 0 joint values in out[:n],
     or -k with k spread candidates tried, each failure in info[c] = [code (1:
     out of reach, 2: joint limits), D2 or the solution, phi]. Python's float
     and math semantics throughout (the reference bits of the uncompiled IK)."""
+    dx, dy, rho, b, offset, offset_sq = target[0], target[1], target[2], target[3], \
+        target[4], target[5]
     ncand = 1
     phis, ss = np.empty(2), np.empty(2)
     if i == 2:
