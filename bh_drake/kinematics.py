@@ -280,9 +280,13 @@ def hand_jacobian(q, offset: float = L_DIST) -> np.ndarray:
 _ELBOWS = {"flexed": 1.0, "extended": -1.0}
 
 
+# The IK's default tolerances (m off f3's plane; rad past a joint limit, clipped).
+IK_TOL = 1e-9
+
+
 def inverse_kinematics(p_target, finger: str, offset: float = L_DIST,
                        elbow: str = "flexed", check_limits: bool = True,
-                       plane_tol: float = 1e-9, limit_tol: float = 1e-9
+                       plane_tol: float = IK_TOL, limit_tol: float = IK_TOL
                        ) -> np.ndarray:
     """Closed-form IK: joint angles (rad) putting the point at `offset` (m)
     along `finger`'s distal link at p_target (m, palm = world frame).
@@ -333,7 +337,7 @@ def hand_inverse_kinematics(P, offset: float = L_DIST) -> np.ndarray:
     P = np.asarray(P, dtype=float).reshape(3, 3)
     rows = np.array([_horizontal(P[i], i, math.inf) for i in range(3)])
     q, info = np.empty(NUM_JOINTS), np.empty((2, 5))
-    if _hand_ik(P, rows, float(offset), offset**2, q, info) < 3 or abs(rows[2, 0]) > 1e-9:
+    if _hand_ik(P, rows, float(offset), offset**2, q, info) < 3 or abs(rows[2, 0]) > IK_TOL:
         for i, f in enumerate(FINGERS):      # the failing finger's error
             inverse_kinematics(P[i], f, offset)
     return q
@@ -347,7 +351,7 @@ def _hand_ik(P, rows, offset, offset_sq, q, info):
     for i in range(3):
         target[0], target[1], target[2], target[3] = rows[i, 0], rows[i, 1], rows[i, 2], \
             P[i, 2] - H_BASE
-        n = _finger_ik(i, target, 1.0, True, 1e-9, out, info)
+        n = _finger_ik(i, target, 1.0, True, IK_TOL, out, info)
         if n <= 0:
             return i
         for k in range(n):
@@ -515,8 +519,8 @@ def contact_map_A(r_f) -> np.ndarray:
     return np.vstack([np.eye(3), skew(r_f)])
 
 
-def inverse_kinematics_batch(P, finger: str, offset: float = L_DIST, limit_tol: float = 1e-9,
-                             plane_tol: float = 1e-9):
+def inverse_kinematics_batch(P, finger: str, offset: float = L_DIST, limit_tol: float = IK_TOL,
+                             plane_tol: float = IK_TOL):
     """inverse_kinematics for many targets at once: P (N, 3) m -> (Q, ok), Q the
     (N, 3) (F3: (N, 2)) joint angles (rad) of the flexed branch within the
     joint limits (the same branch and values the scalar function returns) and
