@@ -38,9 +38,9 @@ def start(args, log: Path):
                             stdout=log.open("w"), stderr=subprocess.STDOUT)
 
 
-def driver(out: Path, preset: str, world: str):
+def driver(out: Path, preset: str, world: str, sets=()):
     proc = start(["driver-sim", "--config", preset, "--lcm", URL, "--duration", "120",
-                  "--world", world, "--out", str(out)], out.with_suffix(".txt"))
+                  "--world", world, "--out", str(out), *sets], out.with_suffix(".txt"))
     while "driver-sim:" not in out.with_suffix(".txt").read_text():
         assert proc.poll() is None, out.with_suffix(".txt").read_text()
         time.sleep(0.1)
@@ -81,13 +81,14 @@ class Listener:
         return (idle[0] - t) * 1e3 if idle else None
 
 
-def run(out: Path, preset: str, experiment: str, kill_after=None) -> dict:
+def run(out: Path, preset: str, experiment: str, kill_after=None, sets=()) -> dict:
+    """One two-process run; sets: ["--set", "KEY=VALUE", ...] for both processes."""
     cfg = load_config(preset)
     listener = Listener(cfg)
     d = driver(out / f"{experiment}_driver", preset,
-               "grasp" if experiment == "grasp" else "free")
+               "grasp" if experiment == "grasp" else "free", sets)
     ctl = start([experiment, "--config", preset, "--lcm", URL, "--out",
-                 str(out / experiment), "--quiet"], out / f"{experiment}.txt")
+                 str(out / experiment), "--quiet", *sets], out / f"{experiment}.txt")
     if kill_after is not None:
         while not listener.commands or time.time() < listener.commands[0] + kill_after:
             time.sleep(0.01)

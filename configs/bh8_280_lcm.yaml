@@ -7,7 +7,10 @@ preset: bh8_280_lcm
 hand:
   model: bh8_280
   driver: !ClutchDriver {}
-grasp: {desired_force: 1.8, hold_controller: none}
+# F_d 1.2 N, not the bh8_280 preset's 1.8: the sampled, delayed loop overshoots F_d, and
+# at 1.8 N (99% of the box's clutch-limited force) F3's motor torque reached the 0.5 N m
+# breakaway, its clutch let go and the grip dropped the box (docs/hardware.md).
+grasp: {desired_force: 1.2, hold_controller: none}
 plant: {contact_model: point}
 # The impedance filter's fast pole (B_I / M_I against the contact) slowed ten-fold:
 # at a 3.3 ms step its explicit update is near its stability limit with M_I = 0.5.

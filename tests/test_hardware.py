@@ -233,7 +233,10 @@ def test_the_lcm_preset_is_the_bh8_280_preset_retuned_with_point_contact():
     assert flat == {"plant.contact_model": ("point", "hydroelastic_with_fallback"),
                     "impedance.mass": (5.0, 0.5), "joint_hosm.alpha_max": (3000.0, 3e4),
                     "joint_hosm.adapt_rate": (0.0, 3e4)}
-    assert {k for k in a if a[k] != b[k]} == {"preset", "plant", "impedance", "joint_hosm"}
+    assert a["grasp"]["desired_force"] == 1.2 and b["grasp"]["desired_force"] == 1.8
+    assert {k for k in a["grasp"] if a["grasp"][k] != b["grasp"][k]} == {"desired_force"}
+    assert {k for k in a if a[k] != b[k]} == {"preset", "plant", "impedance", "joint_hosm",
+                                               "grasp"}
 
 
 def test_hardware_md_is_what_its_json_renders(monkeypatch):

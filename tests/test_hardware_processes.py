@@ -105,12 +105,6 @@ def test_the_controller_loops_at_300_hz_over_lcm_and_reports_its_timing(afim_run
     assert d["network"]["udp_sockets"], "its sockets are recorded"
 
 
-@pytest.mark.xfail(strict=False, reason=(
-    "issue 23, open: AFIM over LCM at 300 Hz holds F_d within 5% in about one run in "
-    "three here (3 of 7 on 2026-12-18). Paced, the commanded driver needs about a core per "
-    "simulated second and loses real time in bursts; then the fingers meet the box over F_d "
-    "and the grip can drop it. In process (docs/hardware.md's map) AFIM breaks at a 3.3 ms "
-    "period from 5 ms of delay."))
 def test_afim_holds_f_d_within_5_percent_over_lcm(afim_run):
     d, m = afim_run
     _kept_real_time(d)
@@ -185,16 +179,14 @@ def test_killing_the_controller_idles_every_motor_within_100_ms(killed_run):
     assert d["idle_after_s"] is not None and d["idle_after_s"] < 0.1
 
 
-@pytest.mark.xfail(strict=False, reason=(
-    "issue 23, open: the object held by the worm gears once its controller is killed "
-    "needs AFIM's grip to have held it first; over LCM it moved 4-14 mm after the kill in "
-    "2 of 7 runs here, and moved or was dropped in 2 of 5 on 2026-12-18 (the AFIM xfail above)."))
 def test_the_worm_gears_hold_the_object_once_the_controller_is_killed(killed_run):
     _, d, log, cfg = killed_run
+    _kept_real_time(d)                               # the grip that held it first
     t, p = log["t"], log["object_state"][:, 4:7]
     k = np.searchsorted(t, d["last_command_s"])
     assert log["pedestal_state"][-1, 0] < -0.9 * cfg.grasp.withdraw_depth   # no support
     assert np.linalg.norm(p[-1] - p[k]) < 2e-3, (p[k], p[-1])    # held since the kill
+    assert d["object_displacement_mm"] < 5.0, d      # in the grip, not lying where it fell
 
 
 def test_hosm_tracks_the_joint_targets_over_lcm(link, tmp_path):

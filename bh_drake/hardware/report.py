@@ -1,10 +1,12 @@
 """docs/hardware.md's generated blocks, from the measured JSON in docs/hardware/:
 the period x delay map (``bh-drake loop-study``'s loop_study.json) and the two
 processes' figures and sockets (benchmarks/lcm_loop.py's lcm_loop.json) and the
-driver's step (benchmarks/bench_driver.py's driver_step.json)."""
+driver's step (benchmarks/bench_driver.py's driver_step.json) and the repeated
+runs by F_d (benchmarks/lcm_tally.py's lcm_tally.json)."""
 from __future__ import annotations
 
 import json
+import statistics
 from pathlib import Path
 
 from ..report import format_value as v
@@ -13,6 +15,7 @@ HARDWARE = Path("docs/hardware")
 STUDY = HARDWARE / "loop_study.json"
 LOOP = HARDWARE / "lcm_loop.json"
 DRIVER_STEP = HARDWARE / "driver_step.json"
+TALLY = HARDWARE / "lcm_tally.json"
 
 
 def _cell(row: dict) -> str:
@@ -113,6 +116,30 @@ def sockets_block(doc: dict) -> str:
     return "\n".join(out)
 
 
+def tally_block(doc: dict) -> str:
+    """benchmarks/lcm_tally.py's repeats: per F_d, how many two-process runs
+    kept each claim, with the force errors and the driver's real-time rates."""
+    out = [f"Preset `{doc['preset']}` (its F_d {v(doc['preset_desired_force'])} N), "
+           f"{doc['cpus']} cores, {doc['runs']} runs per F_d, each a grasp to its end and "
+           "a grasp whose controller is killed.", "",
+           "| F_d (N) | AFIM within 5% | held after the kill | force error / F_d, median "
+           f"(worst) | runs where a clutch broke away | flexion torque commanded, largest "
+           f"in the others (breakaway {v(doc['breakaway_torque_nm'])} N m) | "
+           "driver real-time rate, least |", "|---|---|---|---|---|---|---|"]
+    for force, runs in doc["forces"].items():
+        errs = sorted(100 * r["force_ss_error_rel"] for r in runs)
+        kept = [r["peak_flexion_torque_nm"] for r in runs if not r["clutches_broken_away"]]
+        rates = [r[k] for r in runs for k in ("driver_realtime_rate",
+                                              "driver_realtime_rate_killed")]
+        out.append(f"| {force} | {sum(r['afim_holds'] for r in runs)} of {len(runs)} | "
+                   f"{sum(r['held_after_kill'] for r in runs)} of {len(runs)} | "
+                   f"{v(statistics.median(errs))}% ({v(errs[-1])}%) | "
+                   f"{sum(r['clutches_broken_away'] > 0 for r in runs)} of {len(runs)} | "
+                   f"{v(max(kept)) + ' N m' if kept else '(none)'} | "
+                   f"{v(min(rates))} |")
+    return "\n".join(out)
+
+
 def driver_step_block(doc: dict, top: int = 6) -> str:
     """benchmarks/bench_driver.py's figures: the driver's step, unpaced, by window,
     and the Python callbacks of its last window by own time."""
@@ -140,6 +167,8 @@ def hardware_blocks(root: Path = Path(".")) -> dict:
     if (root / LOOP).exists():
         doc = json.loads((root / LOOP).read_text())
         blocks.update(lcm_run=run_block(doc), sockets=sockets_block(doc))
+    if (root / TALLY).exists():
+        blocks["lcm_tally"] = tally_block(json.loads((root / TALLY).read_text()))
     if (root / DRIVER_STEP).exists():
         blocks["driver_step"] = driver_step_block(json.loads((root / DRIVER_STEP).read_text()))
     return blocks
