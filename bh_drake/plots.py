@@ -320,36 +320,54 @@ def gain_study(doc: dict, out: Path) -> Path:
     return save(fig, out / "fig_gain_study.png")
 
 
-def loop_study_figure(doc: dict, path: Path) -> Path:
-    """The period x delay map (bh_drake.hardware.study): one panel per
-    (config, controller), each cell the run's error against its tolerance
-    (grasp: the force error as a share of F_d; joints: the final error in rad),
-    a cross where the claim fails."""
-    cells = sorted({(r["config"], r["experiment"], r["controller"]) for r in doc["rows"]},
-                   key=lambda k: (k[0] != doc["configs"][0], k[1], k[2]))
+def _loop_grid(doc: dict, config: str, experiment: str, controller: str):
+    """(error / tolerance over periods x delays, cells where the claim fails)."""
+    key, tol = (("force_ss_error_rel", doc["force_tolerance"]) if experiment == "grasp"
+                else ("final_error_rad", doc["joint_tolerance_rad"]))
     periods, delays = doc["periods_ms"], doc["delays_ms"]
-    fig = Figure(figsize=(2.6 * len(cells), 3.0))
-    axes = np.atleast_1d(fig.subplots(1, len(cells), sharey=True))
-    for ax, (config, experiment, controller) in zip(axes, cells):
-        key, tol = (("force_ss_error_rel", doc["force_tolerance"]) if experiment == "grasp"
-                    else ("final_error_rad", doc["joint_tolerance_rad"]))
-        grid = np.full((len(periods), len(delays)), np.nan)
-        for r in doc["rows"]:
-            if (r["config"], r["experiment"], r["controller"]) == (config, experiment,
-                                                                    controller):
-                i, j = periods.index(r["period_ms"]), delays.index(r["delay_ms"])
-                grid[i, j] = r[key] / tol if r[key] is not None else np.nan
-                if not r["holds"]:
-                    ax.text(j, i, "x", ha="center", va="center", color="w", fontsize=11)
-        ax.imshow(np.nan_to_num(grid, nan=1e3), origin="lower", cmap="viridis",
-                  norm=LogNorm(1e-2, 1e2), aspect="auto")
-        ax.set_xticks(range(len(delays)), [f"{d:g}" for d in delays])
-        ax.set_yticks(range(len(periods)), [f"{p:g}" for p in periods])
+    grid, fails = np.full((len(periods), len(delays)), np.nan), []
+    for r in doc["rows"]:
+        if (r["config"], r["experiment"], r["controller"]) == (config, experiment, controller):
+            i, j = periods.index(r["period_ms"]), delays.index(r["delay_ms"])
+            grid[i, j] = r[key] / tol if r[key] is not None else np.nan
+            if not r["holds"]:
+                fails.append((i, j))
+    return grid, fails
+
+
+def loop_study_figure(doc: dict, path: Path) -> Path:
+    """The period x delay map (bh_drake.hardware.study): a row of panels per
+    config, one per controller, each cell the run's error against its tolerance
+    (grasp: the force error as a share of F_d; joints: the final error in rad),
+    a cross where the claim fails; a blank panel: not run on that config."""
+    laws = sorted({(r["experiment"], r["controller"]) for r in doc["rows"]})
+    periods, delays = doc["periods_ms"], doc["delays_ms"]
+    fig = Figure(figsize=(2.4 * len(laws) + 0.8, 2.5 * len(doc["configs"]) + 0.6))
+    axes = np.atleast_2d(fig.subplots(len(doc["configs"]), len(laws), sharex=True,
+                                      sharey=True, squeeze=False))
+    image = None
+    for row, config in zip(axes, doc["configs"]):
+        for ax, (experiment, controller) in zip(row, laws):
+            grid, fails = _loop_grid(doc, config, experiment, controller)
+            ax.set_title(f"{experiment} {controller} ({config})", fontsize=8)
+            if np.all(np.isnan(grid)):
+                ax.set_axis_off()
+                continue
+            image = ax.imshow(np.nan_to_num(grid, nan=1e3), origin="lower", cmap="viridis",
+                              norm=LogNorm(1e-2, 1e2), aspect="auto")
+            for i, j in fails:
+                ax.text(j, i, "x", ha="center", va="center", color="w", fontsize=11)
+            ax.set_xticks(range(len(delays)), [f"{d:g}" for d in delays])
+            ax.set_yticks(range(len(periods)), [f"{p:g}" for p in periods])
+        row[0].set_ylabel("control period (ms)")
+    for ax in axes[-1]:
         ax.set_xlabel("delay (ms)")
-        ax.set_title(f"{experiment} {controller}\n({config})", fontsize=8)
-    axes[0].set_ylabel("control period (ms)")
     fig.suptitle("Error / tolerance over control period x delay (x: the claim fails)",
                  fontsize=9)
-    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.2, top=0.75, wspace=0.1)
+    fig.subplots_adjust(left=0.06, right=0.92, bottom=0.12, top=0.86, wspace=0.12,
+                        hspace=0.35)
+    if image is not None:
+        bar = fig.colorbar(image, cax=fig.add_axes((0.935, 0.12, 0.01, 0.74)))
+        bar.set_label("error / tolerance", fontsize=8)
     fig.savefig(path, dpi=110)
     return path

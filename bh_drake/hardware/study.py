@@ -87,19 +87,20 @@ def breaks_at(rows, experiment: str, controller: str) -> list:
 
 def run_study(cfg: Config, periods, delays, out, retuned: str | None = "bh8_280_lcm") -> dict:
     """Every grasp law and joint controller at each (period, delay), on ``cfg``
-    and (AFIM and HOSM) on the ``retuned`` preset; writes DIR/loop_study.json
-    and DIR/loop_study.png, returns the document."""
+    and on the ``retuned`` preset (the baselines too: its F_d and impedance
+    filter are theirs as well); writes DIR/loop_study.json and
+    DIR/loop_study.png, returns the document."""
     configs = {cfg.preset: cfg}
     if retuned and retuned != cfg.preset:
         configs[retuned] = load_config(retuned)
     rows = []
     for name, c in configs.items():
-        grasp = GRASP_LAWS if name == cfg.preset else GRASP_LAWS[:1]
-        joints = JOINT_LAWS if name == cfg.preset else JOINT_LAWS[:1]
         for period in periods:
             for delay in delays:
-                rows += [{"config": name, **grasp_cell(c, law, period, delay)} for law in grasp]
-                rows += [{"config": name, **joints_cell(c, j, period, delay)} for j in joints]
+                rows += [{"config": name, **grasp_cell(c, law, period, delay)}
+                         for law in GRASP_LAWS]
+                rows += [{"config": name, **joints_cell(c, j, period, delay)}
+                         for j in JOINT_LAWS]
     doc = {"periods_ms": [p * 1e3 for p in periods], "delays_ms": [d * 1e3 for d in delays],
            "force_tolerance": FORCE_TOLERANCE, "joint_tolerance_rad": JOINT_TOLERANCE,
            "configs": list(configs), "rows": rows,
