@@ -278,6 +278,19 @@ class LcmConfig:
 
 
 @dc.dataclass
+class LoopConfig:
+    """A sampled, delayed control loop in one process, deterministic
+    (bh_drake.hardware.sampling; docs/hardware.md, the period x delay map):
+    the controllers update every ``period`` s on the measurements held at
+    those instants, and their command reaches the plant ``delay`` s later, in
+    whole plant steps. 0 and 0: the controllers at the plant's own step, no
+    delay (every experiment's default). Over LCM the loop is the real one
+    (lcm.control_rate), and these must stay 0."""
+    period: float = 0.0                     # s, 0: the plant's step
+    delay: float = 0.0                      # s, a whole number of plant steps
+
+
+@dc.dataclass
 class Config:
     preset: str = "default"
     duration: float = 3.0                   # s, joints experiment
@@ -295,6 +308,7 @@ class Config:
     manipulation: ManipulationConfig = dc.field(default_factory=ManipulationConfig)
     breakaway: BreakawayConfig = dc.field(default_factory=BreakawayConfig)
     lcm: LcmConfig = dc.field(default_factory=LcmConfig)
+    loop: LoopConfig = dc.field(default_factory=LoopConfig)
 
 
 def preset_yaml(name_or_path: str) -> tuple[str, str]:

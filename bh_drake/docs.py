@@ -27,7 +27,7 @@ from pathlib import Path
 
 from . import config_doc, report
 from .docs_tuning import TUNING_MD, load_tuning, tuned_cell, tuning_md, write_tuning
-from .hardware.report import hardware_blocks
+from .hardware.report import hardware_blocks, write_loop_tune
 
 RESULTS = Path("docs/results.json")
 README = Path("README.md")
@@ -343,11 +343,17 @@ def main(argv=None) -> int:
     r.add_argument("--check", action="store_true", help="write nothing; exit 1 on a difference")
     t = sub.add_parser("tuning", help="docs/tuning.json and figures from tuning study folders")
     t.add_argument("dirs", type=Path, nargs="+", metavar="DIR")
+    lt = sub.add_parser("loop-tune", help="docs/hardware/loop_tune.json from the tune folders "
+                        "of sweeps/tune/loop_*.yaml")
+    lt.add_argument("dirs", type=Path, nargs="+", metavar="DIR")
     args = p.parse_args(argv)
     if args.command == "collect":
         return _collect(args.run_dir, args.check)
     if args.command == "tuning":
         print(f"wrote {write_tuning(args.dirs)} and the figures")
+        return 0
+    if args.command == "loop-tune":
+        print(f"wrote {write_loop_tune(args.dirs)}")
         return 0
     want = rendered(json.loads(RESULTS.read_text()))
     stale = [str(path) for path, text in want.items()

@@ -118,7 +118,7 @@ def tuned_cell(tuning: dict, experiment: str) -> str:
     return f"{text}{more}" + (f": {verdict}" if verdict else "")
 
 
-def _gains_text(gains: dict | None) -> str:
+def gains_text(gains: dict | None) -> str:
     if not gains:
         return "none feasible"
     return ", ".join(f"`{k.split('.', 1)[1]}` {v(x)}" for k, x in gains.items())
@@ -146,7 +146,7 @@ def tuning_md(tuning: dict) -> str:
             b = e["budget"]
             out.append(f"| `{law}` | {b['trials']} x {b['samples']} | "
                        f"{rate(e['heldout']['default'])} | {rate(e['heldout']['tuned'])} | "
-                       f"{v(e['trials_to_95'])} | {_gains_text(e['tuned_gains'])} |")
+                       f"{v(e['trials_to_95'])} | {gains_text(e['tuned_gains'])} |")
         verdict = separation(entries, experiment)
         out += ["", f"Held out on {next(iter(entries.values()))['heldout']['samples']} draws "
                 f"(seed {next(iter(entries.values()))['heldout']['seed']})"

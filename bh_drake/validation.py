@@ -36,6 +36,7 @@ def validate(cfg: Config) -> None:
     _check_grasp(cfg)
     _check_manipulation(cfg)
     _check_lcm(cfg)
+    _check_loop(cfg)
     _check_controllers(cfg)
 
 
@@ -52,6 +53,18 @@ def _check_lcm(cfg: Config) -> None:
     for name in ("command_channel", "status_channel"):
         if not getattr(c, name):
             raise ConfigError(f"lcm.{name}", getattr(c, name), "a channel name")
+
+
+def _check_loop(cfg: Config) -> None:
+    period, delay, step = cfg.loop.period, cfg.loop.delay, cfg.plant.time_step
+    positive("loop.period", period, True)
+    positive("loop.delay", delay, True)
+    if 0 < period < step:
+        raise ConfigError("loop.period", period,
+                          f"0 (the plant's step) or at least plant.time_step = {step:g} s")
+    if abs(delay / step - round(delay / step)) > 1e-6:
+        raise ConfigError("loop.delay", delay,
+                          f"a whole number of plant steps (plant.time_step = {step:g} s)")
 
 
 def _check_controllers(cfg: Config) -> None:

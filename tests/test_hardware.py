@@ -18,12 +18,13 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from bh_drake import docs
 from bh_drake.cli import main
 from bh_drake.config import ConfigError, to_dict
+from bh_drake.experiments.joints import simulate_joint_controller
 from bh_drake.hands.bh8_280 import lcmtypes
 from bh_drake.hands.bh8_280.lcmtypes import bh8_command, bh8_status
 from bh_drake.hardware.driver_sim import _Monitor, build_driver
 from bh_drake.hardware.network import DEFAULT_URL, check_url
 from bh_drake.hardware.report import hardware_blocks, study_block
-from bh_drake.hardware.sampling import AddSampledStation
+from bh_drake.hardware.sampling import AddSampledStation, loop_setup
 from bh_drake.hardware.timing import loop_metrics, round_trip_metrics
 from bh_drake.load import load_config
 
@@ -260,3 +261,41 @@ def test_the_map_names_where_each_claim_breaks():
     assert "Fails in 1 of 4 cells (period/delay, ms): 5/3." in afim
     assert "**fails** (dropped)" in afim and "the baseline itself" not in afim
     assert "Fails in 4 of 4 cells" in imc and "the baseline itself" in imc
+
+
+@pytest.mark.parametrize("override, key", [
+    ("loop.delay=0.0015", "loop.delay"),            # not a whole number of 1 ms steps
+    ("loop.period=0.0005", "loop.period"),          # under the plant's step
+    ("loop.period=-0.005", "loop.period")])
+def test_a_loop_the_plant_cannot_run_is_refused_in_one_line(override, key, tmp_path, capsys):
+    assert main(["grasp", "--config", "bh8_280", "--set", override,
+                 "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and key in err[0] and "allowed" in err[0], err
+    assert not (tmp_path / "out").exists()               # refused before any simulation
+
+
+def test_a_loop_is_refused_over_lcm(tmp_path, capsys):
+    code = main(["grasp", "--config", "bh8_280_lcm", "--set", "loop.period=0.005", "--lcm",
+                 "udpm://239.255.76.67:7667?ttl=0", "--out", str(tmp_path)])
+    assert code == 2 and "loop.period" in capsys.readouterr().err
+
+
+def test_the_default_loop_builds_the_experiments_own_diagram():
+    cfg = load_config("bh8_280", [])
+    assert loop_setup(cfg) == (cfg, None)
+    sampled, add = loop_setup(load_config("bh8_280", ["loop.delay=0.003"]))
+    assert add is not None and sampled.plant.time_step == cfg.plant.time_step   # T = step
+
+
+def test_a_loop_in_the_config_is_the_sampled_station(tmp_path):
+    """cfg.loop runs the experiment behind AddSampledStation: HOSM's joints
+    at a 5 ms period with 5 ms of delay track worse than at the plant's step."""
+    base = load_config("bh8_280", ["duration=1.0"])
+    fast = simulate_joint_controller(base, "hosm")
+    slow = simulate_joint_controller(
+        load_config("bh8_280", ["duration=1.0", "loop.period=0.005", "loop.delay=0.005"]),
+        "hosm")
+    assert slow.status.ok and fast.status.ok
+    assert slow.metrics["rms_error_rad"] > 1.5 * fast.metrics["rms_error_rad"], \
+        (slow.metrics, fast.metrics)

@@ -12,6 +12,7 @@ from bh_drake.registry import REGISTRY, is_dotted
 from bh_drake.sweep.sampling import check_controllers, check_spec_config, draw_samples, \
     sample_configs
 from bh_drake.sweep.spec import parse_spec
+from bh_drake.tune.spec import parse_tune_spec
 
 SWEEPS = Path(__file__).resolve().parent.parent / "sweeps"
 STUDIES = ("joints_envelope", "grasp_robustness", "manipulation_robustness", "gain_pareto",
@@ -47,3 +48,12 @@ def test_joints_envelope_grid():
 def test_smoke_runs_as_it_is():
     data = yaml.safe_load((SWEEPS / "smoke.yaml").read_text())
     parse_spec(data, "smoke")                 # every controller exists at this commit
+
+
+@pytest.mark.parametrize("path", sorted((SWEEPS / "tune").glob("*.yaml")), ids=lambda p: p.stem)
+def test_tune_spec_is_valid_and_its_draws_are_accepted(path):
+    spec = parse_tune_spec(yaml.safe_load(path.read_text()), path.stem)
+    check_spec_config(spec.sweep, path.stem)
+    samples = draw_samples(spec.sweep)
+    assert len(samples) == spec.sweep.samples
+    assert len(sample_configs(spec.sweep, samples, path.stem)) == len(samples)

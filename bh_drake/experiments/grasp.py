@@ -11,6 +11,7 @@ from ..config import Config
 from ..diagrams import build_grasp_diagram
 from ..grasp_setup import GraspSetup, make_grasp_setup
 from ..hands import hand_of
+from ..hardware.sampling import loop_label, loop_setup
 from ..metrics import drift_metrics, grasp_metrics, torque_metrics
 from ..simulation import simulate
 from ..station import effort_limits
@@ -83,12 +84,16 @@ def simulate_grasp(cfg: Config, mode: str, meshcat=None, replay_path=None,
                    manipulation: str | None = None, setup: GraspSetup | None = None
                    ) -> GraspRun:
     """Approach, then force control with grasp law ``mode`` [then the manipulate
-    phase with object-space ``manipulation``]; logs + grasp metrics. With a
-    Meshcat the run is shown live, recorded, and written to ``replay_path``."""
+    phase with object-space ``manipulation``], in cfg.loop's control loop;
+    logs + grasp metrics. With a Meshcat the run is shown live, recorded, and
+    written to ``replay_path``."""
     setup = setup or make_grasp_setup(cfg)
-    gd = build_grasp_diagram(cfg, setup, mode, meshcat, manipulation)
+    controllers_cfg, add_station = loop_setup(cfg)
+    gd = build_grasp_diagram(controllers_cfg, setup, mode, meshcat, manipulation,
+                             add_station=add_station)
     start_recording(meshcat)
     label = f"grasp {mode}" if manipulation is None else f"manipulate {manipulation}"
+    label += loop_label(cfg)
     res = simulate(gd.diagram, gd.t_end, gd.station, config=cfg.simulator, label=label,
                    checks=[drop_check(cfg, setup)])
     if replay_path is not None:

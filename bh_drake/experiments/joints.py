@@ -9,6 +9,7 @@ import numpy as np
 from .. import plots
 from ..config import Config
 from ..diagrams import build_joint_tracking_diagram
+from ..hardware.sampling import loop_label, loop_setup
 from ..metrics import joint_metrics, torque_metrics
 from ..simulation import simulate
 from ..station import effort_limits
@@ -40,12 +41,15 @@ class JointRun:
 
 def simulate_joint_controller(cfg: Config, controller: str | None, meshcat=None,
                               replay_path=None) -> JointRun:
-    """One run from rest at q = 0 (``controller=None``: zero torque).
-    With a Meshcat the run is shown live, recorded, and written to ``replay_path``."""
-    jd = build_joint_tracking_diagram(cfg, controller, meshcat=meshcat)
+    """One run from rest at q = 0 (``controller=None``: zero torque), in
+    cfg.loop's control loop. With a Meshcat the run is shown live, recorded,
+    and written to ``replay_path``."""
+    controllers_cfg, add_station = loop_setup(cfg)
+    jd = build_joint_tracking_diagram(controllers_cfg, controller, meshcat=meshcat,
+                                      add_station=add_station)
     start_recording(meshcat)
     res = simulate(jd.diagram, cfg.duration, jd.station, config=cfg.simulator,
-                   label=f"joints {controller}")
+                   label=f"joints {controller}{loop_label(cfg)}")
     if replay_path is not None:
         write_replay(meshcat, replay_path)
     n = jd.station.plant.num_velocities()

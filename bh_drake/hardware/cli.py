@@ -96,6 +96,10 @@ def lcm_config(args, rate_key: str):
     if args.rate is not None:
         overrides.append(f"lcm.{rate_key}={args.rate!r}")
     cfg = load_config(args.config, overrides)
+    for key in ("period", "delay"):
+        if getattr(cfg.loop, key) != 0.0:
+            raise ConfigError(f"loop.{key}", getattr(cfg.loop, key),
+                              "0 with --lcm (the loop over LCM is the real one: lcm.control_rate)")
     hand_lcm(cfg)
     return cfg
 

@@ -9,6 +9,9 @@ import json
 import statistics
 from pathlib import Path
 
+import yaml
+
+from ..docs_tuning import gains_text, rate, study_entry
 from ..report import format_value as v
 
 HARDWARE = Path("docs/hardware")
@@ -16,6 +19,7 @@ STUDY = HARDWARE / "loop_study.json"
 LOOP = HARDWARE / "lcm_loop.json"
 DRIVER_STEP = HARDWARE / "driver_step.json"
 TALLY = HARDWARE / "lcm_tally.json"
+LOOP_TUNE = HARDWARE / "loop_tune.json"
 
 
 def _cell(row: dict) -> str:
@@ -140,6 +144,44 @@ def tally_block(doc: dict) -> str:
     return "\n".join(out)
 
 
+def collect_loop_tune(dirs) -> dict:
+    """{law: docs_tuning.study_entry} of each ``bh-drake tune`` folder of a loop
+    cell (sweeps/tune/loop_*.yaml), with its config and its loop (s)."""
+    out = {}
+    for d in map(Path, dirs):
+        summary = json.loads((d / "summary.json").read_text())
+        spec = yaml.safe_load((d / "spec.yaml").read_text())
+        out[summary["controller"]] = {
+            **study_entry(summary), "config": spec.get("config"),
+            "loop": {"period_s": spec["base"]["loop.period"],
+                     "delay_s": spec["base"]["loop.delay"]}}
+    return dict(sorted(out.items()))
+
+
+def write_loop_tune(dirs, root: Path = Path(".")) -> Path:
+    path = root / LOOP_TUNE
+    path.write_text(json.dumps(collect_loop_tune(dirs), indent=1, sort_keys=True) + "\n")
+    return path
+
+
+def loop_tune_block(doc: dict) -> str:
+    """The loop cell's tuning studies: per law, the held-out success of the
+    preset's gains and of the tuned ones (Wilson 95% intervals)."""
+    out = ["| law | config | period / delay | budget (trials x draws) | held-out success, "
+           "preset's gains | held-out success, tuned | tuned gains |",
+           "|---|---|---|---|---|---|---|"]
+    for law, e in doc.items():
+        loop, b = e["loop"], e["budget"]
+        out.append(f"| `{law}` | `{e['config']}` | {v(1e3 * loop['period_s'])} ms / "
+                   f"{v(1e3 * loop['delay_s'])} ms | {b['trials']} x {b['samples']} | "
+                   f"{rate(e['heldout']['default'])} | {rate(e['heldout']['tuned'])} | "
+                   f"{gains_text(e['tuned_gains'])} |")
+    first = next(iter(doc.values()))
+    out += ["", f"Held out on {first['heldout']['samples']} draws (seed "
+            f"{first['heldout']['seed']})."]
+    return "\n".join(out)
+
+
 def driver_step_block(doc: dict, top: int = 6) -> str:
     """benchmarks/bench_driver.py's figures: the driver's step, unpaced, by window,
     and the Python callbacks of its last window by own time."""
@@ -167,6 +209,8 @@ def hardware_blocks(root: Path = Path(".")) -> dict:
     if (root / LOOP).exists():
         doc = json.loads((root / LOOP).read_text())
         blocks.update(lcm_run=run_block(doc), sockets=sockets_block(doc))
+    if (root / LOOP_TUNE).exists():
+        blocks["loop_tune"] = loop_tune_block(json.loads((root / LOOP_TUNE).read_text()))
     if (root / TALLY).exists():
         blocks["lcm_tally"] = tally_block(json.loads((root / TALLY).read_text()))
     if (root / DRIVER_STEP).exists():

@@ -92,6 +92,25 @@ def sampled_adder(cfg: Config, period: float, delay: float):
     return add
 
 
+def loop_setup(cfg: Config):
+    """(the controllers' config, an ``add_station`` or None) of cfg.loop: None
+    and ``cfg`` itself for the default loop (0 and 0), so that a run without a
+    loop builds the diagram it always has."""
+    period, delay = cfg.loop.period, cfg.loop.delay
+    if period == 0.0 and delay == 0.0:
+        return cfg, None
+    period = period or cfg.plant.time_step
+    return loop_config(cfg, period), sampled_adder(cfg, period, delay)
+
+
+def loop_label(cfg: Config) -> str:
+    """' T=3.3 ms d=3 ms' for a run's progress label ('' for the default loop)."""
+    if cfg.loop.period == 0.0 and cfg.loop.delay == 0.0:
+        return ""
+    period = cfg.loop.period or cfg.plant.time_step
+    return f" T={period * 1e3:g} ms d={cfg.loop.delay * 1e3:g} ms"
+
+
 def loop_config(cfg: Config, period: float) -> Config:
     """The controllers' config in a loop of ``period`` s: plant.time_step is
     the period (their discrete updates and the logs once per loop)."""

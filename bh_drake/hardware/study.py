@@ -1,8 +1,9 @@
 """``bh-drake loop-study``: the grasp and joints experiments under a fixed
-control period and a fixed delay (sampling.AddSampledStation), over a grid,
+control period and a fixed delay (cfg.loop: sampling.AddSampledStation), over a grid,
 in one process; the robustness map of AFIM and HOSM beside the baselines."""
 from __future__ import annotations
 
+import copy
 import json
 from pathlib import Path
 
@@ -10,40 +11,29 @@ import numpy as np
 
 from .. import plots
 from ..config import Config
-from ..diagrams import build_grasp_diagram, build_joint_tracking_diagram
-from ..experiments.grasp import drop_check, grasp_run
-from ..grasp_setup import make_grasp_setup
+from ..experiments.grasp import simulate_grasp
+from ..experiments.joints import simulate_joint_controller
 from ..load import load_config
-from ..metrics import finger_force_errors, joint_metrics
-from ..simulation import simulate
-from .sampling import loop_config, sampled_adder
+from ..metrics import finger_force_errors
+
+
+def with_loop(cfg: Config, period: float, delay: float) -> Config:
+    """``cfg`` with cfg.loop set to ``period`` s and ``delay`` s."""
+    cfg = copy.deepcopy(cfg)
+    cfg.loop.period, cfg.loop.delay = float(period), float(delay)
+    return cfg
 
 
 def simulate_loop_grasp(cfg: Config, law: str, period: float, delay: float):
     """The grasp experiment's run of ``law`` in a loop of ``period`` s and
     ``delay`` s (a GraspRun: its metrics from the station's own ports)."""
-    setup = make_grasp_setup(cfg)
-    gd = build_grasp_diagram(loop_config(cfg, period), setup, law,
-                             add_station=sampled_adder(cfg, period, delay))
-    res = simulate(gd.diagram, gd.t_end, gd.station, config=cfg.simulator,
-                   label=f"grasp {law} T={period * 1e3:g} ms d={delay * 1e3:g} ms",
-                   checks=[drop_check(cfg, setup)])
-    return grasp_run(cfg, gd, law, res)
+    return simulate_grasp(with_loop(cfg, period, delay), law)
 
 
 def simulate_loop_joints(cfg: Config, controller: str, period: float, delay: float) -> dict:
     """The joints experiment's run of ``controller`` in that loop: (ok, its metrics)."""
-    jd = build_joint_tracking_diagram(loop_config(cfg, period), controller,
-                                      add_station=sampled_adder(cfg, period, delay))
-    res = simulate(jd.diagram, cfg.duration, jd.station, config=cfg.simulator,
-                   label=f"joints {controller} T={period * 1e3:g} ms d={delay * 1e3:g} ms")
-    n = jd.station.plant.num_velocities()
-    state = jd.loggers["state"].FindLog(res.context)
-    t, x = state.sample_times(), state.data().T
-    q_des = jd.loggers["desired_state"].FindLog(res.context).data().T[:, :n]
-    tau = jd.loggers["torque"].FindLog(res.context).data().T
-    metrics = joint_metrics(t, x[:, :n], jd.q_target, q_des, tau) if t.size >= 2 else {}
-    return res.ok, metrics
+    run = simulate_joint_controller(with_loop(cfg, period, delay), controller)
+    return run.status.ok, run.metrics
 
 
 GRASP_LAWS = ("afim", "imc")
