@@ -8,6 +8,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
+from bh_drake.experiments.grasp import simulate_grasp
 from bh_drake.grasp_setup import plan_for
 from bh_drake.hands import hand
 from bh_drake.hands.bh8_280 import grasp as bh8_grasp
@@ -286,3 +287,21 @@ def test_a_shared_prefix_branch_carries_the_clutches_and_locks():
         assert np.array_equal(got.data()[:, keep], want.data()), name
     engaged = logs["engaged"].FindLog(whole.context).data()
     assert engaged[:, :2000].min() == 1.0 and engaged.min() == 0.0   # broke after the fork
+
+
+def test_a_diverged_state_stops_the_run_with_a_message_not_the_process():
+    """An impedance filter whose gains diverge at a 5 ms / 5 ms loop (a tuning
+    trial's) fed non-finite motor angles to the fingertip reference, and the
+    kinematics plant aborted the process (a dead sweep worker). Now NaN reaches
+    the plant and the run stops with Drake's message, its logs kept."""
+    k = hand("bh8_280")
+    assert np.isnan(k.tip_centers(np.full(8, np.nan))).all()
+    assert k.tip_jacobians(np.r_[np.zeros(7), np.inf]).shape == (3, 3, 8)
+    cfg = load_config("bh8_280_lcm", [
+        "loop.period=0.005", "loop.delay=0.005", "impedance.mass=0.58",
+        "impedance.damping=637.5", "impedance.stiffness=2034.2", "object.mass=0.155",
+        "object.friction=0.67", "grasp.stiffness_scale=1.22"])
+    with np.errstate(over="ignore", invalid="ignore"):
+        run = simulate_grasp(cfg, "imc")
+    assert not run.status.ok and "NaN" in run.status.message, run.status
+    assert run.t[-1] > 3.0 and run.t[-1] >= run.status.t_end - 0.006   # logged to the stop

@@ -50,13 +50,21 @@ class Bh8Kinematics:
         self._p = np.array([0.0, l_tip_center, 0.0])
 
     def tip_centers(self, q) -> np.ndarray:
-        self._plant.SetPositions(self._ctx, np.asarray(q, float))
+        q = np.asarray(q, float)
+        if not np.isfinite(q).all():
+            # A diverged controller state: NaN reaches the plant, whose monitor
+            # stops the run with its message (the plant would abort the process).
+            return np.full((3, 3), np.nan)
+        self._plant.SetPositions(self._ctx, q)
         world = self._plant.world_frame()
         return np.array([self._plant.CalcPointsPositions(self._ctx, f, self._p, world)[:, 0]
                          for f in self._frames])
 
     def tip_jacobians(self, q) -> np.ndarray:
-        self._plant.SetPositions(self._ctx, np.asarray(q, float))
+        q = np.asarray(q, float)
+        if not np.isfinite(q).all():
+            return np.full((3, 3, len(q)), np.nan)      # as tip_centers
+        self._plant.SetPositions(self._ctx, q)
         world = self._plant.world_frame()
         return np.array([self._plant.CalcJacobianTranslationalVelocity(
             self._ctx, JacobianWrtVariable.kQDot, f, self._p, world, world)
