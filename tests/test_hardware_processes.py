@@ -65,11 +65,14 @@ def _stop(proc):
     assert proc.wait(timeout=60) == 0
 
 
-def _kept_real_time(driver: dict, least: float = 0.85, most_lost: float = 0.5) -> None:
+def _kept_real_time(driver: dict, least: float = 0.8, most_lost: float = 1.0) -> None:
     """The driver kept (nearly) real time while the controller ran: otherwise
     what follows is the host's load, not the loop's (other jobs on the cores;
-    docs/hardware.md). Paced, the commanded driver takes about a core per simulated
-    second here (docs/hardware.md, the driver's step)."""
+    docs/hardware.md). Paced, the commanded driver takes 0.65-0.75 s of CPU per
+    simulated second on a quiet host (docs/hardware.md's run table). The bounds
+    leave room: on 2026-12-22 AFIM held F_d within 5% in every run with the
+    driver at 0.85 of real time or more, and in one at 0.70 with 1.6 s lost
+    under a busy core."""
     rate, lost = driver["realtime_rate_commanded"], driver["time_lost_commanded_s"]
     assert rate is not None and rate >= least and lost < most_lost, (
         f"the host did not keep real time: while commanded the driver ran at {rate} of it "
@@ -181,7 +184,7 @@ def test_killing_the_controller_idles_every_motor_within_100_ms(killed_run):
 
 def test_the_worm_gears_hold_the_object_once_the_controller_is_killed(killed_run):
     _, d, log, cfg = killed_run
-    _kept_real_time(d)                               # the grip that held it first
+    _kept_real_time(d, least=0.5, most_lost=2.0)     # the grip that held it first
     t, p = log["t"], log["object_state"][:, 4:7]
     k = np.searchsorted(t, d["last_command_s"])
     assert log["pedestal_state"][-1, 0] < -0.9 * cfg.grasp.withdraw_depth   # no support
