@@ -8,10 +8,10 @@ preset's), RUNS times (default 8): a grasp run to its end and a grasp whose
 controller is killed once the support is gone. Each run's outcome is judged as
 tests/test_hardware_processes.py judges it: AFIM within 5% of F_d with the box
 moved < 5 mm, and the box moved < 2 mm from the last command to the end of the
-killed run and ended < 5 mm from where the grasp holds it; beside them the largest flexion torque commanded (against the
-clutch's breakaway torque), the fingers whose clutch broke away (the status's
-clutch_engaged) and the driver's real-time rate while commanded (the host's
-share of the outcome). Writes OUT_DIR/lcm_tally.json; docs/hardware.md is
+killed run and ended < 5 mm from where the grasp holds it. Beside them: the
+largest flexion torque commanded (against the clutch's breakaway torque), the
+fingers whose clutch broke away (the status's clutch_engaged) and the driver's
+real-time rate while commanded (the host's share of the outcome). Writes OUT_DIR/lcm_tally.json; docs/hardware.md is
 rendered from a copy in docs/hardware/ (python -m bh_drake.docs render).
 """
 import json

@@ -92,23 +92,28 @@ def sampled_adder(cfg: Config, period: float, delay: float):
     return add
 
 
+def _loop_period(cfg: Config) -> float | None:
+    """cfg.loop's control period (s; 0 means the plant's step), or None for the
+    default loop (0 and 0: no sampling, no delay)."""
+    if cfg.loop.period == 0.0 and cfg.loop.delay == 0.0:
+        return None
+    return cfg.loop.period or cfg.plant.time_step
+
+
 def loop_setup(cfg: Config):
     """(the controllers' config, an ``add_station`` or None) of cfg.loop: None
-    and ``cfg`` itself for the default loop (0 and 0), so that a run without a
-    loop builds the diagram it always has."""
-    period, delay = cfg.loop.period, cfg.loop.delay
-    if period == 0.0 and delay == 0.0:
+    and ``cfg`` itself for the default loop, so that a run without a loop
+    builds the diagram it always has."""
+    period = _loop_period(cfg)
+    if period is None:
         return cfg, None
-    period = period or cfg.plant.time_step
-    return loop_config(cfg, period), sampled_adder(cfg, period, delay)
+    return loop_config(cfg, period), sampled_adder(cfg, period, cfg.loop.delay)
 
 
 def loop_label(cfg: Config) -> str:
     """' T=3.3 ms d=3 ms' for a run's progress label ('' for the default loop)."""
-    if cfg.loop.period == 0.0 and cfg.loop.delay == 0.0:
-        return ""
-    period = cfg.loop.period or cfg.plant.time_step
-    return f" T={period * 1e3:g} ms d={cfg.loop.delay * 1e3:g} ms"
+    period = _loop_period(cfg)
+    return "" if period is None else f" T={period * 1e3:g} ms d={cfg.loop.delay * 1e3:g} ms"
 
 
 def loop_config(cfg: Config, period: float) -> Config:
