@@ -20,11 +20,13 @@ $(STAMP): pyproject.toml constraints.txt
 run: setup
 	$(PY) -m bh_drake run --out out
 
-# The real-time tests (two processes over LCM, each keeping real time) run alone, after
-# the rest, so that no other test shares their cores.
+# The real-time tests (two processes over LCM, each keeping real time) run alone, and
+# first: so that no other test shares their cores, and not right after a dozen minutes
+# of both cores loaded (there, their driver lost about a second of real time in 2 of 3
+# runs here; alone, never).
 test: setup
-	$(PY) -m pytest -q -n 2 --dist loadscope -m "not realtime"
 	$(PY) -m pytest -q -m realtime
+	$(PY) -m pytest -q -n 2 --dist loadscope -m "not realtime"
 
 bench: setup
 	$(PY) -m bh_drake bench --out out/bench
