@@ -39,6 +39,7 @@ from . import registry
 from .config import Config
 from .grasp_setup import GraspSetup, object_motion
 from .plant import make_controller_plant
+from .split import AddSplit
 from .station import AddHandStation, HandStation, ObjectPlacement
 from .systems.expected_contact_torque import ExpectedContactTorque
 from .systems.impedance_filter import ImpedanceFilter
@@ -204,9 +205,17 @@ def AddGripForceChain(builder, cfg: Config, setup: GraspSetup, law: str,
         builder.Connect(station.port("clutch_engaged"), ff.GetInputPort("clutch_engaged"))
     feedforward = ff.GetOutputPort("generalized_force") if g.contact_feedforward else None
     return GripChain(xd_law.GetOutputPort("desired_position"),
-                     filt.GetOutputPort("regulated_position"),
-                     tip.GetOutputPort("desired_state"), tip.GetOutputPort("desired_acceleration"),
+                     filt.GetOutputPort("regulated_position"), *AddReferenceSplit(builder, tip),
                      feedforward, ff.GetOutputPort("expected_forces"), ff)
+
+
+def AddReferenceSplit(builder, tip):
+    """(desired_state, desired_acceleration) of a fingertip reference, split
+    in C++ from its output 0, their concatenation (Hand.AddFingertipReference)."""
+    names = ("desired_state", "desired_acceleration")
+    parts = AddSplit(builder, "fingertip_reference_split", tip.get_output_port(0),
+                     [(name, tip.GetOutputPort(name).size()) for name in names])
+    return tuple(parts[name] for name in names)
 
 
 def AddInternalForceProjection(builder, setup: GraspSetup, normal_forces):

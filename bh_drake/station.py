@@ -32,11 +32,11 @@ from .config import Config
 from .hands import hand_of
 from .hands.base import Hand
 from .plant import add_plant
+from .split import AddSplit
+from .systems.contact_force_sensor import PARTS as SENSOR_PARTS
 from .systems.contact_force_sensor import ContactForceSensor
 from .visualization import add_visualizers
 
-SENSOR_PORTS = ("contact_forces", "contact_points", "contact_normals", "normal_forces",
-                "contact_moments", "external_wrench")
 
 
 @dataclass(frozen=True)
@@ -148,5 +148,9 @@ def _add_sensor(b, cfg: Config, plant, body, size) -> None:
     b.Connect(plant.get_contact_results_output_port(), sensor.get_input_port_contact_results())
     b.Connect(object_state, sensor.get_input_port_object_state())
     b.ExportOutput(object_state, "object_state")
-    for name in SENSOR_PORTS:
-        b.ExportOutput(sensor.GetOutputPort(name), name)
+    # The named parts of the summary split in C++ (the sensor's own slicing
+    # ports are Python calls, one a port a step).
+    parts = AddSplit(b, "contact_summary_split", sensor.GetOutputPort("contact_summary"),
+                     SENSOR_PARTS)
+    for name, port in parts.items():
+        b.ExportOutput(port, name)

@@ -265,7 +265,8 @@ class Hand:
         """The system that turns X_r (3, m along each push) into the joint
         controller's references in actuator space; returns it (its inputs
         regulated_position, regulated_rate, regulated_acceleration; its
-        outputs desired_state [w; w'] and desired_acceleration w'')."""
+        outputs desired_state [w; w'] and desired_acceleration w'', and, as
+        output 0, their concatenation, which the diagram splits in C++)."""
         raise NotImplementedError
 
     def own_experiments(self) -> dict:

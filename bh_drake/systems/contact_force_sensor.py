@@ -8,6 +8,9 @@ from ..contact_summary import SHAPE_CODES, SUMMARY_SIZE, hydroelastic_rows, summ
 from ..kinematics import FINGERS
 
 _OBJECT = -2            # the role of the object's geometries (fingers: 0-2, others: -1)
+# The summary's parts, in its order (contact_summary's layout): (port, size).
+PARTS = (("contact_forces", 9), ("contact_points", 9), ("contact_normals", 9),
+         ("normal_forces", 3), ("contact_moments", 9), ("external_wrench", 6))
 
 
 class ContactForceSensor(LeafSystem):
@@ -83,11 +86,10 @@ class ContactForceSensor(LeafSystem):
             "contact_summary", SUMMARY_SIZE, self._calc_summary,
             prerequisites_of_calc={self.all_input_ports_ticket()})
         self._summary = summary
-        for name, lo, hi in (("contact_forces", 0, 9), ("contact_points", 9, 18),
-                             ("contact_normals", 18, 27), ("normal_forces", 27, 30),
-                             ("contact_moments", 30, 39), ("external_wrench", 39, 45)):
+        ends = np.cumsum([size for _, size in PARTS]).tolist()
+        for (name, size), hi in zip(PARTS, ends):
             self.DeclareVectorOutputPort(
-                name, hi - lo, self._slicer(lo, hi),
+                name, size, self._slicer(hi - size, hi),
                 prerequisites_of_calc={summary.cache_entry().ticket()})
 
     def _slicer(self, lo, hi):

@@ -1,6 +1,6 @@
 """The impedance filter of eq. 32 along each contact normal."""
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 
 class ImpedanceFilter(LeafSystem):
@@ -48,17 +48,13 @@ class ImpedanceFilter(LeafSystem):
         self._xd = self.DeclareVectorInputPort("desired_position", 3)
         self._fn = self.DeclareVectorInputPort("normal_forces", 3)
         x0 = np.broadcast_to(np.asarray(x0, float), (3,))
-        self.DeclareDiscreteState(np.concatenate([x0, np.zeros(3), np.zeros(3)]))
+        # One state group per output: Drake's own state output ports copy them,
+        # with no Python call a step.
+        self._groups = [self.DeclareDiscreteState(v) for v in (x0, np.zeros(3), np.zeros(3))]
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
-        for name, lo in (("regulated_position", 0), ("regulated_rate", 3),
-                         ("regulated_acceleration", 6)):
-            self.DeclareVectorOutputPort(name, 3, self._slice(lo),
-                                         prerequisites_of_calc={self.xd_ticket()})
-
-    def _slice(self, lo):
-        def calc(context, output: BasicVector):
-            output.SetFromVector(context.get_discrete_state(0).get_value()[lo:lo + 3])
-        return calc
+        for name, group in zip(("regulated_position", "regulated_rate",
+                                "regulated_acceleration"), self._groups):
+            self.DeclareStateOutputPort(name, group)
 
     def get_input_port_desired_position(self):
         return self._xd
@@ -72,12 +68,13 @@ class ImpedanceFilter(LeafSystem):
         # per-call cost dominates on 3-vectors.
         if context.get_time() < self._t0 - 0.5 * self._dt:
             return
-        x = context.get_discrete_state(0).get_value().tolist()
-        dt, xr, vr, acc = self._dt, x[:3], x[3:6], [0.0] * 3
+        dt, acc = self._dt, [0.0] * 3
+        xr, vr = (context.get_discrete_state(g).get_value().tolist() for g in self._groups[:2])
         for i, (fn, xd) in enumerate(zip(self._fn.Eval(context).tolist(),
                                          self._xd.Eval(context).tolist())):
             m, b, k = self._mbk[i]
             acc[i] = ((self._fd_list[i] - fn) - b * vr[i] - k * (xr[i] - xd)) / m
             vr[i] = vr[i] + dt * acc[i]
             xr[i] = xr[i] + dt * vr[i]
-        discrete_state.set_value(0, np.array(xr + vr + acc))
+        for group, value in zip(self._groups, (xr, vr, acc)):
+            discrete_state.set_value(group, value)

@@ -28,10 +28,9 @@ class PhaseSupervisor(LeafSystem):
         super().__init__()
         self._starts = np.asarray(start_times, float)
         self._starts_list = self._starts.tolist()      # bisect: numpy's call costs more
-        self.DeclareDiscreteState(1)
+        state = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
-        self.DeclareVectorOutputPort("phase", 1, self._calc_phase,
-                                     prerequisites_of_calc={self.xd_ticket()})
+        self.DeclareStateOutputPort("phase", state)     # a copy in C++, no Python call
         self.DeclareAbstractOutputPort(
             "port_selector", lambda: AbstractValue.Make(InputPortIndex(1)),
             self._calc_selector, prerequisites_of_calc={self.xd_ticket()})
@@ -40,9 +39,6 @@ class PhaseSupervisor(LeafSystem):
         t = context.get_time()
         k = bisect.bisect_right(self._starts_list, t + 1e-9) - 1
         discrete_state.set_value(0, [max(k, 0)])
-
-    def _calc_phase(self, context, output):
-        output.SetFromVector(context.get_discrete_state(0).get_value())
 
     def _calc_selector(self, context, output):
         output.set_value(InputPortIndex(int(context.get_discrete_state(0).get_value()[0]) + 1))
