@@ -15,6 +15,10 @@ on its pedestal) and manipulation [t_manip, t_end]. Per window:
   is the least of REPEATS (default 1) runs of each, as other jobs on the
   cores only ever add to it. ``cpu_*``: the same from this process's CPU
   time (time.process_time), which other jobs on the cores disturb far less.
+* ``callbacks``: the Python functions Drake calls from C++ (ports' calcs,
+  updates, the monitor), as calls a step, and ``callbacks_per_step`` their
+  sum: each call into Python costs its dispatch (pybind11, the ports' Evals)
+  beside its body.
 * ``top``: the TOP (default 25) functions by own time under cProfile, each as
   microseconds per step and share of the profiled step (the profiler slows the
   Python part, so shares of Python are over-stated against the plant's C++,
@@ -79,6 +83,19 @@ def _top(stats, wall, steps, top):
     return rows[:top]
 
 
+def _callbacks(stats, steps) -> dict:
+    """{function: calls a step} of the Python functions Drake calls from C++
+    (their caller is the builtin AdvanceTo): each is one dispatch from the
+    framework into Python, whatever its body costs. A count, so unlike the
+    times it does not drift with the host."""
+    rows = {}
+    for (path, line, func), (_cc, _calls, _tt, _ct, callers) in stats.stats.items():
+        n = sum(c[0] for key, c in callers.items() if "AdvanceTo" in key[2])
+        if n:
+            rows[f"{Path(path).name}:{line}({func})"] = n / steps
+    return dict(sorted(rows.items(), key=lambda kv: -kv[1]))
+
+
 def _least(runs):
     """Per window, the least wall and CPU times of ``runs`` (dicts of _walls)."""
     return {name: (min(r[name][0] for r in runs), min(r[name][1] for r in runs))
@@ -110,7 +127,9 @@ def profile_step(top: int = 25, repeats: int = 1) -> dict:
                      "cpu_floor_us_per_step": 1e6 * floor_cpu / steps,
                      "cpu_python_us_per_step": 1e6 * (cpu - floor_cpu) / steps,
                      "profiled_us_per_step": 1e6 * pwall / steps,
+                     "callbacks": _callbacks(stats, steps),
                      "top": _top(stats, pwall, steps, top)}
+        doc[name]["callbacks_per_step"] = sum(doc[name]["callbacks"].values())
     return doc
 
 
@@ -124,7 +143,8 @@ if __name__ == "__main__":
         print(f"{name} t={w['t'][0]:g}-{w['t'][1]:g} s: {w['us_per_step']:.0f} us/step, floor "
               f"{w['floor_us_per_step']:.0f}, Python {w['python_us_per_step']:.0f}; CPU "
               f"{w['cpu_us_per_step']:.0f}, floor {w['cpu_floor_us_per_step']:.0f}, Python "
-              f"{w['cpu_python_us_per_step']:.0f} (profiled {w['profiled_us_per_step']:.0f})")
+              f"{w['cpu_python_us_per_step']:.0f} (profiled {w['profiled_us_per_step']:.0f}); "
+              f"{w['callbacks_per_step']:.1f} calls into Python a step")
         for r in w["top"]:
             print(f"  {r['function'][:70]:70s} {r['us_per_step']:7.1f} us "
                   f"{100 * r['share']:5.1f}%  x{r['calls_per_step']:.1f}")

@@ -36,6 +36,7 @@ PERFORMANCE_MD = Path("docs/performance.md")
 HARDWARE_MD = Path("docs/hardware.md")   # its blocks from docs/hardware/*.json
 BENCHES = Path("docs/bench")          # one bench.json per machine and day: NAME.json
 PROFILE = BENCHES / "profile_step.json"   # benchmarks/profile_step.py's output
+AB_STEP = BENCHES / "ab_step.json"         # benchmarks/ab_step.py's output
 # The run's figures the README shows (experiment folder, file).
 FIGURES = (("joints", "fig3_joint_q2_sp1.png"), ("joints", "fig4_joint_q3_sp2.png"),
            ("joints", "fig5_f3_torque_smc_vs_hosm.png"),
@@ -264,7 +265,7 @@ def performance_md(bench_dir: Path = BENCHES) -> str:
            "two tables only where they differ by more than that, or run both versions side by "
            "side with repeats, as the profile does (the least of its repeats).", ""]
     for path in sorted(Path(bench_dir).glob("*.json")):
-        if path.name == PROFILE.name:
+        if path.name in (PROFILE.name, AB_STEP.name):
             continue
         doc = json.loads(path.read_text())
         m = doc.get("machine", {})
@@ -275,10 +276,29 @@ def performance_md(bench_dir: Path = BENCHES) -> str:
         out += [f"| {label} | {v(_at(doc, key))} | {unit} | `{key}` |"
                 for label, key, unit in BENCH_ROWS if _at(doc, key) is not None]
         out.append("")
+    ab = Path(bench_dir) / AB_STEP.name
+    if ab.exists():
+        out += ab_md(json.loads(ab.read_text()))
     profile = Path(bench_dir) / PROFILE.name
     if profile.exists():
         out += profile_md(json.loads(profile.read_text()))
     return "\n".join(out)
+
+
+def ab_md(doc: dict) -> list[str]:
+    """What the tree saves a step against a ref, paired in one process
+    (benchmarks/ab_step.py), per phase."""
+    windows = [k for k, w in doc.items() if isinstance(w, dict)]
+    out = ["## What the last change saved, paired", "",
+           f"`python benchmarks/ab_step.py {doc['ref']} OUT`: the default pipeline of "
+           f"`{doc['ref']}` and of this tree in one process, advanced alternately in 20 ms "
+           "pieces, so the host's drift falls on both; CPU time a step, the least of "
+           f"{doc['repeats']} runs of each.", "",
+           f"| phase | `{doc['ref']}` (us a step) | this tree (us a step) | saved (us a step) |",
+           "|---|---|---|---|"]
+    out += [f"| {w} | {v(doc[w]['ref_us_per_step'])} | {v(doc[w]['tree_us_per_step'])} | "
+            f"{v(doc[w]['saved_us_per_step'])} |" for w in windows]
+    return out + [""]
 
 
 def profile_md(doc: dict, top: int = 8) -> list[str]:
@@ -292,7 +312,9 @@ def profile_md(doc: dict, top: int = 8) -> list[str]:
     for phase, w in doc.items():
         out += [f"### {phase} (t = {v(w['t'][0])} to {v(w['t'][1])} s)", "",
                 f"{v(w['us_per_step'])} us a step against a floor of "
-                f"{v(w['floor_us_per_step'])} us: Python {v(w['python_us_per_step'])} us a step.",
+                f"{v(w['floor_us_per_step'])} us: Python {v(w['python_us_per_step'])} us a step"
+                + (f", in {v(w['callbacks_per_step'])} calls from Drake into Python (a count: "
+                   "it does not drift with the host)." if "callbacks_per_step" in w else "."),
                 "", "| function | us per step | share of a profiled step | calls per step |",
                 "|---|---|---|---|"]
         out += [f"| `{e['function']}` | {v(e['us_per_step'])} | {v(e['share'])} | "

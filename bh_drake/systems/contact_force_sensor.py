@@ -22,6 +22,8 @@ class ContactForceSensor(LeafSystem):
     - contact_results   (the plant's ContactResults)
     - object_state      the object's free-body state [q_wxyz, p_WO, w_WO, v_WO], 13
     output_ports:
+    - contact_summary   the six below in one (45, PARTS' order; the station
+                        splits it in C++)
     - contact_forces    f_i (N), force finger i applies on the object, world frame, 3 x 3
     - contact_points    p_WC_i (m): force-weighted centroid of finger i's contacts
     - contact_normals   n_i: unit push direction of finger i into the object (0 if no contact)

@@ -18,6 +18,8 @@ class FingertipReference(LeafSystem):
     - regulated_rate          dX_r/dt (m/s), 3
     - regulated_acceleration  d2X_r/dt2 (m/s^2), 3
     output_ports:
+    - joint_reference         [q_r; v_r; a_r], 24 (the two below in one; the
+                              diagram splits it in C++)
     - desired_state           [q_r; v_r] (rad, rad/s), 16
     - desired_acceleration    a_r (rad/s^2), 8
     @endsystem

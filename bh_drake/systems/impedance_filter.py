@@ -29,8 +29,9 @@ class ImpedanceFilter(LeafSystem):
     through K_I alone the filter low-passes it. For IMC (X_d constant) the two
     forms are the same. Units: M_I kg, B_I N s/m, K_I N/m, F_d N, each per
     finger (3) or one for all.
-    State [X_r, X_r'] starts at ``x0`` (the pre-grasp, -gap) and is held
-    until ``start_time``; discrete, semi-implicit Euler every ``time_step``.
+    State X_r, X_r', X_r'' (three groups, each copied to its port by Drake)
+    starts at ``x0`` (the pre-grasp, -gap) and is held until ``start_time``;
+    discrete, semi-implicit Euler every ``time_step``.
     IMC, the paper's baseline, is this filter with X_d fixed at the nominal
     surface (X_d = 0, no adaptation).
     """

@@ -28,6 +28,7 @@ class PhaseSupervisor(LeafSystem):
         super().__init__()
         self._starts = np.asarray(start_times, float)
         self._starts_list = self._starts.tolist()      # bisect: numpy's call costs more
+        self._selectors = [InputPortIndex(k + 1) for k in range(len(self._starts_list))]
         state = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
         self.DeclareStateOutputPort("phase", state)     # a copy in C++, no Python call
@@ -41,7 +42,8 @@ class PhaseSupervisor(LeafSystem):
         discrete_state.set_value(0, [max(k, 0)])
 
     def _calc_selector(self, context, output):
-        output.set_value(InputPortIndex(int(context.get_discrete_state(0).get_value()[0]) + 1))
+        # The indices made once: constructing one costs more than the rest of the call.
+        output.set_value(self._selectors[int(context.get_discrete_state(0).get_value()[0])])
 
     def num_phases(self) -> int:
         return len(self._starts)

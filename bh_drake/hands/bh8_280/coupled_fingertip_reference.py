@@ -20,6 +20,8 @@ class CoupledFingertipReference(LeafSystem):
     - clutch_engaged          (3), from Bh8Transmission
     - breakaway_angles        (6, rad), per finger the latched proximal and distal
     output_ports:
+    - motor_reference         [w_r; w_r'; w_r''], 12 (the two below in one;
+                              the diagram splits it in C++)
     - desired_state           [w_r; w_r'] (rad, rad/s), 8
     - desired_acceleration    w_r'' (rad/s^2), 4
     @endsystem

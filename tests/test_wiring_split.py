@@ -1,0 +1,77 @@
+"""The C++ splits of the grasp diagram (issue 21): the ports the controllers and
+loggers read are the same values as the Python systems' own ports."""
+import numpy as np
+import pytest
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from bh_drake.diagrams import build_grasp_diagram
+from bh_drake.grasp_setup import make_grasp_setup
+from bh_drake.load import load_config
+from bh_drake.simulation import simulate
+from bh_drake.split import AddSplit
+from bh_drake.systems.contact_force_sensor import PARTS
+
+
+def test_a_split_whose_parts_do_not_cover_the_port_is_refused():
+    builder = DiagramBuilder()
+    src = builder.AddSystem(ConstantVectorSource(np.arange(5.0)))
+    with pytest.raises(ValueError, match=r"sizes \[2, 2\] do not cover a port of size 5"):
+        AddSplit(builder, "split", src.get_output_port(), [("a", 2), ("b", 2)])
+
+
+def test_a_split_gives_each_part_its_slice():
+    builder = DiagramBuilder()
+    src = builder.AddSystem(ConstantVectorSource(np.arange(5.0)))
+    parts = AddSplit(builder, "split", src.get_output_port(), [("a", 2), ("b", 3)])
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    split = diagram.GetSubsystemByName("split")
+    sub = split.GetMyContextFromRoot(context)
+    assert parts["a"].Eval(sub).tolist() == [0.0, 1.0]
+    assert parts["b"].Eval(sub).tolist() == [2.0, 3.0, 4.0]
+
+
+@pytest.fixture(scope="module")
+def gripping():
+    """The default grasp (AFIM), 0.4 s into its grip phase: the fingers press."""
+    cfg = load_config()
+    setup = make_grasp_setup(cfg)
+    gd = build_grasp_diagram(cfg, setup, "afim", log=())
+    res = simulate(gd.diagram, setup.t_grasp + 0.4, gd.station, config=cfg.simulator)
+    assert res.ok, res.message
+    return gd, res.context
+
+
+def _ctx(system, root):
+    return system.GetMyContextFromRoot(root)
+
+
+def test_the_stations_sensor_ports_are_the_sensors_own(gripping):
+    gd, root = gripping
+    station = gd.station.system
+    sensor = station.GetSubsystemByName("contact_force_sensor")
+    assert np.all(gd.station.port("normal_forces").Eval(_ctx(station, root)) > 0.5)
+    for name, size in PARTS:
+        exported = gd.station.port(name).Eval(_ctx(station, root))
+        own = sensor.GetOutputPort(name).Eval(_ctx(sensor, root))
+        assert exported.shape == (size,) and np.array_equal(exported, own), name
+
+
+def test_the_grip_chains_split_ports_are_its_systems_own(gripping):
+    gd, root = gripping
+    d = gd.diagram
+    tip, split = d.GetSubsystemByName("fingertip_reference"), \
+        d.GetSubsystemByName("fingertip_reference_split")
+    for name in ("desired_state", "desired_acceleration"):
+        own = tip.GetOutputPort(name).Eval(_ctx(tip, root))
+        assert np.array_equal(split.GetOutputPort(name).Eval(_ctx(split, root)), own), name
+    assert np.any(tip.GetOutputPort("desired_acceleration").Eval(_ctx(tip, root)) != 0.0)
+    filt = d.GetSubsystemByName("impedance_filter")
+    state = _ctx(filt, root).get_discrete_state()
+    for k, name in enumerate(("regulated_position", "regulated_rate",
+                              "regulated_acceleration")):
+        assert np.array_equal(filt.GetOutputPort(name).Eval(_ctx(filt, root)),
+                              state.get_vector(k).get_value()), name
+    supervisor = d.GetSubsystemByName("phase_supervisor")
+    assert supervisor.GetOutputPort("phase").Eval(_ctx(supervisor, root)).tolist() == [1.0]
