@@ -29,7 +29,6 @@ from pydrake.systems.primitives import (
     Adder,
     AffineSystem,
     ConstantVectorSource,
-    LogVectorOutput,
     PortSwitch,
     TrajectorySource,
 )
@@ -39,7 +38,7 @@ from . import registry
 from .config import Config
 from .grasp_setup import GraspSetup, object_motion
 from .plant import make_controller_plant
-from .split import AddSplit
+from .split import AddJoinedLogger, AddSplit
 from .station import AddHandStation, HandStation, ObjectPlacement
 from .systems.expected_contact_torque import ExpectedContactTorque
 from .systems.impedance_filter import ImpedanceFilter
@@ -50,10 +49,11 @@ PHASES = ("approach", "grasp", "manipulate")
 
 
 def add_loggers(builder, ports: dict, names, period: float) -> dict:
-    """A VectorLogSink every ``period`` s on each port of ``ports`` named in
-    ``names`` (a None port, one the station does not have, is not logged)."""
-    return {name: LogVectorOutput(ports[name], builder, period) for name in names
-            if ports.get(name) is not None}
+    """The ports of ``ports`` named in ``names`` logged every ``period`` s (a
+    None port, one the station does not have, is not logged), all in one
+    VectorLogSink: {name: its log, ``FindLog(context)`` as a sink's}."""
+    logged = {name: ports[name] for name in names if ports.get(name) is not None}
+    return AddJoinedLogger(builder, "logged_ports", logged, period) if logged else {}
 
 
 def station_ports(station, names) -> dict:

@@ -37,6 +37,7 @@ HARDWARE_MD = Path("docs/hardware.md")   # its blocks from docs/hardware/*.json
 BENCHES = Path("docs/bench")          # one bench.json per machine and day: NAME.json
 PROFILE = BENCHES / "profile_step.json"   # benchmarks/profile_step.py's output
 AB_STEP = BENCHES / "ab_step.json"         # benchmarks/ab_step.py's output
+CALL_COST = BENCHES / "callback_cost.json"  # benchmarks/callback_cost.py's output
 # The run's figures the README shows (experiment folder, file).
 FIGURES = (("joints", "fig3_joint_q2_sp1.png"), ("joints", "fig4_joint_q3_sp2.png"),
            ("joints", "fig5_f3_torque_smc_vs_hosm.png"),
@@ -265,7 +266,7 @@ def performance_md(bench_dir: Path = BENCHES) -> str:
            "two tables only where they differ by more than that, or run both versions side by "
            "side with repeats, as the profile does (the least of its repeats).", ""]
     for path in sorted(Path(bench_dir).glob("*.json")):
-        if path.name in (PROFILE.name, AB_STEP.name):
+        if path.name in (PROFILE.name, AB_STEP.name, CALL_COST.name):
             continue
         doc = json.loads(path.read_text())
         m = doc.get("machine", {})
@@ -276,9 +277,9 @@ def performance_md(bench_dir: Path = BENCHES) -> str:
         out += [f"| {label} | {v(_at(doc, key))} | {unit} | `{key}` |"
                 for label, key, unit in BENCH_ROWS if _at(doc, key) is not None]
         out.append("")
-    ab = Path(bench_dir) / AB_STEP.name
-    if ab.exists():
-        out += ab_md(json.loads(ab.read_text()))
+    for name, md in ((AB_STEP.name, ab_md), (CALL_COST.name, call_cost_md)):
+        if (Path(bench_dir) / name).exists():
+            out += md(json.loads((Path(bench_dir) / name).read_text()))
     profile = Path(bench_dir) / PROFILE.name
     if profile.exists():
         out += profile_md(json.loads(profile.read_text()))
@@ -299,6 +300,21 @@ def ab_md(doc: dict) -> list[str]:
     out += [f"| {w} | {v(doc[w]['ref_us_per_step'])} | {v(doc[w]['tree_us_per_step'])} | "
             f"{v(doc[w]['saved_us_per_step'])} |" for w in windows]
     return out + [""]
+
+
+def call_cost_md(doc: dict) -> list[str]:
+    """What one call from Drake into Python costs in the pipeline's step
+    (benchmarks/callback_cost.py)."""
+    return ["## What a call into Python costs", "",
+            f"`python benchmarks/callback_cost.py OUT`: the pipeline with {doc['k']} more "
+            "Python systems that only copy a 3-vector (one output calc, one Eval, one "
+            "SetFromVector a step each), against the pipeline without them, paired in one "
+            f"process over the {doc['window']} phase: {v(doc['python_call_us'])} us a call "
+            f"(the least of {doc['repeats']}; all: "
+            + ", ".join(v(x) for x in doc["python_call_us_all"]) + "). The same number of "
+            f"loggers of a C++ port, with no Python system: {v(doc['logger_us'])} us each a "
+            "step. Times the calls a step of the profile below, this is what the framework's "
+            "dispatch costs before any body runs.", ""]
 
 
 def profile_md(doc: dict, top: int = 8) -> list[str]:
