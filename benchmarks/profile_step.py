@@ -85,12 +85,14 @@ def _top(stats, wall, steps, top):
 
 def _callbacks(stats, steps) -> dict:
     """{function: calls a step} of the Python functions Drake calls from C++
-    (their caller is the builtin AdvanceTo): each is one dispatch from the
+    (their caller is the builtin AdvanceTo, or an Eval of a port from another
+    Python function): each is one dispatch from the
     framework into Python, whatever its body costs. A count, so unlike the
     times it does not drift with the host."""
     rows = {}
     for (path, line, func), (_cc, _calls, _tt, _ct, callers) in stats.stats.items():
-        n = sum(c[0] for key, c in callers.items() if "AdvanceTo" in key[2])
+        n = sum(c[0] for key, c in callers.items()
+                if key[0] == "~" and ("AdvanceTo" in key[2] or ".Eval>" in key[2]))
         if n:
             rows[f"{Path(path).name}:{line}({func})"] = n / steps
     return dict(sorted(rows.items(), key=lambda kv: -kv[1]))

@@ -1,15 +1,17 @@
-"""The C++ splits of the grasp diagram (issue 21): the ports the controllers and
-loggers read are the same values as the Python systems' own ports."""
+"""The C++ splits and the joined logger of the diagrams (issue 21): the ports the
+controllers and loggers read are the same values as the Python systems' own
+ports, and a port's log in the joined sink is the one its own sink would keep."""
 import numpy as np
 import pytest
+from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Sine
 
 from bh_drake.diagrams import build_grasp_diagram
 from bh_drake.grasp_setup import make_grasp_setup
 from bh_drake.load import load_config
 from bh_drake.simulation import simulate
-from bh_drake.split import AddSplit
+from bh_drake.split import AddJoinedLogger, AddSplit
 from bh_drake.systems.contact_force_sensor import PARTS
 
 
@@ -75,3 +77,21 @@ def test_the_grip_chains_split_ports_are_its_systems_own(gripping):
                               state.get_vector(k).get_value()), name
     supervisor = d.GetSubsystemByName("phase_supervisor")
     assert supervisor.GetOutputPort("phase").Eval(_ctx(supervisor, root)).tolist() == [1.0]
+
+
+def test_a_joined_logger_gives_each_port_the_log_its_own_sink_would():
+    builder = DiagramBuilder()
+    a = builder.AddSystem(Sine(np.ones(2), np.array([1.0, 3.0]), np.zeros(2)))
+    b = builder.AddSystem(ConstantVectorSource(np.array([7.0, 8.0, 9.0])))
+    ports = {"a": a.get_output_port(0), "b": b.get_output_port()}
+    joined = AddJoinedLogger(builder, "logged", ports, 0.01)
+    alone = {name: LogVectorOutput(port, builder, 0.01) for name, port in ports.items()}
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    sim.AdvanceTo(0.2)
+    ctx = sim.get_context()
+    for name in ports:
+        got, want = joined[name].FindLog(ctx), alone[name].FindLog(ctx)
+        assert got.num_samples() == want.num_samples() == 21
+        assert np.array_equal(got.sample_times(), want.sample_times())
+        assert np.array_equal(got.data(), want.data()), name

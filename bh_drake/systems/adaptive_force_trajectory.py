@@ -56,9 +56,11 @@ class AdaptiveForceTrajectory(LeafSystem):
         x0[E_PREV] = self._fd / self._k
         x0[XD_PREV] = self._law(x0, x0[E_PREV], 0.0)
         self._state = self.DeclareDiscreteState(x0.ravel())
+        # X_d again, as its own group: Drake's state output port copies it, with
+        # no Python call a step (the port every step reads).
+        self._xd = self.DeclareDiscreteState(x0[XD_PREV].copy())
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
-        self.DeclareVectorOutputPort("desired_position", 3, self._calc_xd,
-                                     prerequisites_of_calc={self.xd_ticket()})
+        self.DeclareStateOutputPort("desired_position", self._xd)
         self.DeclareVectorOutputPort("desired_rate", 3, self._calc_rate,
                                      prerequisites_of_calc={self.xd_ticket()})
 
@@ -76,14 +78,12 @@ class AdaptiveForceTrajectory(LeafSystem):
     def _update(self, context, discrete_state):
         if context.get_time() < self._t0 - 0.5 * self._dt:
             return
-        discrete_state.set_value(0, afim_update(
-            context.get_discrete_state(0).get_value(), self._force.Eval(context), self._fd,
-            self._k, self._a0, self._gains, self._dt))
-
-    def _calc_xd(self, context, output: BasicVector):
-        x = context.get_discrete_state(0).get_value().reshape(ROWS, 3)
-        output.SetFromVector(x[XD_PREV])
+        x = afim_update(context.get_discrete_state(self._state).get_value(),
+                        self._force.Eval(context), self._fd, self._k, self._a0, self._gains,
+                        self._dt)
+        discrete_state.set_value(self._state, x)
+        discrete_state.set_value(self._xd, x[3 * XD_PREV:3 * XD_PREV + 3])
 
     def _calc_rate(self, context, output: BasicVector):
-        x = context.get_discrete_state(0).get_value().reshape(ROWS, 3)
+        x = context.get_discrete_state(self._state).get_value().reshape(ROWS, 3)
         output.SetFromVector(x[XD_RATE])

@@ -38,8 +38,10 @@ class PhaseSupervisor(LeafSystem):
 
     def _update(self, context, discrete_state):
         t = context.get_time()
-        k = bisect.bisect_right(self._starts_list, t + 1e-9) - 1
-        discrete_state.set_value(0, [max(k, 0)])
+        k = max(bisect.bisect_right(self._starts_list, t + 1e-9) - 1, 0)
+        # ``discrete_state`` holds the state as it is: set only at a new phase.
+        if k != context.get_discrete_state(0).get_value()[0]:
+            discrete_state.set_value(0, [k])
 
     def _calc_selector(self, context, output):
         # The indices made once: constructing one costs more than the rest of the call.
