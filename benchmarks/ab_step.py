@@ -9,8 +9,8 @@ run in one process: REF's ``bh_drake`` (``git archive``, imported as
 ``bh_drake_ref``) and the working tree's, each building the default pipeline
 (approach -> AFIM grasp -> object-space HOSM, as benchmarks/profile_step.py)
 and advancing it alternately in 20 ms pieces (who goes first alternating), so
-a slow spell of the host falls on both. Per window (approach, grasp, hold,
-manipulation): the CPU time a step of each, and REF's less the tree's, the
+a slow spell of the host falls on both. Per phase (approach, grasp, hold,
+manipulate): the CPU time a step of each, and REF's less the tree's, the
 least of REPEATS (default 2) runs. The first run of a fresh REF compiles its
 numba kernels (about a minute), before anything is timed.
 
@@ -21,10 +21,10 @@ import json
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
-CHUNK = 0.02          # s simulated per piece
+from bh_drake.bench import advance_paired, phase_ends
+
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -41,34 +41,25 @@ def export_ref(ref: str, where: Path) -> str:
 
 
 def pipeline(package: str, config):
-    """(the pipeline's _Run, {window: end time}, the plant step) of ``package``."""
+    """(the pipeline's _Run, its setup, the plant step) of ``package``."""
     mod = {name: importlib.import_module(f"{package}.{name}")
            for name in ("diagrams", "grasp_setup", "load", "simulation")}
     cfg = mod["load"].load_config(config)
     setup = mod["grasp_setup"].make_grasp_setup(cfg)
     gd = mod["diagrams"].build_grasp_diagram(cfg, setup, "afim", None, "hosm")
-    run = mod["simulation"]._Run(gd.diagram, gd.station, [], 10, cfg.simulator)
-    ends = {"approach": setup.t_grasp, "grasp": setup.takeover(True), "hold": setup.t_manip,
-            "manipulation": setup.t_end(True)}
-    return run, ends, cfg.plant.time_step
+    return mod["simulation"]._Run(gd.diagram, gd.station, [], 10, cfg.simulator), setup, \
+        cfg.plant.time_step
 
 
 def paired_run(packages, config) -> dict:
-    """{package: {window: CPU s}} of one paired run of each package's pipeline."""
+    """{package: {phase: CPU s}} of one paired run of each package's pipeline."""
     runs = {p: pipeline(p, config) for p in packages}
-    ends, dt = runs[packages[0]][1], runs[packages[0]][2]
-    if any(r[1] != ends for r in runs.values()):
+    ends = {p: phase_ends(setup) for p, (_, setup, _) in runs.items()}
+    if len({tuple(e.values()) for e in ends.values()}) != 1:
         raise RuntimeError("the two versions' phases differ: not the same experiment")
-    cpu = {p: dict.fromkeys(ends, 0.0) for p in packages}
-    t, piece = 0.0, 0
-    for window, end in ends.items():
-        while t < end - 1e-12:
-            t, piece = min(round(t + CHUNK, 9), end), piece + 1
-            for p in (packages if piece % 2 else packages[::-1]):
-                start = time.process_time()
-                runs[p][0].advance(t)
-                cpu[p][window] += time.process_time() - start
-    return {"cpu": cpu, "ends": ends, "dt": dt}
+    return {"cpu": advance_paired({p: run for p, (run, _, _) in runs.items()},
+                                  ends[packages[0]]),
+            "ends": ends[packages[0]], "dt": runs[packages[0]][2]}
 
 
 def ab_step(ref: str, config=None, repeats: int = 2) -> dict:

@@ -17,19 +17,16 @@ Writes OUT_DIR/callback_cost.json (default out/bench) and prints it.
 """
 import json
 import sys
-import time
 from pathlib import Path
 
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
 from bh_drake import diagrams
+from bh_drake.bench import advance_paired, phase_ends
 from bh_drake.grasp_setup import make_grasp_setup
 from bh_drake.load import load_config
 from bh_drake.simulation import _Run
-
-CHUNK = 0.02
-
 
 class Copy(LeafSystem):
     """y = u (3): a Python system with nothing in its body."""
@@ -70,19 +67,11 @@ def _build(cfg, setup, extra: int, python: bool):
 
 def paired(cfg, setup, k: int, python: bool) -> float:
     """CPU s a step the ``k`` extra systems (or loggers) add, over the grasp phase."""
-    runs = [_build(cfg, setup, 0, python), _build(cfg, setup, k, python)]
-    for run in runs:
-        run.advance(setup.t_grasp)
-    cpu, t, piece = [0.0, 0.0], setup.t_grasp, 0
-    end = setup.takeover(True)
-    while t < end - 1e-12:
-        t, piece = min(round(t + CHUNK, 9), end), piece + 1
-        for i in ((0, 1) if piece % 2 else (1, 0)):
-            start = time.process_time()
-            runs[i].advance(t)
-            cpu[i] += time.process_time() - start
-    steps = round((end - setup.t_grasp) / cfg.plant.time_step)
-    return (cpu[1] - cpu[0]) / steps
+    runs = {"plain": _build(cfg, setup, 0, python), "more": _build(cfg, setup, k, python)}
+    ends = phase_ends(setup)
+    cpu = advance_paired(runs, {"approach": ends["approach"], "grasp": ends["grasp"]})
+    steps = round((ends["grasp"] - ends["approach"]) / cfg.plant.time_step)
+    return (cpu["more"]["grasp"] - cpu["plain"]["grasp"]) / steps
 
 
 def callback_cost(k: int = 20, repeats: int = 3) -> dict:

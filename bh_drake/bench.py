@@ -19,12 +19,12 @@ from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from .config import Config, to_dict
-from .diagrams import AddPedestalWithdrawal, build_joint_tracking_diagram
+from .diagrams import AddPedestalWithdrawal, build_grasp_diagram, build_joint_tracking_diagram
 from .experiments.grasp import simulate_grasp
 from .experiments.manipulate import simulate_manipulation
 from .experiments.table import run_plain
 from .load import load_config
-from .simulation import set_quiet, simulate
+from .simulation import _Run, set_quiet, simulate
 from .station import AddHandStation, ObjectPlacement
 from .sweep.bench import bench_sweep
 
@@ -129,7 +129,57 @@ def bench_pipeline(cfg: Config, repeats: int = 2) -> dict:
             "finger_resolution_hint_m": cfg.hand.finger_resolution_hint,
             "replay_object_position_error_m": float(np.linalg.norm(
                 replay_end - g.object_state[-1, 4:7])),
-            "manipulation_metrics": run.metrics, "grasp_phase_metrics": g.metrics}
+            "manipulation_metrics": run.metrics, "grasp_phase_metrics": g.metrics,
+            "phases": bench_phases(cfg, g)}
+
+
+def phase_ends(setup, manipulation: bool = True) -> dict:
+    """{phase: its end time (s)} of the pipeline, in order: approach, grasp,
+    hold (the object law holds the object on its support) and manipulate."""
+    return {"approach": setup.t_grasp, "grasp": setup.takeover(manipulation),
+            "hold": setup.t_manip, "manipulate": setup.t_end(manipulation)}
+
+
+def advance_paired(runs: dict, ends: dict, chunk: float = 0.02) -> dict:
+    """Advances every _Run of ``runs`` ({name: run}) to each of ``ends``
+    ({phase: end time}) in ``chunk`` s pieces, one run after the other (who goes
+    first alternating): {name: {phase: CPU s}}. A slow spell of the host falls
+    on all of them alike, which timing them one after the other cannot give."""
+    cpu = {name: dict.fromkeys(ends, 0.0) for name in runs}
+    order, t, piece = list(runs), 0.0, 0
+    for phase, end in ends.items():
+        while t < end - 1e-12:
+            t, piece = min(round(t + chunk, 9), end), piece + 1
+            for name in (order if piece % 2 else order[::-1]):
+                start = time.process_time()
+                result = runs[name].advance(t)
+                cpu[name][phase] += time.process_time() - start
+                if not result.ok:
+                    raise RuntimeError(f"{name} stopped at t={t:g} s: {result.message}")
+    return cpu
+
+
+def bench_phases(cfg: Config, g) -> dict:
+    """The pipeline (``g``: its grasp run) and its torque-replay floor advanced
+    together (advance_paired): per phase and over the run, CPU us a step of
+    each, the Python's share (their difference) and the ratio."""
+    setup, dt = g.setup, cfg.plant.time_step
+    gd = build_grasp_diagram(cfg, setup, "afim", None, "hosm")
+    diagram, h = build_replay_diagram(cfg, setup, g.t, g.torque)
+    ends = phase_ends(setup)
+    cpu = advance_paired({"closed": _Run(gd.diagram, gd.station, [], 10, cfg.simulator),
+                          "floor": _Run(diagram, h, [], 10, cfg.simulator)}, ends)
+    rows, start = {}, 0.0
+    for phase, end in {**ends, "whole": ends["manipulate"]}.items():
+        phases = list(ends) if phase == "whole" else [phase]
+        steps = round((end - (0.0 if phase == "whole" else start)) / dt)
+        closed, floor = (sum(cpu[k][p] for p in phases) for k in ("closed", "floor"))
+        rows[phase] = {"us_per_step": 1e6 * closed / steps,
+                       "floor_us_per_step": 1e6 * floor / steps,
+                       "python_us_per_step": 1e6 * (closed - floor) / steps,
+                       "ratio_to_floor": closed / floor}
+        start = end
+    return rows
 
 
 def bench_resolution(cfg: Config, hints=(0.003, 0.005, 0.008)) -> dict:

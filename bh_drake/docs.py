@@ -226,10 +226,15 @@ BENCH_ROWS = (
     ("load average, 1 min", "machine.load_average_1min", ""),
     ("plant step, pipeline", "pipeline.plant_step_us", "us"),
     ("Python per step, pipeline", "pipeline.python_us_per_step", "us"),
-    ("Python per step, approach", "pipeline.phases.approach.python_us_per_step", "us"),
-    ("Python per step, grasp", "pipeline.phases.grasp.python_us_per_step", "us"),
-    ("Python per step, manipulation", "pipeline.phases.manipulate.python_us_per_step", "us"),
     ("pipeline wall / torque-replay floor", "pipeline.ratio_to_floor", ""),
+    ("Python per step, pipeline, paired with its floor (CPU)",
+     "pipeline.phases.whole.python_us_per_step", "us"),
+    ("pipeline / floor, paired (CPU)", "pipeline.phases.whole.ratio_to_floor", ""),
+    ("Python per step, approach, paired", "pipeline.phases.approach.python_us_per_step", "us"),
+    ("Python per step, grasp, paired", "pipeline.phases.grasp.python_us_per_step", "us"),
+    ("Python per step, hold, paired", "pipeline.phases.hold.python_us_per_step", "us"),
+    ("Python per step, manipulation, paired", "pipeline.phases.manipulate.python_us_per_step",
+     "us"),
     ("joints HOSM controller per step", "joints.rows.hosm.controller_us_per_step", "us"),
     ("joints HOSM wall / floor", "joints.rows.hosm.ratio_to_floor", ""),
     ("joints SMC wall / floor", "joints.rows.smc.ratio_to_floor", ""),
@@ -263,8 +268,10 @@ def performance_md(bench_dir: Path = BENCHES) -> str:
            "tests; `benchmarks/profile_step.py` writes the per-phase profile. The measuring "
            "host's speed drifts by tens of percent within minutes (the same code's "
            "`pipeline.python_us_per_step` has been measured at twice another run's), so compare "
-           "two tables only where they differ by more than that, or run both versions side by "
-           "side with repeats, as the profile does (the least of its repeats).", ""]
+           "two tables only where they differ by more than that. The rows marked *paired* advance "
+           "the pipeline and its floor alternately in 20 ms pieces in one process "
+           "(`bench.advance_paired`), so a slow spell falls on both; `benchmarks/ab_step.py` "
+           "pairs two versions of the code the same way.", ""]
     for path in sorted(Path(bench_dir).glob("*.json")):
         if path.name in (PROFILE.name, AB_STEP.name, CALL_COST.name):
             continue

@@ -95,3 +95,25 @@ def test_a_joined_logger_gives_each_port_the_log_its_own_sink_would():
         assert got.num_samples() == want.num_samples() == 21
         assert np.array_equal(got.sample_times(), want.sample_times())
         assert np.array_equal(got.data(), want.data()), name
+
+
+def test_runs_advanced_in_pieces_side_by_side_end_as_one_run_does():
+    """bench.advance_paired (the paired timings): pieces of 20 ms, two runs
+    taking turns, leave each where one uninterrupted run ends, to the bit."""
+    from bh_drake.bench import advance_paired
+    from bh_drake.diagrams import build_joint_tracking_diagram
+    from bh_drake.simulation import _Run
+    cfg = load_config(overrides=["duration=0.25", "joints.ramp_time=0.2"])
+    runs = {}
+    for name in ("a", "b", "whole"):
+        jd = build_joint_tracking_diagram(cfg, "hosm")
+        runs[name] = (_Run(jd.diagram, jd.station, [], 10, cfg.simulator), jd)
+    cpu = advance_paired({k: runs[k][0] for k in ("a", "b")}, {"first": 0.1, "second": 0.25})
+    assert set(cpu) == {"a", "b"} and set(cpu["a"]) == {"first", "second"}
+    runs["whole"][0].advance(0.25)
+    states = {k: jd.station.plant.GetPositionsAndVelocities(
+        jd.station.plant.GetMyContextFromRoot(run.simulator.get_context()))
+        for k, (run, jd) in runs.items()}
+    assert np.array_equal(states["a"], states["whole"])
+    assert np.array_equal(states["b"], states["whole"])
+    assert runs["a"][0].simulator.get_context().get_time() == 0.25
