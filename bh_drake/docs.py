@@ -21,6 +21,7 @@ import argparse
 import json
 import re
 import shutil
+import statistics
 import sys
 import tempfile
 from pathlib import Path
@@ -319,9 +320,11 @@ def call_cost_md(doc: dict) -> list[str]:
             f"process over the {doc['window']} phase: {v(doc['python_call_us'])} us a call "
             f"(the least of {doc['repeats']}; all: "
             + ", ".join(v(x) for x in doc["python_call_us_all"]) + "). The same number of "
-            f"loggers of a C++ port, with no Python system: {v(doc['logger_us'])} us each a "
-            "step. Times the calls a step of the profile below, this is what the framework's "
-            "dispatch costs before any body runs.", ""]
+            "loggers of a C++ port, with no Python system: "
+            + ", ".join(v(x) for x in doc["logger_us_all"])
+            + f" us each a step (median {v(statistics.median(doc['logger_us_all']))}: near "
+            "this pairing's noise). Times the calls a step of the profile below, the first is "
+            "what the framework's dispatch costs before any body runs.", ""]
 
 
 def profile_md(doc: dict, top: int = 8) -> list[str]:
