@@ -7,10 +7,11 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Sine
 
-from bh_drake.diagrams import build_grasp_diagram
+from bh_drake.bench import advance_paired
+from bh_drake.diagrams import build_grasp_diagram, build_joint_tracking_diagram
 from bh_drake.grasp_setup import make_grasp_setup
 from bh_drake.load import load_config
-from bh_drake.simulation import simulate
+from bh_drake.simulation import _Run, simulate
 from bh_drake.split import AddJoinedLogger, AddSplit
 from bh_drake.systems.contact_force_sensor import PARTS
 
@@ -100,9 +101,6 @@ def test_a_joined_logger_gives_each_port_the_log_its_own_sink_would():
 def test_runs_advanced_in_pieces_side_by_side_end_as_one_run_does():
     """bench.advance_paired (the paired timings): pieces of 20 ms, two runs
     taking turns, leave each where one uninterrupted run ends, to the bit."""
-    from bh_drake.bench import advance_paired
-    from bh_drake.diagrams import build_joint_tracking_diagram
-    from bh_drake.simulation import _Run
     cfg = load_config(overrides=["duration=0.25", "joints.ramp_time=0.2"])
     runs = {}
     for name in ("a", "b", "whole"):
