@@ -39,6 +39,23 @@ def _best_wall(cfg, repeats, controller, replay=None):
     return min(walls), last
 
 
+def _paired_joints(cfg, controller: str, replay, repeats: int) -> dict:
+    """The joint experiment's closed loop and its torque replay advanced together
+    (advance_paired), the least CPU time of ``repeats`` pairings of each."""
+    closed, floor = [], []
+    for _ in range(repeats):
+        runs = {}
+        for key, ctrl, rep in (("closed", controller, None), ("floor", None, replay)):
+            jd = build_joint_tracking_diagram(cfg, ctrl, rep)
+            runs[key] = _Run(jd.diagram, jd.station, [], 10, cfg.simulator)
+        cpu = advance_paired(runs, {"run": cfg.duration})
+        closed.append(cpu["closed"]["run"])
+        floor.append(cpu["floor"]["run"])
+    c, f = min(closed), min(floor)
+    return {"ratio_to_floor": c / f,
+            "controller_us_per_step": 1e6 * (c - f) * cfg.plant.time_step / cfg.duration}
+
+
 def bench_joints(cfg: Config, repeats: int = 3) -> dict:
     """Real-time factor (simulated s per wall s) of the joint experiment.
 
@@ -47,7 +64,9 @@ def bench_joints(cfg: Config, repeats: int = 3) -> dict:
     joint-limit contacts, no Python). ``ratio_to_floor`` = closed-loop wall time
     over the replay's: what the controller adds. ``zero_torque`` is listed too;
     it is not a fair floor (the fingers then rest on their joint limits, and
-    the plant's step costs differ). Best of ``repeats`` runs.
+    the plant's step costs differ). Best of ``repeats`` runs; ``paired``: the
+    same two advanced together in one process (CPU time), so a slow spell of
+    the host falls on both.
     """
     rows = {}
     wall, _ = _best_wall(cfg, repeats, None)
@@ -62,7 +81,7 @@ def bench_joints(cfg: Config, repeats: int = 3) -> dict:
                       "replay_real_time_factor": cfg.duration / floor,
                       "ratio_to_floor": wall / floor,
                       "controller_us_per_step": 1e6 * (wall - floor) * cfg.plant.time_step
-                      / cfg.duration}
+                      / cfg.duration, "paired": _paired_joints(cfg, name, replay, repeats)}
     return {"sim_time_s": cfg.duration, "rows": rows}
 
 
