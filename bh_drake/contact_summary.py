@@ -120,3 +120,17 @@ def summarize_contacts(fingers, rows, q_WO, p_o, shape, half):
         if wsum[i] > 0:
             _finger_summary(out, i, f[i], pw[i], nw[i], mom[i], wsum[i], p_o)
     return out
+
+
+@njit(cache=True)
+def contact_summary(fingers, signs, wrenches, points, point_rows, x_obj, shape, half):
+    """The 45-vector of ContactForceSensor in one call: the hydroelastic
+    contacts (``signs``, ``wrenches``, ``points`` as hydroelastic_rows takes
+    them), then the point pairs' ``point_rows`` (m, 12), ``fingers`` the finger
+    of each in that order, ``x_obj`` the object's free-body state (13). One
+    call: each from Python costs more than its arithmetic."""
+    k = signs.shape[0]
+    rows = np.empty((k + point_rows.shape[0], 12))
+    rows[:k] = hydroelastic_rows(signs, wrenches, points)
+    rows[k:] = point_rows
+    return summarize_contacts(fingers, rows, x_obj[:4].copy(), x_obj[4:7].copy(), shape, half)

@@ -55,6 +55,14 @@ def object_errors(obj, des, x, lam):
 
 
 @njit(cache=True)
+def integral_step(obj, des, x, lam, alpha, P, dt):
+    """The super-twisting integral z (x[13:19]) one explicit-Euler step on:
+    z' = -alpha sign(P s), s of object_errors."""
+    s = object_errors(obj, des, x, lam)[3]
+    return x[13:19] - alpha * np.sign(P @ s) * dt
+
+
+@njit(cache=True)
 def _object_wrench(params, R, w, a):
     """F_o = [m_o (a_lin - g); I_W a_ang + w x I_W w] (eq. 9-11)."""
     I_B = np.ascontiguousarray(params[61:70]).reshape(3, 3)

@@ -4,10 +4,14 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from ..contact_summary import SHAPE_CODES, SUMMARY_SIZE, hydroelastic_rows, summarize_contacts
+from ..contact_summary import SHAPE_CODES, SUMMARY_SIZE, contact_summary
 from ..kinematics import FINGERS
 
 _OBJECT = -2            # the role of the object's geometries (fingers: 0-2, others: -1)
+# No hydroelastic contact, no point pair, no contact at all (made once).
+_NO_HYDRO = (np.zeros(0), np.zeros((0, 6)), np.zeros((0, 3)))
+_NO_POINT_ROWS = np.zeros((0, 12))
+_NO_CONTACT = np.zeros(SUMMARY_SIZE)
 # The summary's parts, in its order (contact_summary's layout): (port, size).
 PARTS = (("contact_forces", 9), ("contact_points", 9), ("contact_normals", 9),
          ("normal_forces", 3), ("contact_moments", 9), ("external_wrench", 6))
@@ -106,10 +110,10 @@ class ContactForceSensor(LeafSystem):
         return self.get_input_port(1)
 
     def _contacts(self, results):
-        """Per contact the object has (rows): finger index (-1: not a finger),
-        and (12) the force on the object, its point, the moment about it and
-        the fallback normal. Few calls per contact: they are most of this
-        system's step."""
+        """Per contact the object has: finger index (-1: not a finger), and
+        the arrays contact_summary takes (hydroelastic: sign, F_Ac_W, centroid;
+        point pairs: rows of 12). Few calls per contact: they are most of
+        this system's step."""
         role = self._role
         fingers, signs, wrenches, points = [], [], [], []
         for k in range(results.num_hydroelastic_contacts()):
@@ -127,8 +131,7 @@ class ContactForceSensor(LeafSystem):
                 continue
             wrenches.append(info.F_Ac_W().get_coeffs())  # [moment; force] on M
             points.append(surface.centroid())
-        rows = [hydroelastic_rows(np.array(signs), np.array(wrenches), np.array(points))] \
-            if fingers else []
+        hydro = (np.array(signs), np.array(wrenches), np.array(points)) if signs else _NO_HYDRO
         points_rows = []      # Python lists: a handful of pairs, numpy's calls cost more
         for k in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(k)
@@ -144,16 +147,13 @@ class ContactForceSensor(LeafSystem):
             points_rows.append([sign * v for v in info.contact_force().tolist()]
                                + info.contact_point().tolist() + [0.0, 0.0, 0.0]
                                + [-sign * v for v in pair.nhat_BA_W.tolist()])
-        if points_rows:
-            rows.append(np.array(points_rows))
-        return np.array(fingers, dtype=np.int64), \
-            (np.concatenate(rows) if rows else np.zeros((0, 12)))
+        return fingers, hydro, (np.array(points_rows) if points_rows else _NO_POINT_ROWS)
 
     def _calc_summary(self, context, output: BasicVector):
-        fingers, rows = self._contacts(self.get_input_port(0).Eval(context))
-        summary = np.zeros(SUMMARY_SIZE)
-        if len(fingers):
-            x = self.get_input_port(1).Eval(context)
-            summary = summarize_contacts(fingers, rows, x[:4].copy(), x[4:7].copy(),
-                                         self._shape_code, self._half)
-        output.SetFromVector(summary)
+        fingers, hydro, point_rows = self._contacts(self.get_input_port(0).Eval(context))
+        if not fingers:
+            output.SetFromVector(_NO_CONTACT)
+            return
+        output.SetFromVector(contact_summary(
+            np.array(fingers, dtype=np.int64), *hydro, point_rows,
+            self.get_input_port(1).Eval(context), self._shape_code, self._half))

@@ -4,7 +4,7 @@ from pydrake.multibody.tree import MultibodyForces
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ..object_kinematics import quaternion_to_rotation
-from ..object_law import law_parameters, object_errors, object_law
+from ..object_law import integral_step, law_parameters, object_law
 
 
 class ObjectSlidingModeController(LeafSystem):
@@ -145,8 +145,8 @@ class ObjectSlidingModeController(LeafSystem):
             x[4:13] = quaternion_to_rotation(obj[:4]).ravel()
             x[19:27] = self._prev.Eval(context) - self._law_torque(context, x)
         elif self._law == "super_twisting":
-            s = object_errors(self._obj.Eval(context), self._des.Eval(context), x, self._lam)[3]
-            x[13:19] -= self._alpha * np.sign(self._P @ s) * self._dt
+            x[13:19] = integral_step(self._obj.Eval(context), self._des.Eval(context), x,
+                                     self._lam, self._alpha, self._P, self._dt)
         else:
             return      # an active law without an integral: nothing of the state moves
         state.set_value(0, x)

@@ -6,6 +6,24 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import InputPortIndex, LeafSystem
 
 
+# The period of a one-shot event: longer than any run.
+_NEVER_AGAIN = 1e9
+
+
+def switch_ticks(start_times, time_step: float) -> list[int]:
+    """The plant ticks n (times n * time_step) at which the phase changes:
+    the first n with start_k <= n * time_step + 1e-9, per phase k >= 1."""
+    ticks = set()
+    for start in start_times[1:]:
+        n = max(int(start / time_step) - 1, 0)
+        while n > 0 and (n - 1) * time_step + 1e-9 >= start:
+            n -= 1
+        while n * time_step + 1e-9 < start:
+            n += 1
+        ticks.add(n)
+    return sorted(ticks)
+
+
 class PhaseSupervisor(LeafSystem):
     """Phase index k (discrete state) from the phases' start times.
 
@@ -20,8 +38,13 @@ class PhaseSupervisor(LeafSystem):
     order after it, so phase k's input has index k + 1.
 
     Phase k begins at ``start_times[k]`` (start_times[0] = 0). The state changes
-    in a periodic update at the plant's step, so every system sees the switch
-    at the same tick.
+    in an update at the first of the plant's ticks n * time_step at or after
+    it (1e-9 s of slack), so every system sees the switch at the same tick.
+    There is one update event per switch, not one a step (a periodic event
+    whose period outlasts any run, at that tick): between switches Drake calls
+    no Python here, and the selector, a function of the state alone, is
+    computed once a phase. The tick is the same double as the plant's own
+    (Drake's periodic times are offset + k period, here 0 + n time_step).
     """
 
     def __init__(self, start_times, time_step: float):
@@ -30,7 +53,8 @@ class PhaseSupervisor(LeafSystem):
         self._starts_list = self._starts.tolist()      # bisect: numpy's call costs more
         self._selectors = [InputPortIndex(k + 1) for k in range(len(self._starts_list))]
         state = self.DeclareDiscreteState(1)
-        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
+        for tick in switch_ticks(self._starts_list, time_step):
+            self.DeclarePeriodicDiscreteUpdateEvent(_NEVER_AGAIN, tick * time_step, self._update)
         self.DeclareStateOutputPort("phase", state)     # a copy in C++, no Python call
         self.DeclareAbstractOutputPort(
             "port_selector", lambda: AbstractValue.Make(InputPortIndex(1)),
