@@ -17,7 +17,7 @@ from .object_law import integral_step, law_parameters, object_errors, object_law
 # Every compiled function a simulation calls from Python (the ones they call
 # are compiled with them).
 KERNELS = (kin._tip_kinematics, kin._tip_rates_along, kin._grasp_matrix, kin._hand_ik,
-           kin._finger_ik,
+           kin._finger_ik, kin.tip_targets, kin.joint_reference,
            ga._contact_jacobian, ga._distal_angular_jacobians, ok._rotation_log,
            ok._rotation_exp, ok._quaternion_to_rotation, hydroelastic_rows, summarize_contacts,
            contact_summary, commanded_acceleration, integral_update, object_errors, object_law,
@@ -64,6 +64,9 @@ def warm_up() -> float:
     p, _ = kin.tip_kinematics(q, kin.L_TIP_CENTER)
     kin.tip_rates_along(q, np.eye(3), kin.L_TIP_CENTER)
     kin.hand_inverse_kinematics(p, kin.L_TIP_CENTER)
+    # The fingertip reference's: its stroke's ends are floats, X_r a port's value.
+    P, gate = kin.tip_targets(np.zeros(3), p, np.eye(3), -np.inf, np.inf)
+    kin.joint_reference(q, np.eye(3), kin.L_TIP_CENTER, np.zeros(3), np.zeros(3), gate)
     kin.inverse_kinematics(p[0], "f1", kin.L_TIP_CENTER)
     ga.contact_jacobian(q, p, angular=True)
     ga.distal_angular_jacobians(q)

@@ -264,6 +264,39 @@ def _tip_rates_along(q, normals, offset):
     return sol
 
 
+@njit(cache=True)
+def tip_targets(x_r, p_touch, normals, lo, hi):
+    """(P, gate) of a fingertip reference: X_r (3, m) clamped to [lo, hi],
+    the tip-centre targets P = p_touch + X_r n (3 x 3, W), and 1.0 per finger
+    inside the stroke, 0.0 where clamped (its reference rate is zero)."""
+    P, gate = np.empty((3, 3)), np.empty(3)
+    for i in range(3):
+        x = x_r[i]
+        gate[i] = 1.0 if (x > lo and x < hi) else 0.0
+        x = max(x, lo) if not math.isnan(x) else x
+        x = min(x, hi) if not math.isnan(x) else x
+        for j in range(3):
+            P[i, j] = p_touch[i, j] + x * normals[i, j]
+    return P, gate
+
+
+@njit(cache=True)
+def joint_reference(q, normals, offset, v_r, a_r, gate):
+    """[q; v; a] (24): q and the joint rates and accelerations J_i^+ n_i X_r'
+    and J_i^+ n_i X_r'' (tip_rates_along) of X_r' = ``v_r``, X_r'' = ``a_r``,
+    each times ``gate`` (tip_targets)."""
+    sol = _tip_rates_along(q, normals, offset)
+    out = np.zeros(3 * NUM_JOINTS)
+    out[:NUM_JOINTS] = q
+    for i in range(3):
+        v, a = v_r[i] * gate[i], a_r[i] * gate[i]
+        for c in range(_FINGER_NCOLS[i]):
+            col = _FINGER_COLS[i, c]
+            out[NUM_JOINTS + col] = sol[col] * v
+            out[2 * NUM_JOINTS + col] = sol[col] * a
+    return out
+
+
 # Each finger's joint columns (padded with -1) and how many it has.
 _FINGER_COLS = np.array([list(FINGER_JOINTS[f]) + [-1] * (3 - len(FINGER_JOINTS[f]))
                          for f in FINGERS])

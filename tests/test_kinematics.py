@@ -226,3 +226,25 @@ def test_hand_ik_equals_the_per_finger_ik():
         kin.hand_inverse_kinematics(far, kin.L_TIP_CENTER)
     with pytest.raises(ValueError, match="'f3'.*plane"):
         kin.hand_inverse_kinematics(off_plane, kin.L_TIP_CENTER)
+
+
+@pytest.mark.parametrize("x_r", [[0.001, -0.002, 0.0005], [0.02, -0.02, 0.0]])
+def test_the_fingertip_references_kernels_equal_their_numpy_form(x_r):
+    """tip_targets + joint_reference, to the bit, against the same algebra in
+    numpy (the clamped finger of the second case gets zero rates)."""
+    rng = np.random.default_rng(3)
+    p_touch = kin.tip_kinematics(np.full(8, 0.4), kin.L_TIP_CENTER)[0]
+    normals = rng.normal(size=(3, 3))
+    normals[2, 0] = 0.0                     # f3 moves in its plane
+    normals /= np.linalg.norm(normals, axis=1)[:, None]
+    lo, hi = -0.01, 0.01
+    xr, vr, ar = np.array(x_r), rng.normal(size=3), rng.normal(size=3)
+    P, gate = kin.tip_targets(xr, p_touch, normals, lo, hi)
+    inside = (xr > lo) & (xr < hi)
+    assert np.array_equal(P, p_touch + np.minimum(np.maximum(xr, lo), hi)[:, None] * normals)
+    assert np.array_equal(gate, inside.astype(float))
+    q = np.full(8, 0.4)
+    sol = kin.tip_rates_along(q, normals, kin.L_TIP_CENTER)
+    finger_of = np.array([i for i, f in enumerate(kin.FINGERS) for _ in kin.FINGER_JOINTS[f]])
+    want = np.concatenate([q, sol * (vr * inside)[finger_of], sol * (ar * inside)[finger_of]])
+    assert np.array_equal(kin.joint_reference(q, normals, kin.L_TIP_CENTER, vr, ar, gate), want)

@@ -4,9 +4,6 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from .. import kinematics as kin
 
-# The finger each joint belongs to (plant order).
-_FINGER_OF = np.array([i for i, f in enumerate(kin.FINGERS) for _ in kin.FINGER_JOINTS[f]])
-
 
 class FingertipReference(LeafSystem):
     r"""X_r per finger -> (q_r, v_r, a_r) for the joint-space controller.
@@ -34,7 +31,7 @@ class FingertipReference(LeafSystem):
 
     def __init__(self, p_touch, normals, stroke=(-np.inf, np.inf)):
         super().__init__()
-        self._lo, self._hi = stroke
+        self._lo, self._hi = float(stroke[0]), float(stroke[1])
         self._p = np.asarray(p_touch, float).reshape(3, 3)
         self._n = np.asarray(normals, float).reshape(3, 3)
         self._x = self.DeclareVectorInputPort("regulated_position", 3)
@@ -55,14 +52,10 @@ class FingertipReference(LeafSystem):
         return calc
 
     def _calc(self, context, output: BasicVector):
-        xr, vr, ar = self._x.Eval(context), self._v.Eval(context), self._a.Eval(context)
-        inside = (xr > self._lo) & (xr < self._hi)
-        xr = np.minimum(np.maximum(xr, self._lo), self._hi)
+        P, gate = kin.tip_targets(self._x.Eval(context), self._p, self._n, self._lo, self._hi)
         # Within the planned stroke the in-limit branch exists (the plan
         # checked it); the limits also pick that branch of the spread.
-        q = kin.hand_inverse_kinematics(self._p + xr[:, None] * self._n, kin.L_TIP_CENTER)
-        sol = kin.tip_rates_along(q, self._n, kin.L_TIP_CENTER)
-        out = np.empty(24)
-        out[:8], out[8:16], out[16:] = q, sol * (vr * inside)[_FINGER_OF], \
-            sol * (ar * inside)[_FINGER_OF]
-        output.SetFromVector(out)
+        q = kin.hand_inverse_kinematics(P, kin.L_TIP_CENTER)
+        output.SetFromVector(kin.joint_reference(q, self._n, kin.L_TIP_CENTER,
+                                                 self._v.Eval(context), self._a.Eval(context),
+                                                 gate))

@@ -182,6 +182,10 @@ class SlidingModeJointController(LeafSystem):
             context.get_discrete_state(self._gain).get_value(), self._gains)
         self._plant.SetPositionsAndVelocities(self._context, x)
         self._plant.CalcForceElementsContribution(self._context, self._forces)
-        T = self._T if self._clutch is None else self._map_of(self._clutch.Eval(context) > 0.5)
+        if self._clutch is None:       # joint coordinates: T = I, and I a is a to the bit
+            output.SetFromVector(self._plant.CalcInverseDynamics(
+                self._context, a_cmd, self._forces))
+            return
+        T = self._map_of(self._clutch.Eval(context) > 0.5)
         output.SetFromVector(T.T @ self._plant.CalcInverseDynamics(
             self._context, T @ a_cmd, self._forces))
