@@ -45,6 +45,7 @@ from .kinematics import NUM_JOINTS
 from .plant import make_controller_plant, object_inertia
 from .systems.adaptive_force_trajectory import AdaptiveForceTrajectory
 from .systems.impedance_setpoint import ImpedanceSetpoint
+from .systems.inverse_dynamics_servo import InverseDynamicsServo
 from .systems.object_sliding_mode_controller import ObjectSlidingModeController
 from .systems.sliding_mode_joint_controller import SlidingModeJointController
 
@@ -83,9 +84,12 @@ class ControllerEntry:
 
 def _sliding(law: str | None, alpha: float | None = None):
     def factory(controller_plant, cfg: Config, setup=None):
-        return SlidingModeJointController(
-            controller_plant, cfg.joint_hosm, law, cfg.plant.time_step,
-            alpha=alpha, coordinates=hand_of(cfg).actuator_map())
+        coordinates = hand_of(cfg).actuator_map()
+        ctrl = SlidingModeJointController(controller_plant, cfg.joint_hosm, law,
+                                          cfg.plant.time_step, alpha=alpha,
+                                          coordinates=coordinates)
+        # In joint coordinates its torque is Drake's inverse dynamics, in C++.
+        return ctrl if coordinates is not None else InverseDynamicsServo(ctrl, controller_plant)
     return factory
 
 

@@ -221,3 +221,18 @@ def test_the_joint_envelope_holds_over_model_error_and_disturbance_frequency(tmp
     assert ratio.max() <= 0.05, ratio
     # The fixed gain is what the adaptation is for: it loses the surface somewhere.
     assert np.array(doc["final_error_rad"]["hosm_fixed"]).max() > 1e-3
+
+
+@pytest.mark.parametrize("name", ["hosm", "smc", "hosm_qc"])
+def test_the_inverse_dynamics_servo_is_the_laws_own_torque_to_the_bit(name):
+    """The registry's joint laws in joint coordinates are an InverseDynamicsServo
+    (a_cmd -> Drake's InverseDynamics in C++): its torque equals the law's own
+    generalized_force, whose plant calls are made from Python."""
+    cfg = load_config()
+    plant = make_controller_plant(cfg)
+    servo = make("joint", name, plant, cfg)
+    assert servo.law is not None
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        x, xd, ad = rng.uniform(-1, 1, 16), rng.uniform(-1, 1, 16), rng.uniform(-50, 50, 8)
+        assert np.array_equal(_eval(servo, x, xd, ad), _eval(servo.law, x, xd, ad))

@@ -23,6 +23,9 @@ class SlidingModeJointController(LeafSystem):
     - desired_acceleration a_d (rad/s^2)
     output_ports:
     - generalized_force    tau (N m), plant velocity order
+    - commanded_acceleration  a_cmd (rad/s^2, the law's coordinates): tau's
+                           acceleration, for Drake's InverseDynamics in C++
+    - robust_gain          L (rad/s^3) per coordinate
     @endsystem
 
     With e = q - q_d and s = de + lam e (eq. 23, 29)::
@@ -137,6 +140,13 @@ class SlidingModeJointController(LeafSystem):
             prerequisites_of_calc={self.all_input_ports_ticket(),
                                    self.xd_ticket()})
 
+        # a_cmd alone, for Drake's InverseDynamics (C++) to turn into tau in
+        # joint coordinates (registry: the servo); the same bits as
+        # generalized_force, which does that here.
+        self.DeclareVectorOutputPort(
+            "commanded_acceleration", n, self._calc_acceleration,
+            prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()})
+
         self.DeclareVectorOutputPort(
             "robust_gain", n,
             lambda context, out: out.SetFromVector(
@@ -174,12 +184,18 @@ class SlidingModeJointController(LeafSystem):
         return robust_term(self._code, *(np.asarray(v, float) for v in (e, de, s, z, gain)),
                            self._alpha, self._k1)
 
-    def _calc_force(self, context, output: BasicVector):
-        x = self._x.Eval(context)
-        a_cmd = commanded_acceleration(
+    def _acceleration(self, context, x):
+        return commanded_acceleration(
             self._code, self._P, x, self._xd.Eval(context), self._ad.Eval(context),
             context.get_discrete_state(self._z).get_value(),
             context.get_discrete_state(self._gain).get_value(), self._gains)
+
+    def _calc_acceleration(self, context, output: BasicVector):
+        output.SetFromVector(self._acceleration(context, self._x.Eval(context)))
+
+    def _calc_force(self, context, output: BasicVector):
+        x = self._x.Eval(context)
+        a_cmd = self._acceleration(context, x)
         self._plant.SetPositionsAndVelocities(self._context, x)
         self._plant.CalcForceElementsContribution(self._context, self._forces)
         if self._clutch is None:       # joint coordinates: T = I, and I a is a to the bit
