@@ -10,13 +10,13 @@ class InverseDynamicsServo(Diagram):
     @system
     name: InverseDynamicsServo
     input_ports:
-    - estimated_state       [q; v] (rad, rad/s), plant order
-    - desired_state         [q_d; v_d]
-    - desired_acceleration  a_d (rad/s^2)
+    - estimated_state       to the law and to InverseDynamics
+    - desired_state         the law's
+    - desired_acceleration  the law's
     output_ports:
-    - generalized_force     tau (N m), plant velocity order
-    - commanded_acceleration  the law's a_cmd
-    - robust_gain           the law's L
+    - generalized_force     InverseDynamics' tau (N m) at a_cmd
+    - commanded_acceleration  the law's a_cmd (rad/s^2)
+    - robust_gain           the law's L (rad/s^3)
     @endsystem
 
     The law (a SlidingModeJointController in joint coordinates) computes its
