@@ -46,7 +46,6 @@ from .plant import make_controller_plant, object_inertia
 from .systems.adaptive_force_trajectory import AdaptiveForceTrajectory
 from .systems.impedance_setpoint import ImpedanceSetpoint
 from .systems.inverse_dynamics_servo import InverseDynamicsServo
-from .systems.object_law_servo import ObjectLawServo
 from .systems.object_sliding_mode_controller import ObjectSlidingModeController
 from .systems.sliding_mode_joint_controller import SlidingModeJointController
 
@@ -144,10 +143,8 @@ def _object_law(law: str | None):
         scale = cfg.manipulation.object_mass_scale
         inertia = object_inertia(cfg.object, setup.object_size).CalcRotationalInertia()
         model = (scale * cfg.object.mass, scale * inertia.CopyToFullMatrix3())
-        # Its torque summed in C++, with Drake's inverse dynamics: the same bits.
-        return ObjectLawServo(ObjectSlidingModeController(
-            controller_plant, model, cfg.manipulation, law, cfg.plant.time_step, setup),
-            controller_plant)
+        return ObjectSlidingModeController(controller_plant, model, cfg.manipulation, law,
+                                           cfg.plant.time_step, setup)
     return factory
 
 

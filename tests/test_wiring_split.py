@@ -115,27 +115,3 @@ def test_runs_advanced_in_pieces_side_by_side_end_as_one_run_does():
     assert np.array_equal(states["a"], states["whole"])
     assert np.array_equal(states["b"], states["whole"])
     assert runs["a"][0].simulator.get_context().get_time() == 0.25
-
-
-@pytest.mark.parametrize("law", ["hosm", "ctc"])
-def test_the_object_law_servos_torque_is_the_laws_own_before_and_after_its_latch(law):
-    """ObjectLawServo (the law's inverse dynamics by Drake's InverseDynamics, its
-    sum by an Adder, previous_torque until the latch by a PortSwitch) gives the
-    law's own generalized_force to the bit: one step before the latch (the
-    previous torque), and while the object moves (the super-twisting integral
-    and the blend's decay under way)."""
-    cfg = load_config()
-    setup = make_grasp_setup(cfg)
-    gd = build_grasp_diagram(cfg, setup, "afim", None, law, log=())
-    servo = gd.diagram.GetSubsystemByName(f"object_{law}")
-    run = _Run(gd.diagram, gd.station, [], 10, cfg.simulator)
-    dt = cfg.plant.time_step
-    for t, latched in ((setup.takeover(True) + 0.5 * dt, 0.0),
-                       (setup.takeover(True) + 0.05, 1.0), (setup.t_manip + 0.3, 1.0)):
-        assert run.advance(t).ok
-        law_ctx = servo.law.GetMyContextFromRoot(run.context)
-        assert law_ctx.get_discrete_state(0).get_value()[0] == latched
-        tau = servo.GetOutputPort("generalized_force").Eval(_ctx(servo, run.context))
-        own = servo.law.GetOutputPort("generalized_force").Eval(law_ctx)
-        assert np.array_equal(tau, own)
-        assert np.any(tau != 0.0)

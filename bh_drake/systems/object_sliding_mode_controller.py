@@ -1,14 +1,10 @@
 """Object-space sliding-mode control of the held object (eq. 23-31, 35, 17-20)."""
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.multibody.tree import MultibodyForces
-from pydrake.systems.framework import BasicVector, InputPortIndex, LeafSystem
+from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ..object_kinematics import quaternion_to_rotation
 from ..object_law import integral_step, law_parameters, object_law
-
-# torque_parts before the latch (the live torque is previous_torque then).
-_NO_PARTS = np.zeros(24)
 
 
 class ObjectSlidingModeController(LeafSystem):
@@ -32,11 +28,6 @@ class ObjectSlidingModeController(LeafSystem):
                             ``active_phase`` on
     output_ports:
     - generalized_force     tau (N m), 8
-    - torque_parts          [q_r'' (rad/s^2); tau_c; the blend's decaying jump
-                            (N m)], 24: tau = ID(q_r'') + tau_c + jump after the
-                            latch (zeros before it)
-    - torque_selector       InputPortIndex 1 before the latch (previous_torque),
-                            2 after (the sum), for a PortSwitch
     @endsystem
 
     Errors (W frame; orientation on SO(3), see below): e = [p - p_d;
@@ -140,17 +131,6 @@ class ObjectSlidingModeController(LeafSystem):
                                                             self.xd_ticket(),
                                                             self.time_ticket()})
 
-        # The torque's three terms and which torque is live, for the
-        # ObjectLawServo's C++ sum (its inverse dynamics out of Python).
-        self.DeclareVectorOutputPort("torque_parts", 24, self._calc_parts,
-                                     prerequisites_of_calc={self.all_input_ports_ticket(),
-                                                            self.xd_ticket(),
-                                                            self.time_ticket()})
-        self._selectors = [InputPortIndex(1), InputPortIndex(2)]
-        self.DeclareAbstractOutputPort(
-            "torque_selector", lambda: AbstractValue.Make(InputPortIndex(1)),
-            self._calc_selector, prerequisites_of_calc={self.xd_ticket()})
-
     def get_output_port_generalized_force(self):
         return self.get_output_port(0)
 
@@ -179,27 +159,12 @@ class ObjectSlidingModeController(LeafSystem):
         decay = np.exp(-max(context.get_time() - x[27], 0.0) / self._blend)
         output.SetFromVector(self._law_torque(context, x) + decay * x[19:27])
 
-    def _calc_parts(self, context, output: BasicVector):
-        x = context.get_discrete_state(0).get_value()
-        if x[0] == 0.0:
-            output.SetFromVector(_NO_PARTS)
-            return
-        qdd, tau_c = self._law_terms(context, x)
-        decay = np.exp(-max(context.get_time() - x[27], 0.0) / self._blend)
-        output.SetFromVector(np.concatenate((qdd, tau_c, decay * x[19:27])))
-
-    def _calc_selector(self, context, output):
-        output.set_value(self._selectors[int(context.get_discrete_state(0).get_value()[0])])
-
-    def _law_terms(self, context, x):
+    def _law_torque(self, context, x):
+        hand = self._hand.Eval(context)
         contacts = np.concatenate([self._pc.Eval(context), self._nc.Eval(context),
                                    self._mc.Eval(context)])
-        return object_law(self._obj.Eval(context), self._des.Eval(context), x,
-                          self._hand.Eval(context), contacts, self._fi.Eval(context),
-                          self._params)
-
-    def _law_torque(self, context, x):
-        qdd, tau_c = self._law_terms(context, x)
-        self._plant.SetPositionsAndVelocities(self._ctx, self._hand.Eval(context))
+        qdd, tau_c = object_law(self._obj.Eval(context), self._des.Eval(context), x, hand,
+                                contacts, self._fi.Eval(context), self._params)
+        self._plant.SetPositionsAndVelocities(self._ctx, hand)
         self._plant.CalcForceElementsContribution(self._ctx, self._forces)
         return self._plant.CalcInverseDynamics(self._ctx, qdd, self._forces) + tau_c
