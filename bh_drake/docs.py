@@ -39,6 +39,7 @@ BENCHES = Path("docs/bench")          # one bench.json per machine and day: NAME
 PROFILE = BENCHES / "profile_step.json"   # benchmarks/profile_step.py's output
 AB_STEP = BENCHES / "ab_step.json"         # benchmarks/ab_step.py's output
 CALL_COST = BENCHES / "callback_cost.json"  # benchmarks/callback_cost.py's output
+CALL_TIMES = BENCHES / "callback_times.json"  # benchmarks/callback_times.py's output
 # The run's figures the README shows (experiment folder, file).
 FIGURES = (("joints", "fig3_joint_q2_sp1.png"), ("joints", "fig4_joint_q3_sp2.png"),
            ("joints", "fig5_f3_torque_smc_vs_hosm.png"),
@@ -278,7 +279,7 @@ def performance_md(bench_dir: Path = BENCHES) -> str:
            "(`bench.advance_paired`), so a slow spell falls on both; `benchmarks/ab_step.py` "
            "pairs two versions of the code the same way.", ""]
     for path in sorted(Path(bench_dir).glob("*.json")):
-        if path.name in (PROFILE.name, AB_STEP.name, CALL_COST.name):
+        if path.name in (PROFILE.name, AB_STEP.name, CALL_COST.name, CALL_TIMES.name):
             continue
         doc = json.loads(path.read_text())
         m = doc.get("machine", {})
@@ -289,7 +290,8 @@ def performance_md(bench_dir: Path = BENCHES) -> str:
         out += [f"| {label} | {v(_at(doc, key))} | {unit} | `{key}` |"
                 for label, key, unit in BENCH_ROWS if _at(doc, key) is not None]
         out.append("")
-    for name, md in ((AB_STEP.name, ab_md), (CALL_COST.name, call_cost_md)):
+    for name, md in ((AB_STEP.name, ab_md), (CALL_COST.name, call_cost_md),
+                     (CALL_TIMES.name, call_times_md)):
         if (Path(bench_dir) / name).exists():
             out += md(json.loads((Path(bench_dir) / name).read_text()))
     profile = Path(bench_dir) / PROFILE.name
@@ -329,6 +331,28 @@ def call_cost_md(doc: dict) -> list[str]:
             + f" us each a step (median {v(statistics.median(doc['logger_us_all']))}: near "
             "this pairing's noise). Times the calls a step of the profile below, the first is "
             "what the framework's dispatch costs before any body runs.", ""]
+
+
+def call_times_md(doc: dict) -> list[str]:
+    """Each call from Drake into Python, timed in the step (benchmarks/callback_times.py)."""
+    out = ["## What each call into Python takes, in the step", "",
+           "`python benchmarks/callback_times.py OUT`: every callback the default pipeline's "
+           "Python systems give Drake (each output's calc, each update, and the simulator's "
+           "monitor) timed as it runs in the step, less the callbacks its Evals cause; the "
+           f"least of {doc['repeats']} runs. The rest of a step is Drake's C++: the plant, the "
+           "C++ systems and the dispatch into Python.", ""]
+    for phase, w in doc.items():
+        if not isinstance(w, dict):
+            continue
+        out += [f"### {phase} (t = {v(w['t'][0])} to {v(w['t'][1])} s)", "",
+                f"{v(w['us_per_step'])} us a step, {v(w['python_us_per_step'])} of it in "
+                f"{v(w['calls_per_step'])} calls into Python a step.", "",
+                "| callback (system.port or .update) | us per step | calls per step |",
+                "|---|---|---|"]
+        out += [f"| `{k}` | {v(r['us_per_step'])} | {v(r['calls_per_step'])} |"
+                for k, r in w["callbacks"].items() if r["calls_per_step"] >= 0.01]
+        out.append("")
+    return out
 
 
 def profile_md(doc: dict, top: int = 8) -> list[str]:

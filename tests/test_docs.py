@@ -58,14 +58,15 @@ def test_readme_is_a_users_document(in_repo):
 def test_performance_md_is_a_table_per_bench_json(in_repo):
     assert docs.PERFORMANCE_MD.read_text() == docs.performance_md()
     benches = [p for p in sorted(docs.BENCHES.glob("*.json"))
-               if p not in (docs.PROFILE, docs.AB_STEP, docs.CALL_COST)]
+               if p not in (docs.PROFILE, docs.AB_STEP, docs.CALL_COST, docs.CALL_TIMES)]
     assert benches, "docs/bench/ holds at least one bench.json"
     text = docs.PERFORMANCE_MD.read_text()
     for path in benches:
         assert f"## {path.stem}" in text
     assert "pipeline.python_us_per_step" in text
     for path, title in ((docs.AB_STEP, "## What the last change saved, paired"),
-                        (docs.CALL_COST, "## What a call into Python costs")):
+                        (docs.CALL_COST, "## What a call into Python costs"),
+                        (docs.CALL_TIMES, "## What each call into Python takes, in the step")):
         assert (title in text) == path.exists(), title
     if docs.PROFILE.exists():
         assert "## Where a step goes, by phase" in text
