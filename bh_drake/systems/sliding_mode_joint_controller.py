@@ -139,14 +139,11 @@ class SlidingModeJointController(LeafSystem):
             "generalized_force", n, self._calc_force,
             prerequisites_of_calc={self.all_input_ports_ticket(),
                                    self.xd_ticket()})
-
-        # a_cmd alone, for Drake's InverseDynamics (C++) to turn into tau in
-        # joint coordinates (registry: the servo); the same bits as
-        # generalized_force, which does that here.
+        # a_cmd alone, for Drake's InverseDynamics (C++) to turn into tau in joint
+        # coordinates (InverseDynamicsServo): generalized_force's bits.
         self.DeclareVectorOutputPort(
             "commanded_acceleration", n, self._calc_acceleration,
             prerequisites_of_calc={self.all_input_ports_ticket(), self.xd_ticket()})
-
         self.DeclareVectorOutputPort(
             "robust_gain", n,
             lambda context, out: out.SetFromVector(
