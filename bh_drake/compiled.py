@@ -10,18 +10,17 @@ from . import grasp_analysis as ga
 from . import kinematics as kin
 from . import object_kinematics as ok
 from .afim_law import ROWS, afim_update
-from .contact_summary import contact_summary, hydroelastic_rows, summarize_contacts
+from .contact_summary import contact_summary
 from .joint_law import LAW_CODES, commanded_acceleration, integral_update
-from .object_law import integral_step, law_parameters, object_errors, object_law
+from .object_law import integral_step, law_parameters, object_law
 
 # Every compiled function a simulation calls from Python (the ones they call
 # are compiled with them).
 KERNELS = (kin._tip_kinematics, kin._tip_rates_along, kin._grasp_matrix, kin._hand_ik,
            kin._finger_ik, kin.tip_targets, kin.joint_reference,
            ga._contact_jacobian, ga._distal_angular_jacobians, ok._rotation_log,
-           ok._rotation_exp, ok._quaternion_to_rotation, hydroelastic_rows, summarize_contacts,
-           contact_summary, commanded_acceleration, integral_update, object_errors, object_law,
-           integral_step, afim_update)
+           ok._rotation_exp, ok._quaternion_to_rotation, contact_summary, commanded_acceleration,
+           integral_update, object_law, integral_step, afim_update)
 
 
 def _read_only(a):
@@ -50,7 +49,6 @@ def _object_law(p_tips):
     for super_twisting in (False, True):
         params = law_parameters(0.1, 10.0, 20.0, np.ones(6), np.eye(6), np.eye(3),
                                 1e-4 * np.eye(3), super_twisting)
-        object_errors(obj, np.zeros(18), x, 10.0)
         integral_step(obj, np.zeros(18), x.copy(), 10.0, np.ones(6), np.eye(6), 1e-3)
         # The output reads the state (read-only), the update a copy of it.
         for state in (x, _read_only(x)):
@@ -72,10 +70,7 @@ def warm_up() -> float:
     ga.distal_angular_jacobians(q)
     ok.rotation_log(ok.rotation_exp(np.array([0.1, 0.2, 0.3])))
     ok.quaternion_to_rotation(np.array([1.0, 0.0, 0.0, 0.0]))
-    hydroelastic_rows(np.ones(2), np.ones((2, 6)), np.ones((2, 3)))
     for shape in (0, 1, 2):
-        summarize_contacts(np.array([0, 1, 2, -1]), np.ones((4, 12)),
-                           np.array([1.0, 0.0, 0.0, 0.0]), np.zeros(3), shape, np.full(3, 0.02))
         contact_summary(np.array([0, 1, 2, -1]), np.ones(2), np.ones((2, 6)), np.ones((2, 3)),
                         np.ones((2, 12)), np.r_[1.0, np.zeros(12)], shape, np.full(3, 0.02))
     kin.grasp_matrix(p, np.zeros(3))

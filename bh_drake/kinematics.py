@@ -273,8 +273,10 @@ def tip_targets(x_r, p_touch, normals, lo, hi):
     for i in range(3):
         x = x_r[i]
         gate[i] = 1.0 if (x > lo and x < hi) else 0.0
-        x = max(x, lo) if not math.isnan(x) else x
-        x = min(x, hi) if not math.isnan(x) else x
+        if x < lo:          # a NaN passes unclamped, as through np.minimum/maximum
+            x = lo
+        if x > hi:
+            x = hi
         for j in range(3):
             P[i, j] = p_touch[i, j] + x * normals[i, j]
     return P, gate
