@@ -54,12 +54,25 @@ def finish(proc, out: Path) -> dict:
 
 
 class Listener:
+    """Each command's and status's arrival (wall s), and the driver's clock: its
+    statuses come every 1 / status_rate s of simulated time stamped with the
+    wall clock, so the count since the first echoing a command is its time."""
+
     def __init__(self, cfg):
         self.lc, self.commands, self.status, self.running = lcm.LCM(URL), [], [], True
+        self.rate, self.commanded_statuses = cfg.lcm.status_rate, 0
         self.lc.subscribe(cfg.lcm.command_channel, lambda c, d: self.commands.append(time.time()))
-        self.lc.subscribe(cfg.lcm.status_channel, lambda c, d: self.status.append(
-            (time.time(), all(m == 0 for m in bh8_status.decode(d).motor_mode))))
+        self.lc.subscribe(cfg.lcm.status_channel, self.on_status)
         threading.Thread(target=self.spin, daemon=True).start()
+
+    def on_status(self, channel, data):
+        msg = bh8_status.decode(data)
+        self.status.append((time.time(), all(m == 0 for m in msg.motor_mode)))
+        self.commanded_statuses += msg.command_count > 0
+
+    def driver_s(self):
+        """The driver's simulated s since its first command."""
+        return max(self.commanded_statuses - 1, 0) / self.rate
 
     def spin(self):
         while self.running:
@@ -87,10 +100,14 @@ def run(out: Path, preset: str, experiment: str, kill_after=None, sets=()) -> di
     listener = Listener(cfg)
     d = driver(out / f"{experiment}_driver", preset,
                "grasp" if experiment == "grasp" else "free", sets)
+    # Killed on the driver's clock (a driver behind the wall clock withdraws the support
+    # later), the controller outliving the kill on a driver at half real time or more.
+    longer = ["--set", f"grasp.unsupported_time={2 * kill_after:g}"] if kill_after else []
     ctl = start([experiment, "--config", preset, "--lcm", URL, "--out",
-                 str(out / experiment), "--quiet", *sets], out / f"{experiment}.txt")
+                 str(out / experiment), "--quiet", *sets, *longer], out / f"{experiment}.txt")
     if kill_after is not None:
-        while not listener.commands or time.time() < listener.commands[0] + kill_after:
+        while listener.driver_s() < kill_after:
+            assert ctl.poll() is None, (out / f"{experiment}.txt").read_text()
             time.sleep(0.01)
         ctl.kill()
     ctl.wait(timeout=120)

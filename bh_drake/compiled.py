@@ -23,7 +23,7 @@ KERNELS = (kin._tip_kinematics, kin._tip_rates_along, kin._grasp_matrix, kin._ha
            integral_update, object_law, integral_step, afim_update)
 
 
-def _read_only(a):
+def read_only(a):
     """A read-only copy: a discrete state's get_value() is read-only, and numba
     compiles a kernel apart for each array type it meets."""
     a = np.array(a, float)
@@ -34,7 +34,7 @@ def _read_only(a):
 def _joint_laws():
     P, x = np.eye(kin.NUM_JOINTS), np.zeros(2 * kin.NUM_JOINTS)
     # The integral and the gain are the controller's discrete state (read-only).
-    z, gain = _read_only(np.zeros(kin.NUM_JOINTS)), _read_only(np.ones(kin.NUM_JOINTS))
+    z, gain = read_only(np.zeros(kin.NUM_JOINTS)), read_only(np.ones(kin.NUM_JOINTS))
     for code in LAW_CODES.values():
         commanded_acceleration(code, P, x, x, np.zeros(kin.NUM_JOINTS), z, gain, np.ones(4))
         integral_update(code, P, x, x, z, gain, np.ones(7))
@@ -50,9 +50,8 @@ def _object_law(p_tips):
         params = law_parameters(0.1, 10.0, 20.0, np.ones(6), np.eye(6), np.eye(3),
                                 1e-4 * np.eye(3), super_twisting)
         integral_step(obj, np.zeros(18), x.copy(), 10.0, np.ones(6), np.eye(6), 1e-3)
-        # The output reads the state (read-only), the update a copy of it.
-        for state in (x, _read_only(x)):
-            object_law(obj, np.zeros(18), state, np.zeros(16), contacts, np.ones(3), params)
+        # The output and the update (at activation) read the state read-only.
+        object_law(obj, np.zeros(18), read_only(x), np.zeros(16), contacts, np.ones(3), params)
 
 
 def warm_up() -> float:
@@ -77,6 +76,6 @@ def warm_up() -> float:
     _joint_laws()
     _object_law(p)
     # AFIM's state is its discrete state (read-only).
-    afim_update(_read_only(np.zeros(3 * ROWS)), np.ones(3), np.ones(3), np.ones(3), np.ones(3),
+    afim_update(read_only(np.zeros(3 * ROWS)), np.ones(3), np.ones(3), np.ones(3), np.ones(3),
                 np.ones(12), 1e-3)
     return time.perf_counter() - start

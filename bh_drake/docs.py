@@ -27,6 +27,7 @@ import tempfile
 from pathlib import Path
 
 from . import config_doc, report
+from .docs_sweeps import SWEEPS_MD, sweep_blocks, write_sweep
 from .docs_tuning import TUNING_MD, load_tuning, tuned_cell, tuning_md, write_tuning
 from .hardware.report import hardware_blocks, write_loop_tune
 
@@ -40,6 +41,7 @@ PROFILE = BENCHES / "profile_step.json"   # benchmarks/profile_step.py's output
 AB_STEP = BENCHES / "ab_step.json"         # benchmarks/ab_step.py's output
 CALL_COST = BENCHES / "callback_cost.json"  # benchmarks/callback_cost.py's output
 CALL_TIMES = BENCHES / "callback_times.json"  # benchmarks/callback_times.py's output
+FRICTION = BENCHES / "friction_regimes.json"  # benchmarks/friction_regimes.py's output
 # The run's figures the README shows (experiment folder, file).
 FIGURES = (("joints", "fig3_joint_q2_sp1.png"), ("joints", "fig4_joint_q3_sp2.png"),
            ("joints", "fig5_f3_torque_smc_vs_hosm.png"),
@@ -279,7 +281,8 @@ def performance_md(bench_dir: Path = BENCHES) -> str:
            "(`bench.advance_paired`), so a slow spell falls on both; `benchmarks/ab_step.py` "
            "pairs two versions of the code the same way.", ""]
     for path in sorted(Path(bench_dir).glob("*.json")):
-        if path.name in (PROFILE.name, AB_STEP.name, CALL_COST.name, CALL_TIMES.name):
+        if path.name in (PROFILE.name, AB_STEP.name, CALL_COST.name, CALL_TIMES.name,
+                         FRICTION.name):
             continue
         doc = json.loads(path.read_text())
         m = doc.get("machine", {})
@@ -291,7 +294,7 @@ def performance_md(bench_dir: Path = BENCHES) -> str:
                 for label, key, unit in BENCH_ROWS if _at(doc, key) is not None]
         out.append("")
     for name, md in ((AB_STEP.name, ab_md), (CALL_COST.name, call_cost_md),
-                     (CALL_TIMES.name, call_times_md)):
+                     (CALL_TIMES.name, call_times_md), (FRICTION.name, friction_md)):
         if (Path(bench_dir) / name).exists():
             out += md(json.loads((Path(bench_dir) / name).read_text()))
     profile = Path(bench_dir) / PROFILE.name
@@ -355,6 +358,49 @@ def call_times_md(doc: dict) -> list[str]:
     return out
 
 
+def _band(b: dict) -> str:
+    lo, hi = b["slip_mm_s"]
+    return f"{v(lo)} to {v(hi)}" if hi is not None else f"{v(lo)} and more"
+
+
+def friction_md(doc: dict) -> list[str]:
+    """How much of its friction cone a sliding fingertip uses on each contact
+    model (benchmarks/friction_regimes.py), and what that does to ``slipped``."""
+    d, f = doc["presets"]["default"], doc["presets"]["fast"]
+    ran = [s for s in d["samples"] if "error" not in s]
+    at_cone = {p: sum(1 for s in doc["presets"][p]["samples"]
+                      if "error" not in s and s["max_use"] >= 0.999) for p in ("default", "fast")}
+    slips = [s["max_slip_mm_s"] for s in ran]
+    out = ["## Friction while a fingertip slides: why the fast preset's verdicts differ", "",
+           f"`python benchmarks/friction_regimes.py OUT {doc['samples_drawn']} {doc['shape']}`: "
+           f"AFIM's grasp of the {doc['shape']}es among the first {doc['samples_drawn']} draws "
+           f"of `{doc['spec']}` ({len(ran)} grasped, {len(d['samples']) - len(ran)} refused by "
+           f"the planner), sampled every {v(doc['every_s'] * 1e3)} ms over the first "
+           f"{v(doc['window_s'])} s of force control; per finger in contact (F_n > "
+           f"{v(doc['in_contact_n'])} N), its friction use |f_t| / (mu F_n), as the metrics take "
+           "it from the contact sensor, against its slip speed (the distal link's tangential "
+           "velocity against the object at the sensor's contact point).", "",
+           "| slip speed (mm/s) | default: rows | median use | 90th percentile | "
+           "fast: rows | median use | 90th percentile |", "|---|---|---|---|---|---|---|"]
+    out += [f"| {_band(a)} | {a['rows']} | {v(a['median_use'])} | {v(a['p90_use'])} | "
+            f"{b['rows']} | {v(b['median_use'])} | {v(b['p90_use'])} |"
+            for a, b in zip(d["bands"], f["bands"])]
+    return out + [
+        "", f"Every one of these grasps slides while its force rises (the default's fastest "
+        f"slip {v(min(slips))} to {v(max(slips))} mm/s a grasp). Sliding at 1 to 3 mm/s, a point "
+        f"contact (the fast preset) sits on its friction cone (median use "
+        f"{v(f['bands'][2]['median_use'])}); a hydroelastic patch (the default) sliding as fast "
+        f"uses {v(d['bands'][2]['median_use'])} of it: its friction grows with the slip speed "
+        "over millimetres a second (the discrete solver's regularization, which this does not "
+        "tell apart from the patch's own). A grasp reached the cone (use >= 0.999) in "
+        f"{at_cone['fast']} of {len(ran)} on the fast preset and {at_cone['default']} of "
+        f"{len(ran)} on the default. So the success criterion `slipped` (mu F_n - |f_t| < 0 "
+        "over the hold) reads the contact model's friction as much as the grasp: the boxes "
+        "among `fast.success_agreement`'s AFIM disagreements fail on it on the fast preset "
+        "alone. A criterion on the slip itself (its speed or distance at the contact) would "
+        "read both models alike; `grasp_robustness`'s verdicts would move with it.", ""]
+
+
 def profile_md(doc: dict, top: int = 8) -> list[str]:
     """The per-phase profile (benchmarks/profile_step.py): each window's time per
     step against its torque-replay floor, and its top entries by own time."""
@@ -379,12 +425,14 @@ def profile_md(doc: dict, top: int = 8) -> list[str]:
 
 def rendered(results: dict) -> dict:
     """{path: the text it must have}: README.md, docs/config.md,
-    docs/performance.md, docs/tuning.md and docs/hardware.md's generated blocks."""
+    docs/performance.md, docs/tuning.md, and docs/hardware.md's and
+    docs/sweeps.md's generated blocks."""
     tuning = load_tuning()
     return {README: apply_blocks(README.read_text(), blocks(results, tuning)),
             CONFIG_MD: config_doc.markdown(), PERFORMANCE_MD: performance_md(),
             TUNING_MD: tuning_md(tuning),
-            HARDWARE_MD: apply_blocks(HARDWARE_MD.read_text(), hardware_blocks())}
+            HARDWARE_MD: apply_blocks(HARDWARE_MD.read_text(), hardware_blocks()),
+            SWEEPS_MD: apply_blocks(SWEEPS_MD.read_text(), sweep_blocks())}
 
 
 def results_text(results: dict) -> str:
@@ -422,7 +470,18 @@ def main(argv=None) -> int:
     lt = sub.add_parser("loop-tune", help="docs/hardware/loop_tune.json from the tune folders "
                         "of sweeps/tune/loop_*.yaml")
     lt.add_argument("dirs", type=Path, nargs="+", metavar="DIR")
+    sw = sub.add_parser("sweep", help="docs/sweeps/NAME.json from a finished sweep's folder")
+    sw.add_argument("dir", type=Path)
+    sw.add_argument("name", help="the spec's name, sweeps/NAME.yaml")
+    sw.add_argument("--first", type=int, metavar="K",
+                    help="only DIR's first K samples (a longer sweep stopped part way)")
     args = p.parse_args(argv)
+    if args.command == "sweep":
+        try:
+            print(f"wrote {write_sweep(args.dir, args.name, first=args.first)}")
+        except ValueError as e:
+            p.error(str(e))
+        return 0
     if args.command == "collect":
         return _collect(args.run_dir, args.check)
     if args.command == "tuning":

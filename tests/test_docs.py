@@ -58,7 +58,8 @@ def test_readme_is_a_users_document(in_repo):
 def test_performance_md_is_a_table_per_bench_json(in_repo):
     assert docs.PERFORMANCE_MD.read_text() == docs.performance_md()
     benches = [p for p in sorted(docs.BENCHES.glob("*.json"))
-               if p not in (docs.PROFILE, docs.AB_STEP, docs.CALL_COST, docs.CALL_TIMES)]
+               if p not in (docs.PROFILE, docs.AB_STEP, docs.CALL_COST, docs.CALL_TIMES,
+                            docs.FRICTION)]
     assert benches, "docs/bench/ holds at least one bench.json"
     text = docs.PERFORMANCE_MD.read_text()
     for path in benches:
@@ -66,7 +67,33 @@ def test_performance_md_is_a_table_per_bench_json(in_repo):
     assert "pipeline.python_us_per_step" in text
     for path, title in ((docs.AB_STEP, "## What the last change saved, paired"),
                         (docs.CALL_COST, "## What a call into Python costs"),
-                        (docs.CALL_TIMES, "## What each call into Python takes, in the step")):
+                        (docs.CALL_TIMES, "## What each call into Python takes, in the step"),
+                        (docs.FRICTION, "## Friction while a fingertip slides")):
         assert (title in text) == path.exists(), title
     if docs.PROFILE.exists():
         assert "## Where a step goes, by phase" in text
+
+
+def _friction_doc(uses_default, uses_fast):
+    """A friction_regimes.json of two grasped samples and one refused."""
+    def preset(uses):
+        bands = [{"slip_mm_s": [lo, hi], "rows": 5, "median_use": u, "p90_use": u}
+                 for (lo, hi), u in zip(((0.0, 0.2), (0.2, 1.0), (1.0, 3.0), (3.0, None)),
+                                        uses)]
+        return {"bands": bands, "samples": [
+            {"sample_id": 1, "max_slip_mm_s": 2.5, "max_use": uses[2], "min_margin_n": 0.1},
+            {"sample_id": 2, "max_slip_mm_s": 4.5, "max_use": uses[3], "min_margin_n": 0.1},
+            {"sample_id": 3, "error": "invalid config: refused"}]}
+    return {"spec": "sweeps/grasp_robustness.yaml", "shape": "box", "samples_drawn": 8,
+            "window_s": 0.6, "every_s": 0.01, "in_contact_n": 0.5,
+            "presets": {"default": preset(uses_default), "fast": preset(uses_fast)}}
+
+
+def test_friction_md_counts_the_grasps_that_reached_the_cone():
+    doc = _friction_doc((0.1, 0.3, 0.57, 0.999), (0.2, 0.96, 1.0, 1.0))
+    text = "\n".join(docs.friction_md(doc))
+    assert "(2 grasped, 1 refused by the planner)" in text
+    assert "| 1 to 3 | 5 | 0.57 | 0.57 | 5 | 1 | 1 |" in text
+    assert "uses 0.57 of it" in text
+    assert "in 2 of 2 on the fast preset and 1 of 2 on the default" in text
+    assert "fastest slip 2.5 to 4.5 mm/s" in text

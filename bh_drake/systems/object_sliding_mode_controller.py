@@ -3,6 +3,7 @@ import numpy as np
 from pydrake.multibody.tree import MultibodyForces
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from ..compiled import read_only
 from ..object_kinematics import quaternion_to_rotation
 from ..object_law import integral_step, law_parameters, object_law
 
@@ -143,7 +144,9 @@ class ObjectSlidingModeController(LeafSystem):
             obj = self._obj.Eval(context)
             x[0], x[1:4], x[27] = 1.0, obj[4:7], context.get_time()
             x[4:13] = quaternion_to_rotation(obj[:4]).ravel()
-            x[19:27] = self._prev.Eval(context) - self._law_torque(context, x)
+            # The law read-only, as the output reads the state: numba compiles a
+            # kernel apart for each array type (bh_drake.compiled).
+            x[19:27] = self._prev.Eval(context) - self._law_torque(context, read_only(x))
         elif self._law == "super_twisting":
             x[13:19] = integral_step(self._obj.Eval(context), self._des.Eval(context), x,
                                      self._lam, self._alpha, self._P, self._dt)

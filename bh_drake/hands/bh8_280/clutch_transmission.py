@@ -50,6 +50,8 @@ class Bh8Transmission(LeafSystem):
         super().__init__()
         self._tau_b, self._v_stall = float(breakaway_torque), float(stall_speed)
         self._t_stall, self._idle, self._dt = float(stall_time), float(idle_torque), time_step
+        # A zero stall time breaks a clutch on the first step it pushes: never skipped.
+        self._skippable = self._t_stall > 1e-12
         self._u = self.DeclareVectorInputPort("motor_torque", bh8.NUM_MOTORS)
         self._x = self.DeclareVectorInputPort("hand_state", 16)
         # [engaged (3), stalled time (3, s), latched proximal (3), latched distal (3)]
@@ -86,19 +88,35 @@ class Bh8Transmission(LeafSystem):
     def get_output_port_motor_idle(self):
         return self.get_output_port(2)
 
+    def engaged_and_idle(self, context) -> tuple:
+        """(engaged (3, bool), idle (4, bool)): the clutch_engaged and motor_idle
+        ports' values > 0.5, worked out here rather than through the ports (the
+        driver's TransmissionSync reads them after every step)."""
+        return self._engaged(context) > 0.5, np.abs(self._u.Eval(context)) < self._idle
+
     def _s(self, context) -> np.ndarray:
         return context.get_discrete_state(self._state).get_value()
 
     def _engaged(self, context) -> np.ndarray:
         return self._s(context)[:3]
 
+    def _unchanged(self, s: list, u: list) -> bool:
+        """Every clutch engaged, no stall time counted and no motor pushing
+        past breakaway: the update would leave the state as it is (most
+        steps; a real-time driver makes this call every step)."""
+        return (s[0] > 0.5 and s[1] > 0.5 and s[2] > 0.5 and s[3] == s[4] == s[5] == 0.0
+                and not (u[1] > self._tau_b or u[2] > self._tau_b or u[3] > self._tau_b)
+                and self._skippable)
+
     def _calc_torque(self, context, output: BasicVector):
         u = self._u.Eval(context)
         output.SetFromVector(bh8.joint_torques(u, self._engaged(context) > 0.5))
 
     def _update(self, context, discrete_state):
-        s = self._s(context).copy()
-        u, x = self._u.Eval(context).tolist(), self._x.Eval(context).tolist()
+        s, u = self._s(context), self._u.Eval(context).tolist()
+        if self._unchanged(s[:6].tolist(), u):
+            return      # discrete_state holds the state as it is (Drake copies it in)
+        s, x = s.copy(), self._x.Eval(context).tolist()
         for k, (p, d) in enumerate(bh8.FLEX_JOINTS):
             if s[k] > 0.5:
                 pushing = u[k + 1] > self._tau_b and abs(x[8 + p]) < self._v_stall

@@ -146,6 +146,12 @@ class TransmissionSync:
       switched off while its joints are locked (nothing moves them).
     - A broken clutch locks its proximal joint where it stopped (the worm) and
       switches its distal coupler off; the distal is driven alone.
+
+    It runs after every step of a real-time driver, so it does nothing when the
+    clutch state is the one it last applied to the same plant context: only it
+    changes the locks and the couplers' status (nothing in bh_drake copies a
+    context's parameters in place; a clone is a new context). It holds the last
+    root context it saw, so that identity is not a freed one's reused.
     """
 
     def __init__(self, plant, transmission, hand):
@@ -155,15 +161,22 @@ class TransmissionSync:
         self._joints = [x for x in j if x.num_velocities() == 1]
         self._coupler_ids = (self._couplers.spread, *self._couplers.distal)
         self._targets = {}
+        self._root = self._contexts = self._applied = None
 
     def __call__(self, root_context) -> None:
-        pc = self._plant.GetMyContextFromRoot(root_context)
-        tc = self._tx.GetMyContextFromRoot(root_context)
-        key = ((self._tx.get_output_port_clutch_engaged().Eval(tc) > 0.5).tobytes(),
-               (self._tx.get_output_port_motor_idle().Eval(tc) > 0.5).tobytes())
+        if root_context is not self._root:
+            self._root, self._applied = root_context, None
+            self._contexts = (self._plant.GetMyContextFromRoot(root_context),
+                              self._tx.GetMyContextFromRoot(root_context))
+        pc, tc = self._contexts
+        engaged, idle = self._tx.engaged_and_idle(tc)
+        key = (engaged.tobytes(), idle.tobytes())
+        if key == self._applied:
+            return
         if key not in self._targets:      # 2^7 keys at most, each worked out once
             self._targets[key] = _sync_targets(np.frombuffer(key[0], bool),
                                                np.frombuffer(key[1], bool))
+        self._applied = key
         locked, active = self._targets[key]
         for cid, on in zip(self._coupler_ids, active):
             self._set(pc, cid, on)
