@@ -20,13 +20,10 @@ $(STAMP): pyproject.toml constraints.txt
 run: setup
 	$(PY) -m bh_drake run --out out
 
-# The real-time tests (two processes over LCM, each keeping real time) run alone, and
-# first: so that no other test shares their cores, and not right after a dozen minutes
-# of both cores loaded (there, their driver lost about a second of real time in 2 of 3
-# runs here; alone, never).
+# No test depends on the host's speed (the hardware path's claims run in lockstep,
+# tests/test_lockstep.py), so the whole suite shares both cores.
 test: setup
-	$(PY) -m pytest -q -m realtime
-	$(PY) -m pytest -q -n 2 --dist loadscope -m "not realtime"
+	$(PY) -m pytest -q -n 2 --dist loadscope
 
 bench: setup
 	$(PY) -m bh_drake bench --out out/bench

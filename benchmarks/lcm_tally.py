@@ -5,8 +5,8 @@ as two processes (benchmarks/lcm_loop.py's runs), repeated.
 
 For each F_d (N, default 1.2 and 1.8: the bh8_280_lcm preset's and the bh8_280
 preset's), RUNS times (default 8): a grasp run to its end and a grasp whose
-controller is killed once the support is gone. Each run's outcome is judged as
-tests/test_hardware_processes.py judges it: AFIM within 5% of F_d with the box
+controller is killed once the support is gone. Each run's outcome is judged by
+the claims tests/test_lockstep.py asserts in lockstep: AFIM within 5% of F_d with the box
 moved < 5 mm, and the box moved < 2 mm from the last command to the end of the
 killed run and ended < 5 mm from where the grasp holds it. Beside them: the
 largest flexion torque commanded (against the clutch's breakaway torque), the

@@ -220,7 +220,11 @@ def test_loop_and_round_trip_metrics():
     late = loop_metrics([(k / 300, k / 300 + (0.01 if k > 100 else 0)) for k in range(200)],
                         1 / 300)
     assert late["deadline_misses"] == 99
-    rt = round_trip_metrics([(10.004, 10_000_000), (10.006, 10_000_000), (10.0133, 10_010_000)])
+    # Commands stamped with the controller's time (us), sent at wall 100 + t; the
+    # second status echoing a command, and one echoing an unknown stamp, are ignored.
+    sent = {0: 100.0, 10_000: 100.01}.get
+    rt = round_trip_metrics([(100.004, 0), (100.006, 0), (100.0133, 10_000), (100.02, 5)],
+                            sent)
     assert rt["round_trips"] == 2
     assert rt["round_trip_p50_ms"] == pytest.approx(3.65, abs=1e-6)
 

@@ -10,6 +10,7 @@ import time
 
 import pandas as pd
 import pytest
+from pydrake.systems.analysis import Simulator
 from sweep_util import (
     ROOT,
     SHORT_BASE,
@@ -64,15 +65,16 @@ def _tune(tmp_path, spec, name="out", *extra):
     ({"sampler": "cmaes"}, "tune sampler: 'cmaes' (allowed: tpe, gp, random)"),
     ({"controller": "nope"}, "tune controller: 'nope'"),
 ])
-def test_a_bad_spec_exits_2_with_one_line_before_anything_runs(tmp_path, capsys, change,
-                                                                needle):
-    start = time.perf_counter()
+def test_a_bad_spec_exits_2_with_one_line_before_anything_runs(tmp_path, capsys, monkeypatch,
+                                                                change, needle):
+    def simulated(*_):
+        raise AssertionError("a refused spec simulated")
+    monkeypatch.setattr(Simulator, "AdvanceTo", simulated)     # refused, not simulated
     code, out = _tune(tmp_path, _spec(**change))
     err = capsys.readouterr().err
     assert code == 2
     assert len(err.strip().splitlines()) == 1 and needle in err, err
     assert not out.exists()                      # nothing was written, nothing ran
-    assert time.perf_counter() - start < 20      # refused, not simulated
 
 
 def test_a_trial_the_config_refuses_is_a_failed_trial_with_its_message(tmp_path):

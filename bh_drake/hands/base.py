@@ -39,6 +39,13 @@ EFFORT_SHARE = 0.8
 EXPERIMENTS = ("joints", "grasp", "manipulate")
 
 
+def utime_of(t: float) -> int:
+    """A hand's LCM message stamp (utime, us) for the context time ``t`` (s),
+    as Drake's drivers stamp theirs: rounded, so the ticks k / rate of a loop
+    map to distinct, increasing stamps."""
+    return int(round(t * 1e6))
+
+
 @dataclass(frozen=True)
 class ActuatorMap:
     """Actuator coordinates w of a hand whose actuators are not its joints:

@@ -18,6 +18,7 @@ from ..load import load_config
 from .control import run_grasp_lcm, run_joints_lcm
 from .driver_sim import WORLDS, run_driver_sim
 from .interface import hand_lcm
+from .lockstep import is_lockstep
 from .network import DEFAULT_URL, check_url
 from .study import run_study
 
@@ -46,12 +47,17 @@ def add_lcm_flags(parser, driver: bool = False) -> None:
     """--lcm, --allow-network and --rate on ``parser`` (a run over LCM)."""
     parser.add_argument("--lcm", metavar="URL", default=DEFAULT_URL if driver else None,
                         help="run against the hand over LCM at URL (udpm://GROUP:PORT?ttl=0)"
-                        + (f"; default {DEFAULT_URL}" if driver else ""))
+                        + (f"; default {DEFAULT_URL}" if driver else
+                           "; memq://: in lockstep with a driver in this process"))
     parser.add_argument("--allow-network", action="store_true",
                         help="allow a URL with ttl > 0 (its messages leave the host)")
     parser.add_argument("--rate", type=_positive, metavar="HZ",
                         help=("the status rate (lcm.status_rate, default 300)" if driver
                               else "the control loop's rate (lcm.control_rate, default 300)"))
+    if not driver:
+        parser.add_argument("--stop-at", type=_positive, metavar="S",
+                            help="with --lcm memq://: the controller stops at S s of "
+                                 "simulated time, as if killed; the driver runs on 0.5 s")
 
 
 def add_hardware_commands(sub) -> None:
@@ -92,6 +98,8 @@ def lcm_config(args, rate_key: str):
     """The checked config of a run over LCM: the URL first (no socket is
     opened for a refused one), then --rate as lcm.<rate_key>, then the hand."""
     check_url(args.lcm, args.allow_network)
+    if getattr(args, "stop_at", None) is not None and not is_lockstep(args.lcm):
+        raise ConfigError("--stop-at", args.stop_at, "only with --lcm memq:// (lockstep)")
     overrides = list(args.overrides)
     if args.rate is not None:
         overrides.append(f"lcm.{rate_key}={args.rate!r}")
@@ -107,6 +115,9 @@ def lcm_config(args, rate_key: str):
 def driver_main(args) -> int:
     try:
         check_out(args.out)
+        if is_lockstep(args.lcm):
+            raise ConfigError("--lcm", args.lcm, "udpm://GROUP:PORT?ttl=0 (memq:// runs the "
+                              "driver in the controller's process: grasp --lcm memq://)")
         cfg = lcm_config(args, "status_rate")
     except ConfigError as e:
         return _error(e)
@@ -131,7 +142,7 @@ def run_over_lcm(args) -> int:
     except ConfigError as e:
         return _error(e)
     run = run_grasp_lcm if args.command == "grasp" else run_joints_lcm
-    metrics = run(cfg, args.lcm, args.out)
+    metrics = run(cfg, args.lcm, args.out, stop_at=args.stop_at)
     print(json.dumps(metrics, indent=2))
     print(f"outputs in {args.out}")
     return 0

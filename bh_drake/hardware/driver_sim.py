@@ -75,22 +75,31 @@ def pedestal_schedule(cfg: Config, setup: GraspSetup):
     traj = quintic_rise(np.zeros(1), [-g.withdraw_depth], g.withdraw_time, start + 10.0, start)
     rate = traj.derivative(1)
 
-    def at(tau: float) -> np.ndarray:
+    def value(tau: float) -> np.ndarray:
         tau = min(max(tau, 0.0), traj.end_time())
         return np.array([traj.value(tau)[0, 0], rate.value(tau)[0, 0]])
+    # Constant before the rise and after it (the driver asks every step): those
+    # values once, from the trajectory itself.
+    raised, lowered, rise_end = value(0.0), value(traj.end_time()), start + g.withdraw_time
+
+    def at(tau: float) -> np.ndarray:
+        if tau <= start:
+            return raised.copy()
+        return lowered.copy() if tau >= rise_end else value(tau)
     return at
 
 
 class _Monitor:
-    """The simulator's monitor in real time: the lag behind the wall clock since
-    the last anchor, a stop on SIGTERM, and at each plant step (once) the
-    driver's after_step and the pedestal's schedule (nothing they read changes
-    between steps, and the plant reads the pedestal's input only at its steps)."""
+    """The driver simulator's monitor: at each plant step (once) the driver's
+    after_step and the pedestal's schedule (nothing they read changes between
+    steps, and the plant reads the pedestal's input only at its steps), a stop
+    on SIGTERM, and, ``paced`` (in real time), the lag behind the wall clock
+    since the last anchor (in lockstep the wall clock is never read)."""
 
-    def __init__(self, dd: DriverDiagram, cfg: Config):
+    def __init__(self, dd: DriverDiagram, cfg: Config, paced: bool = True):
         self.dd, self.schedule = dd, pedestal_schedule(cfg, dd.setup)
         self.dt = cfg.plant.time_step
-        self.lags, self.stop, self.pedestal = [], False, np.zeros(2)
+        self.lags, self.stop, self.pedestal = [] if paced else None, False, np.zeros(2)
         self._bookkeeping = dd.receiver.GetOutputPort("bookkeeping")
         self._pedestal_port = dd.station.system.GetInputPort("pedestal_desired_state") \
             if dd.station.has_pedestal() else None
@@ -108,7 +117,8 @@ class _Monitor:
         # Called after every step, each in the real-time budget: what it reads is
         # kept across calls where it cannot change (ports, the first command's time).
         dd, t = self.dd, root.get_time()
-        self.lags.append((t, self.lag(t)))
+        if self.lags is not None:
+            self.lags.append((t, self.lag(t)))
         # Only a plant step changes what the rest reads or sets: the status
         # publishes between steps change nothing the plant sees until the next.
         step = round(t / self.dt)     # an AdvanceTo ending an ulp past a step: the same step
@@ -170,35 +180,59 @@ def real_time_while_commanded(trace, first: float, last: float | None) -> dict:
             "time_lost_commanded_s": float(trace[j, 2] - trace[i, 2])}
 
 
+@dataclass
+class DriverSim:
+    """The driver's diagram (build_driver) in its Simulator, the pedestal's
+    input fixed raised; ``monitor`` (_Monitor) runs the plant's steps' work."""
+    dd: DriverDiagram
+    simulator: object
+    monitor: _Monitor
+
+    def initialize(self) -> None:
+        """The kernels compiled (before any clock), then Simulator.Initialize:
+        the first status goes out (heard by whoever has subscribed by then)."""
+        warm_up()
+        self.simulator.Initialize()
+
+    def logs(self) -> dict:
+        context = self.simulator.get_context()
+        return {name: lg.FindLog(context) for name, lg in self.dd.loggers.items()}
+
+
+def start_driver(cfg: Config, lcm, world: str = "grasp", paced: bool = True) -> DriverSim:
+    """build_driver on ``lcm``, its Simulator and monitor (initialize() next)."""
+    dd = build_driver(cfg, lcm, world)
+    simulator = Simulator(dd.diagram)
+    monitor = _Monitor(dd, cfg, paced)
+    simulator.set_monitor(monitor)
+    context = simulator.get_mutable_context()
+    if dd.station.has_pedestal():
+        dd.station.system.GetInputPort("pedestal_desired_state").FixValue(
+            dd.station.system.GetMyContextFromRoot(context), np.zeros(2))
+    return DriverSim(dd, simulator, monitor)
+
+
 def run_driver_sim(cfg: Config, url: str, duration: float, out: Path,
                    world: str = "grasp") -> dict:
     """Runs the driver (``world``: build_driver's) for ``duration`` s (or
     until SIGTERM/SIGINT) in real time (advance_in_real_time), then writes
     DIR/driver_log.npz and DIR/driver_metrics.json; returns the metrics."""
-    lcm = DrakeLcm(url)
-    dd = build_driver(cfg, lcm, world)
-    simulator = Simulator(dd.diagram)
-    simulator.set_target_realtime_rate(1.0)
-    monitor = _Monitor(dd, cfg)
-    simulator.set_monitor(monitor)
+    ds = start_driver(cfg, DrakeLcm(url), world)
+    ds.initialize()
+    ds.simulator.set_target_realtime_rate(1.0)
     for sig in (signal.SIGTERM, signal.SIGINT):
-        signal.signal(sig, lambda *_: setattr(monitor, "stop", True))
-    context = simulator.get_mutable_context()
-    if dd.station.has_pedestal():
-        dd.station.system.GetInputPort("pedestal_desired_state").FixValue(
-            dd.station.system.GetMyContextFromRoot(context), np.zeros(2))
-    warm_up()                       # the contact summary's kernel, before the clock
-    simulator.Initialize()
+        signal.signal(sig, lambda *_: setattr(ds.monitor, "stop", True))
     print(f"driver-sim: {cfg.hand.model} on {url}, status at {cfg.lcm.status_rate:g} Hz on "
           f"{cfg.lcm.status_channel}, commands on {cfg.lcm.command_channel}", flush=True)
     start, cpu = time.perf_counter(), time.process_time()
-    trace = advance_in_real_time(simulator, monitor, duration)
+    trace = advance_in_real_time(ds.simulator, ds.monitor, duration)
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
-    logs = {name: lg.FindLog(context) for name, lg in dd.loggers.items()}
-    lags = np.asarray(monitor.lags).reshape(-1, 2)
-    metrics = driver_metrics(cfg, dd.setup, logs, lags[:, 1], context.get_time(), wall)
-    metrics.update(time_lost_s=float(trace[-1, 2]) if trace.size else 0.0,
-                   cpu_s_per_sim_s=cpu / max(context.get_time(), 1e-9),
+    logs, t_end = ds.logs(), ds.simulator.get_context().get_time()
+    lags = np.asarray(ds.monitor.lags).reshape(-1, 2)
+    metrics = driver_metrics(cfg, ds.dd.setup, logs, t_end)
+    metrics.update(real_time_metrics(lags[:, 1], t_end, wall),
+                   time_lost_s=float(trace[-1, 2]) if trace.size else 0.0,
+                   cpu_s_per_sim_s=cpu / max(t_end, 1e-9),
                    **real_time_while_commanded(trace, metrics["first_command_s"],
                                                metrics["last_command_s"]))
     metrics["network"] = network_record(url)       # its sockets, while they are open
@@ -206,17 +240,20 @@ def run_driver_sim(cfg: Config, url: str, duration: float, out: Path,
     return metrics
 
 
-def driver_metrics(cfg: Config, setup: GraspSetup, logs: dict, lags, t_end: float,
-                   wall: float) -> dict:
-    """The driver's run from its logs: real time, the commands' counts, the
-    watchdog's response and where the object ended (ground truth)."""
+def real_time_metrics(lags, t_end: float, wall: float) -> dict:
+    """A paced driver's pace: its real-time rate and its lag behind the wall
+    clock since the last re-anchoring (advance_in_real_time)."""
+    return {"wall_time_s": wall, "realtime_rate": t_end / wall if wall > 0 else float("nan"),
+            "lag_p99_ms": float(np.percentile(lags, 99) * 1e3) if lags.size else float("nan"),
+            "lag_max_ms": float(lags.max() * 1e3) if lags.size else float("nan")}
+
+
+def driver_metrics(cfg: Config, setup: GraspSetup, logs: dict, t_end: float) -> dict:
+    """The driver's run from its logs (simulated time only): the commands'
+    counts, the watchdog's response and where the object ended (ground truth)."""
     t = logs["bookkeeping"].sample_times()
     book, mode = logs["bookkeeping"].data().T, logs["motor_mode"].data().T
-    m = {"sim_time_s": t_end, "wall_time_s": wall,
-         "realtime_rate": t_end / wall if wall > 0 else float("nan"),
-         # behind the wall clock since the last re-anchoring (advance_in_real_time)
-         "lag_p99_ms": float(np.percentile(lags, 99) * 1e3) if lags.size else float("nan"),
-         "lag_max_ms": float(lags.max() * 1e3) if lags.size else float("nan"),
+    m = {"sim_time_s": t_end,
          "commands_applied": int(book[-1, 1]), "malformed_commands": int(book[-1, 2]),
          "watchdog_trips": int(book[-1, 3]),
          "first_command_s": float(book[-1, 4]),
@@ -241,12 +278,15 @@ def watchdog_response(t, count, mode) -> dict:
             "idle_after_s": float(t[k + idle[0]] - t[k]) if idle.size else None}
 
 
-def write_driver_outputs(out: Path, cfg: Config, logs: dict, metrics: dict, lags) -> None:
-    """DIR/driver_log.npz (every logged port, t, and ``lag``: (t s, wall lag
-    behind real time s) per step) and DIR/driver_metrics.json."""
+def write_driver_outputs(out: Path, cfg: Config, logs: dict, metrics: dict,
+                         lags=None) -> None:
+    """DIR/driver_log.npz (every logged port, t, and, paced, ``lag``: (t s,
+    wall lag behind real time s) per step) and DIR/driver_metrics.json."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    arrays = {"t": logs["hand_state"].sample_times(), "lag": lags}
+    arrays = {"t": logs["hand_state"].sample_times()}
+    if lags is not None:
+        arrays["lag"] = lags
     arrays.update({name: log.data().T for name, log in logs.items()})
     np.savez_compressed(out / "driver_log.npz", **arrays)
     (out / "driver_metrics.json").write_text(json.dumps(

@@ -2,7 +2,8 @@
 the period x delay map (``bh-drake loop-study``'s loop_study.json) and the two
 processes' figures and sockets (benchmarks/lcm_loop.py's lcm_loop.json) and the
 driver's step (benchmarks/bench_driver.py's driver_step.json) and the repeated
-runs by F_d (benchmarks/lcm_tally.py's lcm_tally.json)."""
+runs by F_d (benchmarks/lcm_tally.py's lcm_tally.json) and the lockstep run
+against cfg.loop (benchmarks/lockstep_vs_loop.py's lockstep_vs_loop.json)."""
 from __future__ import annotations
 
 import json
@@ -20,6 +21,7 @@ LOOP = HARDWARE / "lcm_loop.json"
 DRIVER_STEP = HARDWARE / "driver_step.json"
 TALLY = HARDWARE / "lcm_tally.json"
 LOOP_TUNE = HARDWARE / "loop_tune.json"
+LOCKSTEP = HARDWARE / "lockstep_vs_loop.json"
 
 
 def _cell(row: dict) -> str:
@@ -201,6 +203,24 @@ def driver_step_block(doc: dict, top: int = 6) -> str:
     return "\n".join(out)
 
 
+def lockstep_block(doc: dict) -> str:
+    """The grasp in lockstep against cfg.loop at the same period, per delay."""
+    ls = doc["lockstep"]
+    out = [f"Preset `{doc['preset']}`, {doc['law'].upper()}, period {v(doc['period_ms'])} ms. "
+           f"In lockstep: force error {v(100 * ls['force_ss_error_rel'])}% of F_d, round trip "
+           f"{v(ls['round_trip_p50_ms'])} ms of simulated time, the first command (stamped 0) "
+           f"applied at {v(1e3 * ls['first_command_applied_s'])} ms.", "",
+           "| cfg.loop delay (ms) | force error / F_d | largest q difference (rad) | largest v "
+           "difference (rad/s) | largest object position difference (mm) | first instant "
+           "that differs (ms) |", "|---|---|---|---|---|---|"]
+    for r in doc["rows"]:
+        first = "none" if r["first_differing_s"] is None else v(1e3 * r["first_differing_s"])
+        out.append(f"| {v(r['delay_ms'])} | {v(100 * r['force_ss_error_rel'])}% | "
+                   f"{v(r['max_q_diff_rad'])} | {v(r['max_v_diff_rad_s'])} | "
+                   f"{v(r['max_object_position_diff_mm'])} | {first} |")
+    return "\n".join(out)
+
+
 def hardware_blocks(root: Path = Path(".")) -> dict:
     """{block name: body} of docs/hardware.md, from the files that exist."""
     blocks = {}
@@ -213,6 +233,8 @@ def hardware_blocks(root: Path = Path(".")) -> dict:
         blocks["loop_tune"] = loop_tune_block(json.loads((root / LOOP_TUNE).read_text()))
     if (root / TALLY).exists():
         blocks["lcm_tally"] = tally_block(json.loads((root / TALLY).read_text()))
+    if (root / LOCKSTEP).exists():
+        blocks["lockstep_vs_loop"] = lockstep_block(json.loads((root / LOCKSTEP).read_text()))
     if (root / DRIVER_STEP).exists():
         blocks["driver_step"] = driver_step_block(json.loads((root / DRIVER_STEP).read_text()))
     return blocks

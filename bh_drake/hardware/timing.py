@@ -29,14 +29,20 @@ def loop_metrics(ticks, period: float) -> dict:
             "max_lag_ms": float(lag.max() * 1e3), "ticks": int(len(a))}
 
 
-def round_trip_metrics(receipts) -> dict:
-    """From (wall s at receipt, the command utime it echoes, us) per status
-    received: for each command echoed, the time from its stamp to the first
-    status that echoes it. round_trip_p50_ms, _p99_ms, _max_ms and how many."""
+def round_trip_metrics(receipts, sent_at) -> dict:
+    """From (time s at receipt, the command utime it echoes, us) per status
+    received and ``sent_at`` (utime -> the command's send time s, or None if
+    unknown): for each command echoed, the time from its sending to the first
+    status that echoes it. round_trip_p50_ms, _p99_ms, _max_ms and how many.
+    The two times are on one clock: the wall clock in real time, or simulated
+    time in lockstep."""
     first = {}
-    for wall, utime in receipts:
-        if utime > 0 and utime not in first:
-            first[utime] = wall - utime * 1e-6
+    for received, utime in receipts:
+        if utime in first:
+            continue
+        sent = sent_at(utime)
+        if sent is not None:
+            first[utime] = received - sent
     rt = np.array(list(first.values())) * 1e3
     if rt.size == 0:
         nan = float("nan")

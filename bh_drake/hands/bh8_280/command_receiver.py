@@ -33,6 +33,14 @@ def malformed(msg, max_torque: float) -> str:
     return ""
 
 
+def _none_yet(msg) -> bool:
+    """The LcmSubscriberSystem's message before any arrived, bh8_command()
+    (utime 0, every field 0): no command. (An all-idle command stamped 0 is
+    taken for it, and changes nothing: the motors start idle.)"""
+    return msg.utime == 0 and not any(msg.mode) and not any(
+        (*msg.motor_position_rad, *msg.motor_velocity_rad_per_s, *msg.motor_torque_nm))
+
+
 class Bh8CommandReceiver(LeafSystem):
     r"""The driver's side of bh8_command: what each motor applies.
 
@@ -49,8 +57,10 @@ class Bh8CommandReceiver(LeafSystem):
                      command (s, -1 before any)]
     @endsystem
 
-    Every ``time_step`` s a command whose utime is newer than the last seen is
-    checked (``malformed``): a malformed one is counted and ignored (the one in
+    Every ``time_step`` s a command whose utime differs from the last seen is
+    checked (``malformed``; utime is the controller's context time, so a
+    controller started anew, from t = 0, is heard, and the first command
+    stamped 0 too; the subscriber's empty message before any is none): a malformed one is counted and ignored (the one in
     effect stays), a well-formed one takes effect. With no command applied for
     ``watchdog_timeout`` s every motor goes idle (a trip counted). Per motor:
     idle 0 N m (the worm gear holds, transmission.TransmissionSync); torque the
@@ -67,7 +77,7 @@ class Bh8CommandReceiver(LeafSystem):
         self._cmd = self.DeclareAbstractInputPort("command", AbstractValue.Make(bh8_command()))
         self._x = self.DeclareVectorInputPort("hand_state", 16)
         initial = np.zeros(4 * _N + 7)
-        initial[[_T_LAST, _T_FIRST]] = -np.inf, -1.0
+        initial[[_T_LAST, _SEEN, _T_FIRST]] = -np.inf, -1.0, -1.0
         self._state = self.DeclareDiscreteState(initial)
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
         self.DeclareVectorOutputPort("motor_torque", _N, self._calc_torque,
@@ -106,10 +116,11 @@ class Bh8CommandReceiver(LeafSystem):
         s, t = self._s(context), context.get_time()
         msg = self._cmd.EvalAbstract(context).get_value()     # not a copy
         tripped = t - s[_T_LAST] >= self._timeout and (s[:_N] != bh8_command.MODE_IDLE).any()
-        if msg.utime <= s[_SEEN] and not tripped:
+        new = msg.utime != s[_SEEN] and not _none_yet(msg)
+        if not new and not tripped:
             return      # discrete_state holds the state as it is (Drake copies it in)
         s = s.copy()
-        if msg.utime > s[_SEEN]:
+        if new:
             s[_SEEN] = msg.utime
             if malformed(msg, self._max):
                 s[_BAD] += 1

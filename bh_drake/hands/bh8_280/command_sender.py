@@ -1,10 +1,9 @@
 """The controller's side of bh8_command: its torques -> the message."""
-import time
-
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
+from ..base import utime_of
 from . import transmission as bh8
 from .lcmtypes import bh8_command
 
@@ -22,7 +21,9 @@ class Bh8CommandSender(LeafSystem):
 
     u is clipped to ``max_torque`` (N m), as the simulated station clips its
     actuators (the driver refuses a torque beyond it as malformed). utime is
-    the host's wall clock (us), echoed by the driver's status.
+    the controller's context time (us, ``utime_of``), as Drake's iiwa and
+    Allegro senders stamp it: a run in lockstep is deterministic, and the
+    driver's status echoes it, so a loop can time its round trip.
     """
 
     def __init__(self, max_torque: float):
@@ -34,7 +35,7 @@ class Bh8CommandSender(LeafSystem):
 
     def _calc(self, context, output):
         msg = bh8_command()
-        msg.utime = int(time.time() * 1e6)
+        msg.utime = utime_of(context.get_time())
         msg.mode = [bh8_command.MODE_TORQUE] * bh8.NUM_MOTORS
         msg.motor_torque_nm = np.minimum(np.maximum(self._u.Eval(context), -self._max),
                                          self._max).tolist()

@@ -1,10 +1,9 @@
 """The BH8-280 driver's bh8_status, from the station's ports."""
-import time
-
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
+from ..base import utime_of
 from . import transmission as bh8
 from .lcmtypes import bh8_status
 
@@ -27,12 +26,13 @@ class Bh8StatusSender(LeafSystem):
     - normal_forces     (3, N), the fingertips' (the station's contact sensor)
     - bookkeeping       (5), Bh8CommandReceiver's
     output_ports:
-    - status            bh8_status (abstract), utime the wall clock (us)
+    - status            bh8_status (abstract), utime the driver's time (us)
     @endsystem
 
     Motor angles are w = P q (transmission.motor_projection). The status's
-    utime is the host's wall clock, as a driver of the real hand stamps it,
-    so a controller on the same host can time the round trip of its commands.
+    utime is the driver's context time (us), as Drake's drivers stamp theirs:
+    with last_command_utime, the controller's stamp of the command it
+    applies, it gives the loop's delay in simulated time.
     """
 
     def __init__(self):
@@ -43,18 +43,19 @@ class Bh8StatusSender(LeafSystem):
                                        self._calc)
 
     def _calc(self, context, output):
-        u = {name: port.Eval(context) for name, port in self._inputs}
-        x, book = u["hand_state"], u["bookkeeping"]
+        # Python floats and ints (tolist): what the message's encoder packs, made
+        # in one call per port (it runs at the status rate in a real-time driver).
+        x, torque, mode, engaged, angles, fn, book = (port.Eval(context)
+                                                      for _, port in self._inputs)
         msg = bh8_status()
-        msg.utime = int(time.time() * 1e6)
-        msg.joint_position_rad, msg.joint_velocity_rad_per_s = list(x[:8]), list(x[8:])
-        msg.motor_position_rad = list(self._P @ x[:8])
-        msg.motor_torque_nm = list(u["motor_torque"])
-        msg.motor_mode = [int(m) for m in u["motor_mode"]]
-        msg.clutch_engaged = [int(e > 0.5) for e in u["clutch_engaged"]]
-        msg.breakaway_angle_rad = list(u["breakaway_angles"])
-        msg.fingertip_normal_force_n = list(np.maximum(u["normal_forces"], 0.0))
-        msg.last_command_utime = int(book[0])
-        msg.command_count, msg.malformed_command_count, msg.watchdog_trip_count = \
-            (int(b) for b in book[1:4])
+        msg.utime = utime_of(context.get_time())
+        msg.joint_position_rad, msg.joint_velocity_rad_per_s = x[:8].tolist(), x[8:].tolist()
+        msg.motor_position_rad = (self._P @ x[:8]).tolist()
+        msg.motor_torque_nm = torque.tolist()
+        msg.motor_mode = mode.astype(int).tolist()
+        msg.clutch_engaged = (engaged > 0.5).astype(int).tolist()
+        msg.breakaway_angle_rad = angles.tolist()
+        msg.fingertip_normal_force_n = np.maximum(fn, 0.0).tolist()
+        msg.last_command_utime, msg.command_count, msg.malformed_command_count, \
+            msg.watchdog_trip_count = book[:4].astype(int).tolist()
         output.set_value(msg)
