@@ -2,8 +2,9 @@
 
     python benchmarks/friction_regimes.py [OUT_DIR] [SAMPLES] [SHAPE] [KEY=VALUE ...]
 
-The grasp metric ``slipped`` is min over the hold of mu F_n - |f_t| < 0: a
-contact force outside (or on) its friction cone. Whether a sliding contact
+The grasp metric ``left_friction_cone`` (a diagnostic, once the success
+criterion ``slipped``) is min over the hold of mu F_n - |f_t| < 0: a contact
+force outside (or on) its friction cone. Whether a sliding contact
 gets there depends on the contact model's friction, so this measures it: the
 first SAMPLES draws (default 60) of sweeps/grasp_robustness.yaml whose object
 is SHAPE (default box), AFIM's grasp on the default preset (hydroelastic) and

@@ -27,7 +27,7 @@ import tempfile
 from pathlib import Path
 
 from . import config_doc, report
-from .docs_sweeps import SWEEPS_MD, sweep_blocks, write_sweep
+from .docs_sweeps import SWEEPS_MD, load_sweeps, sweep_blocks, write_sweep
 from .docs_tuning import TUNING_MD, load_tuning, tuned_cell, tuning_md, write_tuning
 from .hardware.report import hardware_blocks, write_loop_tune
 
@@ -118,9 +118,12 @@ def _envelope_row(r: dict) -> str:
     n = sum(len(row) for row in env["hosm_meets_targets"])
     met = sum(bool(x) for row in env["hosm_meets_targets"] for x in row)
     text = ", ".join(f"{c} {v(x)}" for c, x in worst.items())
+    t = env["targets"]
     return (f"| HOSM tracks joints under model error and disturbance, over a range | the "
-            f"joint envelope ({n} points: mass_scale x disturbance frequency) | worst "
-            f"`final_error_rad`: {text} | HOSM meets its targets at {met} of {n} points |")
+            f"joint envelope ({n} points: mass_scale x disturbance frequency), the preset's "
+            f"gains | worst `final_error_rad`: {text} | HOSM within both targets "
+            f"(`final_error_rad` < {v(t['final_error_rad'])} rad and `torque_tv` at most "
+            f"{v(100 * t['tv_share_of_smc'])}% of SMC's) at {met} of {n} points |")
 
 
 def _gains_row(r: dict) -> str:
@@ -136,7 +139,8 @@ def _gains_row(r: dict) -> str:
     return (f"| HOSM does not chatter (Fig 5) | each law at its best robust-term gain within "
             f"a torque-TV budget of {v(r['gains']['tv_budget'])} N m/s | best "
             f"`final_error_rad`: {text} | {_holds(beats_smc('hosm_fixed'))} for super-twisting "
-            f"against SMC; for eq. 28 as printed (`hosm_qc`) it {qc} |")
+            f"(smaller error than SMC's within the budget); for eq. 28 as printed "
+            f"(`hosm_qc`) it {qc} |")
 
 
 def _holds(ok: bool) -> str:
@@ -151,64 +155,104 @@ def _with_tuned(row: str, cell: str) -> str:
     return f"{row} {cell} |" if row else ""
 
 
-def claims_block(r: dict, tuning: dict | None = None) -> str:
+def claims_block(r: dict, tuning: dict | None = None, sweeps: dict | None = None) -> str:
     """The claims table: each claim, what it is compared with, the numbers and
     a verdict computed from them; the last column each law of the comparison
-    at its tuned best (docs/tuning.json), held-out success with its interval."""
-    rows = _claim_rows(r)
+    tuned (docs/tuning.json), held-out success with its interval. ``sweeps``
+    ({spec name: docs/sweeps/NAME.json}): the grasp's and the manipulation's
+    success over sampled objects beside their nominal verdicts."""
+    rows = _claim_rows(r, sweeps or {})
     tuning = tuning or {}
     joints = tuned_cell(tuning, "joints")
-    cells = ["tuned (held-out success, 95 % interval) |", "---|", joints,
+    cells = ["each law tuned (held-out success, 95 % interval) |", "---|", joints,
              "as above" if rows[3] else "", "as above (TV-constrained)",
              "as above" if rows[5] else "", tuned_cell(tuning, "grasp"),
-             tuned_cell(tuning, "manipulate"), "not tuned"]
+             "not tuned for it", tuned_cell(tuning, "manipulate"), "not tuned"]
     out = [rows[0] + " " + cells[0], rows[1] + cells[1]]
     out += [_with_tuned(row, cell) for row, cell in zip(rows[2:], cells[2:])]
     return "\n".join(row for row in out if row)
 
 
-def _claim_rows(r: dict) -> list[str]:
-    """The claims table's rows without the tuned column (empty strings where
-    a study is missing)."""
+def _sweep_rate(sweeps: dict, name: str, laws) -> str:
+    """'; over sampled objects (docs/sweeps.md, N samples): law x% [lo, hi], ...'
+    from docs/sweeps/NAME.json, or '' without it."""
+    doc = sweeps.get(name)
+    if not doc:
+        return ""
+    c = doc["controllers"]
+    rates = ", ".join(f"{law} {v(100 * c[law]['success_rate'])}% "
+                      f"[{v(100 * c[law]['success_ci95'][0])}, {v(100 * c[law]['success_ci95'][1])}]"
+                      for law in laws if law in c)
+    return f"; success over {doc['samples']} sampled draws (`{name}`, docs/sweeps.md): {rates}"
+
+
+def _paper_row(r: dict) -> str:
+    """The paper preset's row: what its gains give, each run's outcome by name
+    (a manipulate run's drop in its grasp phase is the grasp's)."""
     j, g, m, p = "joints", "grasp", "manipulate", r["paper"]
-    err = {c: _metric(r, j, c, "final_error_rad") for c in ("hosm", "smc", "ctc")}
-    tv = {c: _metric(r, j, c, "torque_tv") for c in ("hosm", "smc")}
-    fss = {c: _metric(r, g, c, "force_ss_error_n") for c in ("afim", "imc", "imc_surface")}
-    pos = {c: _metric(r, m, c, "pos_final_mm") for c in ("hosm", "ctc")}
-    ori = {c: _metric(r, m, c, "ori_final_rad") for c in ("hosm", "ctc")}
     paper_err = ", ".join(f"{c} {v(p[j]['controllers'][c]['final_error_rad'])}"
                           for c in ("hosm", "smc", "ctc") if c in p[j]["controllers"])
-    paper_failed = {f"{e} {c}": s for e in (j, g, m) for c, s in p[e]["status"].items()
-                    if s != "ok"}
-    paper_text = "; ".join(f"{k}: {s}" for k, s in paper_failed.items()) or "every run ok"
+    grasp = "; ".join(
+        f"{c}: {s}" if s != "ok" else
+        f"{c} holds the box (`force_ss_error_n` {v(p[g]['controllers'][c]['force_ss_error_n'])})"
+        for c, s in p[g]["status"].items())
+    manipulate = "; ".join(f"{c}: {s}" for c, s in p[m]["status"].items() if s != "ok")
+    if manipulate:
+        manipulate = (f"; the manipulate runs (their grasp phase is AFIM's with these gains): "
+                      f"{manipulate}, in the grasp phase, before any object law runs")
+    failed = any(s != "ok" for e in (j, g, m) for s in p[e]["status"].values())
+    bad = failed or max(x["final_error_rad"] for x in p[j]["controllers"].values()) > 0.01
+    return (f"| the paper's own gains give these results | the `paper` preset | joints "
+            f"`final_error_rad`: {paper_err}; grasp: {grasp}{manipulate} | "
+            f"{'does not reproduce' if bad else 'reproduces'} |")
+
+
+def _claim_rows(r: dict, sweeps: dict) -> list[str]:
+    """The claims table's rows without the tuned column (empty strings where
+    a study is missing)."""
+    j, g, m = "joints", "grasp", "manipulate"
+    err = {c: _metric(r, j, c, "final_error_rad") for c in ("hosm", "smc", "ctc")}
+    tv = {c: _metric(r, j, c, "torque_tv") for c in ("hosm", "smc", "ctc")}
+    laws = ("afim", "imc", "imc_surface")
+    fss = {c: _metric(r, g, c, "force_ss_error_n") for c in laws}
+    over = {c: _metric(r, g, c, "force_overshoot_n") for c in laws}
+    pos = {c: _metric(r, m, c, "pos_final_mm") for c in ("hosm", "ctc")}
+    ori = {c: _metric(r, m, c, "ori_final_rad") for c in ("hosm", "ctc")}
+    share = tv["hosm"] / tv["smc"]
     rows = [
         "| claim of the paper | compared with | measured here (metric: value) | verdict |",
         "|---|---|---|---|",
-        f"| HOSM tracks joints better than CTC and SMC (Figs 3-4) | SMC and CTC, same poles, "
-        f"same robust-term amplitude | `final_error_rad`: HOSM {v(err['hosm'])}, SMC "
-        f"{v(err['smc'])}, CTC {v(err['ctc'])} | {_holds(err['hosm'] < min(err['smc'], err['ctc']))} |",
+        f"| HOSM tracks joints better than CTC and SMC (Figs 3-4) | SMC and CTC at the "
+        f"preset's gains (same poles, same robust-term amplitude) | `final_error_rad`: HOSM "
+        f"{v(err['hosm'])}, SMC {v(err['smc'])}, CTC {v(err['ctc'])} | "
+        f"{_holds(err['hosm'] < min(err['smc'], err['ctc']))} (the smallest error) |",
         _envelope_row(r),
-        f"| HOSM chattering eliminated (Fig 5) | SMC at the same amplitude | `torque_tv` (N m/s): "
-        f"HOSM {v(tv['hosm'])}, SMC {v(tv['smc'])} | {_holds(tv['hosm'] < 0.01 * tv['smc'])}"
-        f" (HOSM below 1% of SMC's) |",
+        f"| HOSM chattering eliminated (Fig 5) | SMC at the same amplitude; CTC | `torque_tv` "
+        f"(N m/s): HOSM {v(tv['hosm'])}, SMC {v(tv['smc'])}, CTC {v(tv['ctc'])} | "
+        f"{'reduced, not eliminated' if share < 1 else 'does not hold'}: HOSM's TV "
+        f"{v(100 * share)}% of SMC's, {v(tv['hosm'] / tv['ctc'])} times CTC's |",
         _gains_row(r),
         f"| AFIM holds F_d, IMC does not (Fig 8) | IMC with AFIM's knowledge (`imc`); the "
-        f"paper's reading (`imc_surface`) | `force_ss_error_n`: AFIM {v(fss['afim'])}, IMC "
-        f"{v(fss['imc'])}, `imc_surface` {v(fss['imc_surface'])} | "
-        f"{_holds(fss['afim'] < min(fss['imc'], fss['imc_surface']))} |",
+        f"paper's reading (`imc_surface`); the preset's gains | `force_ss_error_n`: AFIM "
+        f"{v(fss['afim'])}, IMC {v(fss['imc'])}, `imc_surface` {v(fss['imc_surface'])} | "
+        f"{_holds(fss['afim'] < min(fss['imc'], fss['imc_surface']))} at the nominal object "
+        f"(the smallest error){_sweep_rate(sweeps, 'grasp_robustness', laws)} |",
+        f"| AFIM reduces the overshoot (Fig 8) | the same runs | `force_overshoot_n`: AFIM "
+        f"{v(over['afim'])}, IMC {v(over['imc'])}, `imc_surface` {v(over['imc_surface'])} | "
+        f"{'holds' if over['afim'] < min(over['imc'], over['imc_surface']) else 'does not reproduce'}"
+        f" (AFIM's the {'smallest' if over['afim'] <= min(over.values()) else 'largest' if over['afim'] >= max(over.values()) else 'middle'}) |",
         f"| object HOSM tracks better than CTC (Figs 6-7) | object-space CTC, same grasp model "
-        f"and poles | `pos_final_mm`: HOSM {v(pos['hosm'])}, CTC {v(pos['ctc'])}; "
-        f"`ori_final_rad`: HOSM {v(ori['hosm'])}, CTC {v(ori['ctc'])} | "
-        f"{_holds(pos['hosm'] < pos['ctc'] and ori['hosm'] < ori['ctc'])} |",
-        f"| the paper's own gains give these results | the `paper` preset | joints "
-        f"`final_error_rad`: {paper_err}; {paper_text} | "
-        f"{'does not reproduce' if paper_failed or max(x['final_error_rad'] for x in p[j]['controllers'].values()) > 0.01 else 'reproduces'} |",
+        f"and poles, the preset's gains | `pos_final_mm`: HOSM {v(pos['hosm'])}, CTC "
+        f"{v(pos['ctc'])}; `ori_final_rad`: HOSM {v(ori['hosm'])}, CTC {v(ori['ctc'])} | "
+        f"{_holds(pos['hosm'] < pos['ctc'] and ori['hosm'] < ori['ctc'])} (both errors "
+        f"smaller){_sweep_rate(sweeps, 'manipulation_robustness', ('hosm', 'ctc'))} |",
+        _paper_row(r),
     ]
     return rows
 
 
-def blocks(results: dict, tuning: dict | None = None) -> dict:
-    return {"tour": tour_block(results), "claims": claims_block(results, tuning)}
+def blocks(results: dict, tuning: dict | None = None, sweeps: dict | None = None) -> dict:
+    return {"tour": tour_block(results), "claims": claims_block(results, tuning, sweeps)}
 
 
 def apply_blocks(text: str, new: dict) -> str:
@@ -365,7 +409,8 @@ def _band(b: dict) -> str:
 
 def friction_md(doc: dict) -> list[str]:
     """How much of its friction cone a sliding fingertip uses on each contact
-    model (benchmarks/friction_regimes.py), and what that does to ``slipped``."""
+    model (benchmarks/friction_regimes.py), and why the success criteria do
+    not read it."""
     d, f = doc["presets"]["default"], doc["presets"]["fast"]
     ran = [s for s in d["samples"] if "error" not in s]
     at_cone = {p: sum(1 for s in doc["presets"][p]["samples"]
@@ -394,11 +439,13 @@ def friction_md(doc: dict) -> list[str]:
         "over millimetres a second (the discrete solver's regularization, which this does not "
         "tell apart from the patch's own). A grasp reached the cone (use >= 0.999) in "
         f"{at_cone['fast']} of {len(ran)} on the fast preset and {at_cone['default']} of "
-        f"{len(ran)} on the default. So the success criterion `slipped` (mu F_n - |f_t| < 0 "
-        "over the hold) reads the contact model's friction as much as the grasp: the boxes "
-        "among `fast.success_agreement`'s AFIM disagreements fail on it on the fast preset "
-        "alone. A criterion on the slip itself (its speed or distance at the contact) would "
-        "read both models alike; `grasp_robustness`'s verdicts would move with it.", ""]
+        f"{len(ran)} on the default. So the friction cone's margin (mu F_n - |f_t| over the "
+        "hold: `min_friction_margin_n`, `left_friction_cone`) reads the contact model's "
+        "friction as much as the grasp, and it is kept as a diagnostic only. The success "
+        "criteria read the slip itself, from the contacts' geometry: how far each contact "
+        "moved over the object's surface (`contact_slip_mm`) and how far the object turned "
+        "in the hand (`object_rotation_deg`), the same on both contact models "
+        "(sweeps/grasp_robustness.yaml gives the bounds and their reasons).", ""]
 
 
 def profile_md(doc: dict, top: int = 8) -> list[str]:
@@ -428,7 +475,7 @@ def rendered(results: dict) -> dict:
     docs/performance.md, docs/tuning.md, and docs/hardware.md's and
     docs/sweeps.md's generated blocks."""
     tuning = load_tuning()
-    return {README: apply_blocks(README.read_text(), blocks(results, tuning)),
+    return {README: apply_blocks(README.read_text(), blocks(results, tuning, load_sweeps())),
             CONFIG_MD: config_doc.markdown(), PERFORMANCE_MD: performance_md(),
             TUNING_MD: tuning_md(tuning),
             HARDWARE_MD: apply_blocks(HARDWARE_MD.read_text(), hardware_blocks()),

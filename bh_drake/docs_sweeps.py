@@ -184,6 +184,20 @@ def sweep_block(doc: dict, spec_path: str) -> str:
     return "\n".join(lines + quartile_block(doc))
 
 
+def load_sweeps(docs: Path = SWEEPS, specs: Path = Path("sweeps")) -> dict:
+    """{NAME: docs/sweeps/NAME.json} of the sweeps run on their spec's current
+    success criterion (sweeps/NAME.yaml); one run on another criterion is
+    docs/sweeps.md's record, not a rate to quote beside a claim."""
+    out = {}
+    for path in sorted(Path(docs).glob("*.json")):
+        doc = json.loads(path.read_text())
+        spec = Path(specs) / f"{path.stem}.yaml"
+        if spec.exists() and doc["success_criteria"] == yaml.safe_load(spec.read_text())[
+                "success"]:
+            out[path.stem] = doc
+    return out
+
+
 def sweep_blocks(docs: Path = SWEEPS) -> dict:
     """{block name: its text} of every docs/sweeps/NAME.json (block ``sweep_NAME``)."""
     return {f"sweep_{p.stem}": sweep_block(json.loads(p.read_text()), f"sweeps/{p.stem}.yaml")

@@ -97,12 +97,13 @@ def separation(entries: dict, experiment: str) -> str:
         text = f"{', '.join(ahead)} ahead of {method}: the claim does not hold tuned"
     else:
         overlap = [law for law, o in others.items() if not lo > o[1]]
-        text = f"{method} not separated from {', '.join(overlap)} (intervals overlap)"
+        text = f"{method}'s interval overlaps {', '.join(overlap)}'s"
     for v in variants:
         if v in cells:
             vlo, vhi = cells[v]["interval"]
-            rel = "below" if vhi < lo else "above" if vlo > hi else "not separated from"
-            text += f"; the variant {v}, tuned, {rel} {method}"
+            rel = f"below {method}" if vhi < lo else f"above {method}" if vlo > hi else \
+                f"its interval overlapping {method}'s"
+            text += f"; the variant {v}, tuned, {rel}"
     return text
 
 

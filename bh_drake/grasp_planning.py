@@ -110,10 +110,16 @@ def _plan_cached(shape, size, pedestal_height, gap, press_depth, motions, geomet
         raise ValueError(f"no {geometry} placement fits a {shape} {list(size)} m")
     p_WC = np.array([contacts(c, z) for c, z in pairs])                # (N, 3, 3)
     p_WO = np.array([[0.0, c[0], z_o] for c, _ in pairs])              # (N, 3)
-    margin, why = _search(p_WC, p_WO, n_W, shape, size, gap, press_depth, motions)
+    margin, why, still = _search(p_WC, p_WO, n_W, shape, size, gap, press_depth, motions)
     if not np.isfinite(margin).any():
-        raise ValueError(f"no reachable, well-conditioned {geometry} grasp of a {shape} "
-                         f"{list(size)} m on a {pedestal_height} m pedestal ({why})")
+        message = (f"no reachable, well-conditioned {geometry} grasp of a {shape} "
+                   f"{list(size)} m on a {pedestal_height} m pedestal ({why})")
+        if motions and np.isfinite(still).any():
+            ok = np.isfinite(still)
+            raise MotionOutOfReach(message, *(
+                _motion_reach(p_WC[ok], p_WO[ok], n_W, press_depth, motions, part)
+                for part in (0, 1)))
+        raise ValueError(message)
     k = int(np.argmax(np.where(np.isfinite(margin), margin, -np.inf)))
     plan = _plan(p_WO[k], p_WC[k], n_W, shape, size, gap, geometry)
     ratio, friction = balanced_force_ratio(plan.p_WC, plan.p_WO, plan.n_W)
@@ -122,29 +128,70 @@ def _plan_cached(shape, size, pedestal_height, gap, press_depth, motions, geomet
 
 def _search(p_WC, p_WO, n_W, shape, size, gap, press_depth, motions):
     """Every candidate at once: (joint-limit margin (N,) rad, nan where the
-    candidate is not usable; a summary of why candidates were not): each pose
-    within reach and limits, the phalanges clear of the object, the F1/F2 tips
-    away from their spread axes, the margin at least LIMIT_MARGIN."""
+    candidate is not usable; a summary of why candidates were not; the margin
+    the candidates would have with no motion, the same way): each pose within
+    reach and limits, the phalanges clear of the object, the F1/F2 tips away
+    from their spread axes, the margin at least LIMIT_MARGIN."""
     touch = p_WC - kin.TIP_RADIUS * n_W                  # tip-sphere centres, (N, 3, 3)
     poses = {"pre-grasp": touch - gap * n_W, "touch": touch,
              "pressed": touch + press_depth * n_W}
+    still = len(poses)
     poses.update(_moved_poses(touch + press_depth * n_W, p_WO, motions))
-    Q, ok = {}, np.ones(len(p_WC), bool)
+    Q, reach = {}, {}
     for name, targets in poses.items():
-        Q[name], reach = _ik_batch(targets)
-        ok &= reach
-    checks = {"out of reach or joint limits": ok}
-    checks["a phalanx through the object"] = _links_clear_batch(
-        (Q["pre-grasp"], Q["touch"]), p_WO, shape, size)
-    checks["F1/F2 tips over their spread axes"] = _spread_lever_batch(
-        (touch, poses["pre-grasp"])) >= MIN_SPREAD_LEVER
-    all_q = np.stack(list(Q.values()))                   # (poses, N, 8)
-    margin = np.min(np.minimum(all_q - kin.JOINT_LOWER, kin.JOINT_UPPER - all_q), axis=(0, 2))
-    checks[f"within {LIMIT_MARGIN} rad of a joint limit"] = margin >= LIMIT_MARGIN
-    usable = np.all(list(checks.values()), axis=0)
-    why = "; ".join(f"{name}: {np.count_nonzero(~c)} of {len(c)}" for name, c in checks.items()
-                    if not c.all())
-    return np.where(usable, margin, np.nan), why
+        Q[name], reach[name] = _ik_batch(targets)
+    clear = _links_clear_batch((Q["pre-grasp"], Q["touch"]), p_WO, shape, size)
+    lever = _spread_lever_batch((touch, poses["pre-grasp"])) >= MIN_SPREAD_LEVER
+    names = list(poses)
+    out = []
+    for kept in (names, names[:still]):
+        checks = {"out of reach or joint limits": np.all([reach[k] for k in kept], axis=0),
+                  "a phalanx through the object": clear,
+                  "F1/F2 tips over their spread axes": lever}
+        all_q = np.stack([Q[k] for k in kept])           # (poses, N, 8)
+        margin = np.min(np.minimum(all_q - kin.JOINT_LOWER, kin.JOINT_UPPER - all_q),
+                        axis=(0, 2))
+        checks[f"within {LIMIT_MARGIN} rad of a joint limit"] = margin >= LIMIT_MARGIN
+        usable = np.all(list(checks.values()), axis=0)
+        out.append((np.where(usable, margin, np.nan), "; ".join(
+            f"{name}: {np.count_nonzero(~c)} of {len(c)}" for name, c in checks.items()
+            if not c.all())))
+    return out[0][0], out[0][1], out[1][0]
+
+
+class MotionOutOfReach(ValueError):
+    """Grasps of the object exist, but none keeps the moved object (the
+    manipulate motions) in reach. ``lift_scale`` (``roll_scale``): the largest
+    share of the motions' translation (rotation), the other part as asked, in
+    a halving series, that some of those grasps reach (0 if none)."""
+
+    def __init__(self, message: str, lift_scale: float, roll_scale: float):
+        super().__init__(message)
+        self.lift_scale, self.roll_scale = lift_scale, roll_scale
+
+
+# Shares of a motion's part tried when it is out of reach: 1/2, 1/4, ... (each a
+# batch IK of the grasps that reach the object still).
+MOTION_SCALES = tuple(0.5 ** k for k in range(1, 11))
+
+
+def _motion_reach(p_WC, p_WO, n_W, press_depth, motions, part: int) -> float:
+    """The largest of MOTION_SCALES by which the motions' ``part`` (0: dp, 1:
+    dr) scaled, the other as asked, leaves some candidate's pressed tips, carried
+    along, in reach and LIMIT_MARGIN inside the joint limits (0 if none)."""
+    pressed = p_WC - kin.TIP_RADIUS * n_W + press_depth * n_W
+    for scale in MOTION_SCALES:
+        scaled = [(scale * np.asarray(dp) if part == 0 else dp,
+                   scale * np.asarray(dr) if part == 1 else dr) for dp, dr in motions]
+        ok, margin = np.ones(len(p_WC), bool), np.full(len(p_WC), np.inf)
+        for targets in _moved_poses(pressed, p_WO, scaled).values():
+            q, reach = _ik_batch(targets)
+            ok &= reach
+            margin = np.minimum(margin, np.min(np.minimum(q - kin.JOINT_LOWER,
+                                                          kin.JOINT_UPPER - q), axis=1))
+        if (ok & (margin >= LIMIT_MARGIN)).any():
+            return scale
+    return 0.0
 
 
 def _moved_poses(pressed, p_WO, motions) -> dict:

@@ -116,6 +116,19 @@ def _bisect(ok, good: float, bad: float, steps: int = 50) -> float:
     return good
 
 
+def _at_this_force(cfg: Config, plan: GraspPlan) -> str:
+    """The other keys that fix a grip F_d cannot carry, at F_d as asked: the
+    largest object.mass it carries, and the least object.friction (if any)."""
+    o, f_d = cfg.object, [cfg.grasp.desired_force]
+    m_max = _bisect(lambda m: _carried(cfg, plan, f_d, m, o.friction).all(), 0.0, o.mass)
+    out = f"or, at grasp.desired_force={f_d[0]:g} N, object.mass at most {m_max:.3g} kg"
+    if _carried(cfg, plan, f_d, o.mass, MAX_FRICTION).all():
+        mu = _bisect(lambda mu: _carried(cfg, plan, f_d, o.mass, mu).all(), MAX_FRICTION,
+                     o.friction)
+        out += f" or object.friction at least {mu:.3g}"
+    return out
+
+
 def check_carry(cfg: Config, plan: GraspPlan) -> None:
     """ConfigError if the grip at F_d = grasp.desired_force cannot carry the
     object's weight within the friction and the actuators' effort (_carried):
@@ -133,7 +146,8 @@ def check_carry(cfg: Config, plan: GraspPlan) -> None:
     ok = _carried(cfg, plan, forces, o.mass, o.friction)
     if ok.any():
         raise ConfigError("grasp.desired_force", f_d,
-                          f"{forces[ok][0]:.3g} to {forces[ok][-1]:.3g} N: {why}")
+                          f"{forces[ok][0]:.3g} to {forces[ok][-1]:.3g} N: {why}; "
+                          f"{_at_this_force(cfg, plan)}")
 
     def carries(mass, mu):
         return _carried(cfg, plan, forces, mass, mu).any()

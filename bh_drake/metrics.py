@@ -55,9 +55,12 @@ def settled_forces(t, fn, t_grasp) -> np.ndarray:
     return fh[th >= th[0] + 0.8 * (th[-1] - th[0])].mean(axis=0)
 
 
-def slipped(margin: float):
-    """Whether a friction margin (mu F_n - |f_t|, N) says a contact slipped: a
-    force outside its cone; nan if there is no margin to tell by."""
+def left_friction_cone(margin: float):
+    """Whether a friction margin (mu F_n - |f_t|, N) is below 0: a contact force
+    outside its cone; nan if there is no margin to tell by. A diagnostic of the
+    contact model's friction (a point contact sliding sits on its cone, a
+    hydroelastic patch sliding as fast does not), not of slip: contact_slip and
+    object_motion_in_hand say whether the object moves in the hand."""
     return float("nan") if np.isnan(margin) else bool(margin < 0)
 
 
@@ -84,8 +87,9 @@ def grasp_metrics(t, fn, ft_norm, mu, desired_force, t_grasp, dropped: bool) -> 
     - min_friction_margin_n: min of mu F_n - |f_t| over the fingers, from the
       rise time to the end (the established grasp).
     - object_dropped: whether the run stopped because the object left the grasp.
-    - slipped: whether a contact force left its friction cone (min_friction_margin_n
-      < 0); nan when the hold is too short to tell.
+    - left_friction_cone: whether a contact force left its friction cone
+      (min_friction_margin_n < 0; a diagnostic, see left_friction_cone); nan
+      when the hold is too short to tell.
     """
     t, fn, ft_norm = np.asarray(t), np.asarray(fn), np.asarray(ft_norm)
     hold = t >= t_grasp
@@ -93,7 +97,8 @@ def grasp_metrics(t, fn, ft_norm, mu, desired_force, t_grasp, dropped: bool) -> 
     if th.size < 10:
         nan = float("nan")
         return {"force_ss_error_n": nan, "force_overshoot_n": nan, "force_rise_time_s": nan,
-                "object_dropped": bool(dropped), "min_friction_margin_n": nan, "slipped": nan}
+                "object_dropped": bool(dropped), "min_friction_margin_n": nan,
+                "left_friction_cone": nan}
     settled = settled_forces(th, fh, t_grasp)
     ss = float(np.max(finger_force_errors(th, fh, desired_force, t_grasp)))
     dt = max(float(np.median(np.diff(th))), 1e-9)
@@ -110,7 +115,7 @@ def grasp_metrics(t, fn, ft_norm, mu, desired_force, t_grasp, dropped: bool) -> 
     margin = float(np.min(mu * fh[k_rise:] - fth[k_rise:]))
     return {"force_ss_error_n": ss, "force_overshoot_n": overshoot, "force_rise_time_s": rise,
             "object_dropped": bool(dropped), "min_friction_margin_n": margin,
-            "slipped": slipped(margin)}
+            "left_friction_cone": left_friction_cone(margin)}
 
 
 def object_tracking_errors(t, object_state, desired_motion, t_start):
@@ -133,14 +138,15 @@ def manipulation_metrics(t, e_p, e_R, fn, ft_norm, mu, desired_force, dropped) -
     pos_rms_mm / ori_rms_rad: RMS of |e_p| (mm) and |e_R| (rad);
     pos_final_mm / ori_final_rad: mean |e| over the last 10% (the hold);
     min_friction_margin_n: min of mu F_n - |f_t| over fingers and time;
-    slipped: whether that margin is < 0 (a contact force left its friction cone);
+    left_friction_cone: whether that margin is < 0 (a diagnostic);
     force_ss_error_n: max over fingers of |mean F_n - F_d| over the last 20%."""
     t = np.asarray(t)
     if t.size < 10:
         nan = float("nan")
         return {"pos_rms_mm": nan, "pos_final_mm": nan, "ori_rms_rad": nan,
                 "ori_final_rad": nan, "object_dropped": bool(dropped),
-                "min_friction_margin_n": nan, "slipped": nan, "force_ss_error_n": nan}
+                "min_friction_margin_n": nan, "left_friction_cone": nan,
+                "force_ss_error_n": nan}
     ep = np.linalg.norm(e_p, axis=1) * 1e3
     er = np.linalg.norm(e_R, axis=1)
     last10 = t >= t[0] + 0.9 * (t[-1] - t[0])
@@ -151,8 +157,72 @@ def manipulation_metrics(t, e_p, e_R, fn, ft_norm, mu, desired_force, dropped) -
             "ori_rms_rad": float(np.sqrt(np.mean(er ** 2))),
             "ori_final_rad": float(np.mean(er[last10])),
             "object_dropped": bool(dropped),
-            "min_friction_margin_n": margin, "slipped": slipped(margin),
+            "min_friction_margin_n": margin, "left_friction_cone": left_friction_cone(margin),
             "force_ss_error_n": float(np.max(np.abs(fn[last20].mean(axis=0) - desired_force)))}
+
+
+# N: a finger touches the object when its normal force is above this (the contact
+# point of a lighter touch is the mesh's noise, not where the finger holds).
+IN_CONTACT_N = 0.5
+
+
+def object_motion_in_hand(t, object_state, t0: float, t1: float = np.inf) -> dict:
+    """How the object moved in the hand over [t0, t1] (s). The palm frame P is
+    the world W (the palm is welded to it), so its pose in P is its logged pose.
+
+    t: (N,) s; object_state: (N, 13) [q_wxyz, p_WO, w_WO, v_WO].
+    - object_translation_mm: the largest |p_PO(t) - p_PO(t0)|.
+    - object_rotation_deg: the largest angle of R_PO(t) R_PO(t0)^T.
+    Both nan when the window holds no sample."""
+    t, x = np.asarray(t), np.asarray(object_state)
+    k = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
+    if not k.any():
+        return {"object_translation_mm": float("nan"), "object_rotation_deg": float("nan")}
+    x = x[k]
+    R0 = quaternion_to_rotation(x[0, :4])
+    angles = [np.linalg.norm(orientation_error(quaternion_to_rotation(q), R0)) for q in x[:, :4]]
+    return {"object_translation_mm": float(1e3 * np.max(np.linalg.norm(x[:, 4:7] - x[0, 4:7],
+                                                                        axis=1))),
+            "object_rotation_deg": float(np.degrees(np.max(angles)))}
+
+
+def contact_slip(t, object_state, tip_centers, normals, fn, t0: float, t1: float = np.inf,
+                 in_contact: float = IN_CONTACT_N) -> dict:
+    """How far each touching fingertip slid over the object's surface in [t0, t1].
+
+    tip_centers: (N, fingers, 3) p_WT_i, the tip spheres' centres (m, W; the
+    hand's kinematics at the logged q); normals: (N, 3 * fingers) n_i, the
+    push directions into the object (W); fn: (N, fingers) F_n,i (N). In the
+    object's frame O the tip is p_OT_i = R_WO^T (p_WT_i - p_WO): where on the
+    object finger i is, whatever the object does in the hand. From finger i's
+    first touching instant t_i in the window (F_n,i > in_contact), its slip is
+    the displacement p_OT_i(t) - p_OT_i(t_i) less its part along the normal
+    n_i(t_i) (the press deepening as the force changes); contact_slip_mm is the
+    largest over the fingers and the touching instants. A tip rolling on the
+    surface moves its centre too, and that changes the grasp as much. It reads
+    the hand's and the object's motion only (no contact force, no patch), so a
+    point contact and a hydroelastic patch are judged alike. 0 when no finger
+    touches in the window, nan when it holds no sample."""
+    t, x = np.asarray(t), np.asarray(object_state)
+    k = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
+    if not k.any():
+        return {"contact_slip_mm": float("nan")}
+    x, fn, tips = x[k], np.asarray(fn)[k], np.asarray(tip_centers)[k]
+    n_W = np.asarray(normals)[k].reshape(tips.shape)
+    R = np.array([quaternion_to_rotation(q) for q in x[:, :4]])
+    p_O = np.einsum("nji,nfj->nfi", R, tips - x[:, None, 4:7])      # R^T (p_WT - p_WO)
+    worst = 0.0
+    for i in range(fn.shape[1]):
+        touching = np.nonzero(fn[:, i] > in_contact)[0]
+        if touching.size == 0:
+            continue
+        first = touching[0]
+        n_O = R[first].T @ n_W[first, i]
+        n_O = n_O / max(np.linalg.norm(n_O), 1e-12)
+        d = p_O[touching, i] - p_O[first, i]
+        tangential = d - np.outer(d @ n_O, n_O)
+        worst = max(worst, float(np.max(np.linalg.norm(tangential, axis=1))))
+    return {"contact_slip_mm": 1e3 * worst}
 
 
 def torque_metrics(tau, limits) -> dict:

@@ -2,8 +2,10 @@
 # model errors: the hand's link masses (uncertainty.mass_scale, x true) and the
 # object's mass and inertia as the controller believes them
 # (manipulation.object_mass_scale, x true).
-# Success: the object ends within 1 mm and 0.01 rad of its goal, not dropped,
-# no contact force outside its friction cone (slipped).
+# Success: the object ends within 1 mm and 0.01 rad of its goal, not dropped, and
+# no contact moved more than 2 mm over the object's surface through the motion
+# and hold (contact_slip_mm; the grasp spec gives the bound's reason; the object's
+# own motion is commanded here, so its rotation in the hand is the tracking's).
 experiment: manipulate
 controllers: [hosm, ctc]
 samples: 32
@@ -18,4 +20,4 @@ success:
   pos_final_mm: {max: 1.0}
   ori_final_rad: {max: 0.01}
   object_dropped: {equals: false}
-  slipped: {equals: false}
+  contact_slip_mm: {max: 2.0}

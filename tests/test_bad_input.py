@@ -1,7 +1,8 @@
 """Bad input refused before anything is simulated (issue 20): config files
 that do not parse or have the wrong shape, an --out that is a file, targets
 beyond the joint limits, grips that cannot carry the object; and a run whose
-contact forces left the friction cone is reported as slipped."""
+contact forces left the friction cone is reported so (left_friction_cone, a
+diagnostic; the success criteria read the slip itself: tests/test_slip.py)."""
 import numpy as np
 import pytest
 
@@ -26,6 +27,15 @@ BAD = [
     (["joints", "--set", "joints.target=[0.5,3,0.4]"], ["joints.target[1]=3.0", "2.44"]),
     (["grasp", "--set", "object.friction=0.01"], ["object.friction=0.01", "at least"]),
     (["grasp", "--set", "object.mass=5"], ["object.mass=5.0", "at most"]),
+    # F_d can carry it, and so can a lighter object or more friction: each key named.
+    (["grasp", "--set", "object.mass=4"], ["grasp.desired_force=10.0", "12.3 to 13 N",
+                                           "object.mass at most 3.26 kg",
+                                           "object.friction at least 0.981"]),
+    # The box is graspable; its lift (or roll) takes it out of reach, not its size.
+    (["manipulate", "--set", "manipulation.lift=0.5"],
+     ["manipulation.lift=0.5", "manipulation.lift at most about 0.0156 m"]),
+    (["manipulate", "--set", "manipulation.roll=3"],
+     ["manipulation.roll=3.0", "manipulation.roll at most about 1.5 rad"]),
 ]
 
 
@@ -65,17 +75,17 @@ def test_the_presets_carry_their_object(preset):
     make_grasp_setup(load_config(preset))
 
 
-def test_slipped_is_a_margin_below_zero():
+def test_leaving_the_friction_cone_is_a_margin_below_zero():
     t = np.linspace(0.0, 1.0, 1001)
     fn = np.full((t.size, 3), 10.0)
     ft = np.full((t.size, 3), 2.0)
     held = grasp_metrics(t, fn, ft, 0.8, 10.0, 0.0, False)
-    assert held["slipped"] is False and held["min_friction_margin_n"] == pytest.approx(6.0)
+    assert held["left_friction_cone"] is False and held["min_friction_margin_n"] == pytest.approx(6.0)
     ft[700, 1] = 8.5                      # one sample of one finger outside mu F_n = 8 N
     slid = grasp_metrics(t, fn, ft, 0.8, 10.0, 0.0, False)
-    assert slid["slipped"] is True and slid["min_friction_margin_n"] == pytest.approx(-0.5)
-    assert np.isnan(grasp_metrics(t[:5], fn[:5], ft[:5], 0.8, 10.0, 0.0, False)["slipped"])
+    assert slid["left_friction_cone"] is True and slid["min_friction_margin_n"] == pytest.approx(-0.5)
+    assert np.isnan(grasp_metrics(t[:5], fn[:5], ft[:5], 0.8, 10.0, 0.0, False)["left_friction_cone"])
     e = np.zeros((t.size, 3))
-    assert manipulation_metrics(t, e, e, fn, ft, 0.8, 10.0, False)["slipped"] is True
+    assert manipulation_metrics(t, e, e, fn, ft, 0.8, 10.0, False)["left_friction_cone"] is True
     ft[700, 1] = 2.0
-    assert manipulation_metrics(t, e, e, fn, ft, 0.8, 10.0, False)["slipped"] is False
+    assert manipulation_metrics(t, e, e, fn, ft, 0.8, 10.0, False)["left_friction_cone"] is False

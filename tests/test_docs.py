@@ -21,8 +21,8 @@ def in_repo(monkeypatch):
 def test_readme_blocks_are_what_the_generator_writes(in_repo):
     results = json.loads(docs.RESULTS.read_text())
     tuning = docs_tuning.load_tuning()
-    assert docs.README.read_text() == docs.apply_blocks(docs.README.read_text(),
-                                                        docs.blocks(results, tuning))
+    assert docs.README.read_text() == docs.apply_blocks(
+        docs.README.read_text(), docs.blocks(results, tuning, docs.load_sweeps()))
 
 
 def test_tuning_md_is_what_the_generator_writes_from_docs_tuning_json(in_repo):

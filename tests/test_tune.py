@@ -249,11 +249,11 @@ def test_the_tuned_column_says_whether_the_method_is_ahead_of_every_tuned_baseli
     tuning = {"grasp/afim": entry(90), "grasp/imc": entry(20)}
     assert tuned_cell(tuning, "grasp").endswith("afim ahead of every tuned baseline (imc)")
     tuning["grasp/imc"] = entry(97)
-    assert "afim not separated from imc" in tuned_cell(tuning, "grasp")    # [.83,.94] vs [.92,.99]
+    assert "afim's interval overlaps imc's" in tuned_cell(tuning, "grasp")    # [.83,.94] vs [.92,.99]
     tuning["grasp/afim"] = entry(60)
     assert "imc ahead of afim: the claim does not hold tuned" in tuned_cell(tuning, "grasp")
     tuning["grasp/afim"] = entry(90)
     tuning["grasp/imc"] = entry(88)
-    assert "afim not separated from imc" in tuned_cell(tuning, "grasp")
+    assert "afim's interval overlaps imc's" in tuned_cell(tuning, "grasp")
     assert tuned_cell({}, "manipulate").startswith("not run")
     assert "not run: ctc" in tuned_cell({"manipulate/hosm": entry(50)}, "manipulate")

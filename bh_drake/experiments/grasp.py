@@ -12,7 +12,8 @@ from ..diagrams import build_grasp_diagram
 from ..grasp_setup import GraspSetup, make_grasp_setup
 from ..hands import hand_of
 from ..hardware.sampling import loop_label, loop_setup
-from ..metrics import drift_metrics, grasp_metrics, torque_metrics
+from ..metrics import (contact_slip, drift_metrics, grasp_metrics, object_motion_in_hand,
+                       torque_metrics)
 from ..simulation import simulate
 from ..station import effort_limits
 from ..visualization import start_recording, write_replay
@@ -134,6 +135,13 @@ def grasp_run(cfg: Config, gd, mode: str, res) -> GraspRun:
                     grip_window_end(cfg, setup, manipulation is not None))
 
 
+def tip_centers(cfg: Config, hand_state) -> np.ndarray:
+    """(N, fingers, 3) the hand's tip-sphere centres p_WT (m, W) along the
+    logged hand state [q; v]."""
+    hand, n = hand_of(cfg), np.asarray(hand_state).shape[1] // 2
+    return np.array([hand.tip_centers(q) for q in np.asarray(hand_state)[:, :n]])
+
+
 def grip_window_end(cfg: Config, setup: GraspSetup, manipulation: bool) -> float:
     """When the grip law's own window ends (s): the object controller's
     takeover, or the support's withdrawal without one."""
@@ -159,6 +167,12 @@ def _grasp_run_metrics(cfg, setup, t, forces, data, limits, manipulation: bool,
     # holds the rise and the object's settling after it).
     t_hold = setup.t_grasp + 0.5 * (t_own - setup.t_grasp)
     metrics.update(drift_metrics(t[keep], data["object_state"][keep, 4:7], t_hold, t_withdraw))
+    # The object in the hand from the hold on (through the withdrawal): only a grip
+    # moves it there, as the manipulate phase's commanded motion starts at t_manip.
+    t_end = setup.t_manip if manipulation else np.inf
+    metrics.update(object_motion_in_hand(t, data["object_state"], t_hold, t_end))
+    metrics.update(contact_slip(t, data["object_state"], tip_centers(cfg, data["state"]),
+                                data["contact_normals"], fn, t_hold, t_end))
     metrics.update(torque_metrics(data["torque"][keep], limits))
     return metrics
 

@@ -12,7 +12,8 @@ from ..config import Config
 from ..diagrams import build_grasp_diagram
 from ..grasp_setup import GraspSetup, make_grasp_setup
 from ..hands import hand_of
-from ..metrics import manipulation_metrics, object_tracking_errors, torque_metrics
+from ..metrics import (contact_slip, manipulation_metrics, object_tracking_errors,
+                       torque_metrics)
 from ..simulation import SharedPrefix
 from .common import (
     copy_first_replay,
@@ -23,7 +24,7 @@ from .common import (
     save_logs,
     write_metrics,
 )
-from .grasp import GraspRun, drop_check, grasp_run, setup_summary, simulate_grasp
+from .grasp import GraspRun, drop_check, grasp_run, setup_summary, simulate_grasp, tip_centers
 
 
 @dataclass
@@ -88,6 +89,9 @@ def _manipulation_run(cfg: Config, controller: str, run: GraspRun) -> Manipulati
         t_m, e_p, e_R, run.normal_forces[k], run.tangential_forces[k],
         cfg.object.friction, run.setup.force_targets, run.dropped)
     metrics.update(torque_metrics(run.torque[k], run.effort_limits))
+    metrics.update(contact_slip(run.t, run.object_state, tip_centers(cfg, run.hand_state),
+                                run.contact_normals.reshape(len(run.t), -1),
+                                run.normal_forces, t_manip))
     return ManipulationRun(controller, run, t_m, e_p, e_R, metrics)
 
 

@@ -10,8 +10,8 @@ import numpy as np
 from .. import kinematics as kin
 from ..config import Config, ConfigError
 from ..grasp_analysis import analyze_grasp, internal_forces
-from ..grasp_planning import GEOMETRIES, PEDESTAL_HEIGHTS, GraspPlan, penetration_at, \
-    plan_grasp, pressure_depth
+from ..grasp_planning import GEOMETRIES, PEDESTAL_HEIGHTS, GraspPlan, MotionOutOfReach, \
+    penetration_at, plan_grasp, pressure_depth
 from ..grip import MIN_FRICTION_MARGIN, friction_margin, max_desired_force, object_motion, \
     press_depth
 from ..systems.fingertip_reference import FingertipReference
@@ -56,10 +56,13 @@ class PaperHand(Hand):
             return plan, height
         if slippery:
             raise ConfigError("object.friction", o.friction, "; ".join(slippery))
+        moved = motion_error(cfg, errors)
+        if moved is not None:
+            raise moved
         if cfg.grasp.desired_force > LIGHT_GRIP:
             self._check_force_blamed(cfg, size)
         raise ConfigError("object.size", list(size),
-                          f"a graspable object: {'; '.join(errors)}")
+                          f"a graspable object: {'; '.join(map(str, errors))}")
 
     def _check_force_blamed(self, cfg: Config, size) -> None:
         """ConfigError naming grasp.desired_force if the object's grasp is
@@ -142,6 +145,33 @@ def _first_height(cfg: Config, size, geometry: str):
         try:
             return plan_grasp(o.shape, size, height, g.pregrasp_gap, depth,
                               (object_motion(cfg),), geometry, edge), height
+        except MotionOutOfReach as e:
+            error = e if not isinstance(error, MotionOutOfReach) else MotionOutOfReach(
+                str(e), max(e.lift_scale, error.lift_scale), max(e.roll_scale, error.roll_scale))
         except ValueError as e:
-            error = str(e)
+            if not isinstance(error, MotionOutOfReach):
+                error = str(e)
     return None, error
+
+
+def motion_error(cfg: Config, errors) -> ConfigError | None:
+    """The ConfigError naming manipulation.lift (or .roll) when the object is
+    graspable still and only its manipulate motion leaves the hand's reach
+    (the plan keeps the moved object in reach), or None: each part whose
+    smaller value alone plans, the one that needs the smaller change first."""
+    moved = [e for e in errors if isinstance(e, MotionOutOfReach)]
+    if not moved or len(moved) < len(errors):
+        return None
+    m = cfg.manipulation
+    lift = max(e.lift_scale for e in moved) * m.lift
+    roll = max(e.roll_scale for e in moved) * m.roll
+    bounds = {"manipulation.lift": (m.lift, lift, "m"), "manipulation.roll": (m.roll, roll, "rad")}
+    # The key named first: the part that needs the smaller change (its share nearer 1).
+    fixes = sorted((k for k, (asked, most, _) in bounds.items() if asked and most),
+                   key=lambda k: -bounds[k][1] / bounds[k][0])
+    key = fixes[0] if fixes else ("manipulation.lift" if m.lift else "manipulation.roll")
+    said = [f"{k} at most about {bounds[k][1]:.3g} {bounds[k][2]} with the other as asked"
+            for k in fixes]
+    return ConfigError(key, bounds[key][0], f"{' or '.join(said) or 'a smaller lift and roll'}"
+                       f" for this {cfg.object.shape}: its grasps reach it still, none keeps it "
+                       f"in reach lifted {m.lift} m and rolled {m.roll} rad")

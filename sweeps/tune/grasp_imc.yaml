@@ -22,7 +22,8 @@ success:
   force_ss_error_n: {max: 0.2}
   object_dropped: {equals: false}
   support_removed_drift_mm: {max: 1.0}
-  slipped: {equals: false}
+  contact_slip_mm: {max: 2.0}
+  object_rotation_deg: {max: 2.0}
 tune:
   controller: imc
   gains:
