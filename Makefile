@@ -1,5 +1,5 @@
 # make run: the main job (all experiments, metrics and figures into out/).
-# make test: the test suite. make sweep: a small robustness sweep (README: Robustness sweeps).
+# make test: the test suite. make sweep: a small robustness sweep (docs/sweeps.md).
 # All create .venv on first use.
 VENV ?= .venv
 PY := $(VENV)/bin/python

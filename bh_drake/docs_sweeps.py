@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 import json
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import yaml
@@ -25,7 +26,8 @@ from . import registry, report
 from .sweep.report import summarize
 from .sweep.results import load_results, read_table
 from .sweep.sampling import n_samples
-from .sweep.spec import load_spec
+from .sweep.spec import load_spec, success_of
+from .sweep.stats import wilson_interval
 
 SWEEPS = Path("docs/sweeps")
 SWEEPS_MD = Path("docs/sweeps.md")
@@ -73,10 +75,55 @@ def collect_sweep(out: Path, first: int | None = None) -> dict:
                                        numeric_parameters(spec)),
             "near_bound": {name: near_bound(rows.to_pylist(), name,
                                             summary["success_criteria"])
-                           for name in summary["controllers"]}}
+                           for name in summary["controllers"]},
+            "criterion_change": criterion_change(rows.to_pylist(),
+                                                 summary["success_criteria"])}
 
 
 NEAR = 0.1          # a verdict is near its bound within this share of it
+# The criterion before the slip was read from the motion (docs/design.md item 28):
+# the friction cone's margin (then named `slipped`) in the place of the slip bounds.
+SLIP_BOUNDS = ("contact_slip_mm", "object_rotation_deg", "object_translation_mm")
+CONE = {"left_friction_cone": {"equals": False}}
+
+
+def previous_criterion(criteria: dict) -> dict | None:
+    """``criteria`` with its slip bounds replaced by the cone's (None without any)."""
+    if not any(k in criteria for k in SLIP_BOUNDS):
+        return None
+    return {**{k: v for k, v in criteria.items() if k not in SLIP_BOUNDS}, **CONE}
+
+
+def _verdict(row: dict, criteria: dict) -> bool:
+    return row["status"] == "ok" and success_of(SimpleNamespace(success=criteria), row)
+
+
+def criterion_change(rows: list, criteria: dict) -> dict | None:
+    """Per controller, its verdicts under the previous criterion (the cone's)
+    and under ``criteria`` on the same rows: successes and Wilson intervals of
+    each, and the verdicts that changed, by the bounds that turned them."""
+    old = previous_criterion(criteria)
+    if old is None:
+        return None
+    out = {}
+    for name in sorted({r["controller"] for r in rows}):
+        mine = [r for r in rows if r["controller"] == name]
+        before = [_verdict(r, old) for r in mine]
+        after = [_verdict(r, criteria) for r in mine]
+        failed_by = {}
+        for r, b, a in zip(mine, before, after):
+            if b and not a:
+                for key in SLIP_BOUNDS:
+                    if key in criteria and not success_of(
+                            SimpleNamespace(success={key: criteria[key]}), r):
+                        failed_by[key] = failed_by.get(key, 0) + 1
+        out[name] = {"n": len(mine), "previous": sum(before), "now": sum(after),
+                     "previous_ci95": list(wilson_interval(sum(before), len(mine))),
+                     "now_ci95": list(wilson_interval(sum(after), len(mine))),
+                     "to_fail": sum(b and not a for b, a in zip(before, after)),
+                     "to_pass": sum(a and not b for b, a in zip(before, after)),
+                     "failed_by": failed_by}
+    return {"previous_criteria": old, "controllers": out}
 
 
 def near_bound(rows: list, controller: str, criteria: dict) -> int:
@@ -181,7 +228,28 @@ def sweep_block(doc: dict, spec_path: str) -> str:
                      f"{_pct(c['success_rate'])} ({c['successes']}) | "
                      f"[{_pct(lo)}, {_pct(hi)}] | {c['status'].get('error', 0)} | "
                      f"{doc['near_bound'][name]} |")
-    return "\n".join(lines + quartile_block(doc))
+    return "\n".join(lines + change_block(doc) + quartile_block(doc))
+
+
+def change_block(doc: dict) -> list[str]:
+    """The same rows judged by the previous criterion (the friction cone's) and
+    by this one (the slip read from the motion), and what changed."""
+    change = doc.get("criterion_change")
+    if not change:
+        return []
+    lines = ["", "The same rows judged by the criterion before (the cone's: "
+             f"{criteria_text(change['previous_criteria'])}) and by this one:", "",
+             "| controller | before: success | 95% interval | now: success | 95% interval | "
+             "pass -> fail (the bound that turned it) | fail -> pass |",
+             "|---|---|---|---|---|---|---|"]
+    for name, c in change["controllers"].items():
+        by = ", ".join(f"`{k}` {n}" for k, n in c["failed_by"].items()) or "none"
+        lines.append(
+            f"| `{name}` | {c['previous']} of {c['n']} | [{_pct(c['previous_ci95'][0])}, "
+            f"{_pct(c['previous_ci95'][1])}] | {c['now']} of {c['n']} | "
+            f"[{_pct(c['now_ci95'][0])}, {_pct(c['now_ci95'][1])}] | {c['to_fail']} ({by}) | "
+            f"{c['to_pass']} |")
+    return lines
 
 
 def load_sweeps(docs: Path = SWEEPS, specs: Path = Path("sweeps")) -> dict:

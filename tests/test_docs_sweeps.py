@@ -38,6 +38,23 @@ def test_near_bound_counts_simulated_runs_within_a_tenth_of_a_bound():
     assert docs_sweeps.near_bound(rows, "a", criteria) == 3
 
 
+def test_the_same_rows_are_judged_by_both_criteria_and_the_changes_named():
+    criteria = {"force_ss_error_n": {"max": 0.2}, "contact_slip_mm": {"max": 2.0},
+                "object_rotation_deg": {"max": 2.0}}
+    def row(slip, rot, cone, status="ok"):
+        return {"controller": "afim", "status": status, "force_ss_error_n": 0.1,
+                "contact_slip_mm": slip, "object_rotation_deg": rot, "left_friction_cone": cone}
+    rows = [row(0.5, 0.1, False), row(8.0, 0.2, False), row(3.0, 5.0, False),
+            row(0.5, 0.1, True), row(None, None, None, "error")]
+    change = docs_sweeps.criterion_change(rows, criteria)
+    assert change["previous_criteria"] == {"force_ss_error_n": {"max": 0.2},
+                                           "left_friction_cone": {"equals": False}}
+    c = change["controllers"]["afim"]
+    assert (c["n"], c["previous"], c["now"], c["to_fail"], c["to_pass"]) == (5, 3, 2, 2, 1)
+    assert c["failed_by"] == {"contact_slip_mm": 2, "object_rotation_deg": 1}
+    assert docs_sweeps.criterion_change(rows, {"force_ss_error_n": {"max": 0.2}}) is None
+
+
 def test_numeric_parameters_leave_out_choices():
     spec = {"parameters": {"a": {"uniform": [0, 1]}, "b": {"choice": ["box"]},
                            "c": {"loguniform": [1, 10]}}}
