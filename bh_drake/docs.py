@@ -103,7 +103,9 @@ def tour_block(r: dict) -> str:
         "![Fig 6](docs/fig6_object_position_error.png) |",
         f"| Fig 8: normal forces. `force_ss_error_n`: AFIM {_m(r, g, 'afim', 'force_ss_error_n')}"
         f", fair IMC {_m(r, g, 'imc', 'force_ss_error_n')}, the paper's IMC (`imc_surface`) "
-        f"{_m(r, g, 'imc_surface', 'force_ss_error_n')}. "
+        f"{_m(r, g, 'imc_surface', 'force_ss_error_n')}. The chatter in the shaded band comes "
+        f"with the object controller's hold (`grasp.hold_controller`), which takes over while "
+        f"the support still bears the box; with `none` it is gone; every grip law has it. "
         f"| Figs 6-7: lifting the box and rolling it. `pos_final_mm` / `ori_final_rad`: HOSM "
         f"{_m(r, m, 'hosm', 'pos_final_mm')} / {_m(r, m, 'hosm', 'ori_final_rad')}, CTC (same "
         f"poles) {_m(r, m, 'ctc', 'pos_final_mm')} / {_m(r, m, 'ctc', 'ori_final_rad')}. |",
@@ -180,9 +182,10 @@ def _sweep_rate(sweeps: dict, name: str, laws) -> str:
     if not doc:
         return ""
     c = doc["controllers"]
-    rates = ", ".join(f"{law} {v(100 * c[law]['success_rate'])}% "
-                      f"[{v(100 * c[law]['success_ci95'][0])}, {v(100 * c[law]['success_ci95'][1])}]"
-                      for law in laws if law in c)
+    def rate(law):
+        lo, hi = c[law]["success_ci95"]
+        return f"{law} {v(100 * c[law]['success_rate'])}% [{v(100 * lo)}, {v(100 * hi)}]"
+    rates = ", ".join(rate(law) for law in laws if law in c)
     return f"; success over {doc['samples']} sampled draws (`{name}`, docs/sweeps.md): {rates}"
 
 
@@ -205,6 +208,16 @@ def _paper_row(r: dict) -> str:
     return (f"| the paper's own gains give these results | the `paper` preset | joints "
             f"`final_error_rad`: {paper_err}; grasp: {grasp}{manipulate} | "
             f"{'does not reproduce' if bad else 'reproduces'} |")
+
+
+def _overshoot_row(over: dict) -> str:
+    """Fig 8's overshoot claim: AFIM's force_overshoot_n against the IMCs'."""
+    rank = "smallest" if over["afim"] <= min(over.values()) else \
+        "largest" if over["afim"] >= max(over.values()) else "middle"
+    verdict = "holds" if rank == "smallest" else "does not reproduce"
+    return (f"| AFIM reduces the overshoot (Fig 8) | the same runs | `force_overshoot_n`: AFIM "
+            f"{v(over['afim'])}, IMC {v(over['imc'])}, `imc_surface` {v(over['imc_surface'])} "
+            f"| {verdict} (AFIM's the {rank}) |")
 
 
 def _claim_rows(r: dict, sweeps: dict) -> list[str]:
@@ -237,10 +250,7 @@ def _claim_rows(r: dict, sweeps: dict) -> list[str]:
         f"{v(fss['afim'])}, IMC {v(fss['imc'])}, `imc_surface` {v(fss['imc_surface'])} | "
         f"{_holds(fss['afim'] < min(fss['imc'], fss['imc_surface']))} at the nominal object "
         f"(the smallest error){_sweep_rate(sweeps, 'grasp_robustness', laws)} |",
-        f"| AFIM reduces the overshoot (Fig 8) | the same runs | `force_overshoot_n`: AFIM "
-        f"{v(over['afim'])}, IMC {v(over['imc'])}, `imc_surface` {v(over['imc_surface'])} | "
-        f"{'holds' if over['afim'] < min(over['imc'], over['imc_surface']) else 'does not reproduce'}"
-        f" (AFIM's the {'smallest' if over['afim'] <= min(over.values()) else 'largest' if over['afim'] >= max(over.values()) else 'middle'}) |",
+        _overshoot_row(over),
         f"| object HOSM tracks better than CTC (Figs 6-7) | object-space CTC, same grasp model "
         f"and poles, the preset's gains | `pos_final_mm`: HOSM {v(pos['hosm'])}, CTC "
         f"{v(pos['ctc'])}; `ori_final_rad`: HOSM {v(ori['hosm'])}, CTC {v(ori['ctc'])} | "

@@ -168,9 +168,20 @@ def fig5(runs, out: Path):
     return save(fig, out / "fig5_f3_torque_smc_vs_hosm.png")
 
 
+def _object_hold_start(runs):
+    """When the first run's phase log reaches phase 2 (the object controller
+    takes the object over; s), or None."""
+    for run in runs.values():
+        phase = getattr(run, "phase", None)
+        if phase is not None and len(phase) and (np.asarray(phase) >= 2).any():
+            return float(run.t[np.argmax(np.asarray(phase) >= 2)])
+    return None
+
+
 def fig8(runs, setup, out: Path):
     """Fig 8: normal contact force of each finger vs time for each grasp law,
-    each finger's target F_d,i and the pedestal's withdrawal marked; each
+    each finger's target F_d,i, the object controller's hold on the support
+    (phase 2) and the pedestal's withdrawal marked; each
     panel's legend (right of it) gives each law's |F_n - F_d| of that finger in
     force_ss_error_n (bh_drake.metrics.finger_force_errors, over the grip law's
     window: the metric's max is over these)."""
@@ -192,6 +203,13 @@ def fig8(runs, setup, out: Path):
         ax.axhline(setup.force_targets[i], color="k", ls=":", lw=0.9,
                    label=f"target {setup.force_targets[i]:.3g} N")
         t_end = max([r.t[-1] for r in runs.values() if r.t.size] or [setup.t_withdraw])
+        t_hold = _object_hold_start(runs)
+        if t_hold is not None and t_hold < setup.t_withdraw:
+            # The object controller holds the object while the pedestal still bears it:
+            # it pushes against a support its model lacks, and the forces chatter.
+            ax.axvspan(t_hold - setup.t_grasp, setup.t_withdraw - setup.t_grasp,
+                       color="#fde9c9", zorder=0, label="object controller holds,\n"
+                       "pedestal still up (phase 2)")
         ax.axvspan(setup.t_withdraw - setup.t_grasp, t_end - setup.t_grasp,
                    color="0.92", zorder=0, label="pedestal withdrawn")
         ax.set_ylabel(f"F{i + 1} normal force (N)")
