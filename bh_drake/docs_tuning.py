@@ -14,6 +14,8 @@ import json
 import shutil
 from pathlib import Path
 
+import yaml
+
 from . import report
 
 TUNING = Path("docs/tuning.json")
@@ -116,7 +118,28 @@ def tuned_cell(tuning: dict, experiment: str) -> str:
     missing = [law for law in laws(experiment) if law not in entries]
     more = f"; not run: {', '.join(missing)}" if missing else ""
     verdict = separation(entries, experiment)
-    return f"{text}{more}" + (f": {verdict}" if verdict else "")
+    return f"{text}{more}" + (f": {verdict}" if verdict else "") + stale_note(entries, experiment)
+
+
+# Success bounds added after a study may have run (the slip read from the motion,
+# docs/design.md item 28): a study recorded without its criterion ran before them.
+NEWER_BOUNDS = ("contact_slip_mm", "object_rotation_deg")
+
+
+def stale_note(entries: dict, experiment: str, specs: Path = Path("sweeps/tune")) -> str:
+    """' (on an earlier success criterion: ...)' when a study's entry records no
+    criterion and its spec now bounds what it could not have (NEWER_BOUNDS)."""
+    stale = []
+    for law, e in entries.items():
+        spec = specs / f"{experiment}_{law}.yaml"
+        if "success" in e or not spec.exists():
+            continue
+        if set(NEWER_BOUNDS) & set(yaml.safe_load(spec.read_text()).get("success", {})):
+            stale.append(law)
+    if not stale:
+        return ""
+    return (f" (tuned and held out on the criterion before the slip bounds, the friction "
+            f"cone's: {', '.join(stale)}; not re-run)")
 
 
 def gains_text(gains: dict | None) -> str:
@@ -151,7 +174,8 @@ def tuning_md(tuning: dict) -> str:
         verdict = separation(entries, experiment)
         out += ["", f"Held out on {next(iter(entries.values()))['heldout']['samples']} draws "
                 f"(seed {next(iter(entries.values()))['heldout']['seed']})"
-                + (f": {verdict}." if verdict else "."), ""]
+                + (f": {verdict}" if verdict else "") + stale_note(entries, experiment) + ".",
+                ""]
         out += [f"![{experiment} {law}](tuning/{experiment}_{law}_history.png)"
                 for law in entries if (TUNING_FIGURES / f"{experiment}_{law}_history.png").exists()]
         out.append("")

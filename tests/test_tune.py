@@ -245,9 +245,16 @@ def test_the_tuned_column_says_whether_the_method_is_ahead_of_every_tuned_baseli
     def entry(k, n=100):
         from bh_drake.sweep.stats import wilson_interval
         cell = {"n": n, "successes": k, "rate": k / n, "interval": list(wilson_interval(k, n))}
-        return {"heldout": {"seed": 2, "samples": n, "default": cell, "tuned": cell}}
+        # "success": the criterion it ran on, recorded (an entry without it ran before
+        # the spec's slip bounds, and the cell says so).
+        return {"heldout": {"seed": 2, "samples": n, "default": cell, "tuned": cell},
+                "success": {}}
     tuning = {"grasp/afim": entry(90), "grasp/imc": entry(20)}
     assert tuned_cell(tuning, "grasp").endswith("afim ahead of every tuned baseline (imc)")
+    del tuning["grasp/imc"]["success"]
+    assert "on the criterion before the slip bounds, the friction cone's: imc" in \
+        tuned_cell(tuning, "grasp")
+    tuning["grasp/imc"]["success"] = {}
     tuning["grasp/imc"] = entry(97)
     assert "afim's interval overlaps imc's" in tuned_cell(tuning, "grasp")    # [.83,.94] vs [.92,.99]
     tuning["grasp/afim"] = entry(60)
