@@ -237,6 +237,12 @@ def bench_fast(cfg: Config, out: Path) -> dict:
     agreement = Path(out) / "fast_agreement.json"
     if agreement.is_file():
         measured = json.loads(agreement.read_text())
+        # Not measured by this bench: the file's name, its date and its criterion go
+        # with the figure, so a reader can tell a leftover from this run's.
+        doc["success_agreement_from"] = {
+            "file": str(agreement), "criteria": measured.get("success_criteria"),
+            "modified_utc": time.strftime("%Y-%m-%dT%H:%MZ",
+                                          time.gmtime(agreement.stat().st_mtime))}
         doc["success_agreement"] = measured["success_agreement"]
         doc["success_agreement_by_controller"] = {
             c: row["success_agreement"] for c, row in measured["controllers"].items()}

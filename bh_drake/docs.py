@@ -480,16 +480,56 @@ def profile_md(doc: dict, top: int = 8) -> list[str]:
     return out
 
 
+HANDS_MD = Path("docs/hands.md")
+BH8_CLAIMS = Path("docs/hands/bh8_280_claims.json")   # benchmarks/bh8_280_claims.py's output
+
+
+def _grip_cell(g: dict) -> str:
+    return f"{v(g['afim']['force_ss_error_n'])} / {v(g['imc']['force_ss_error_n'])}"
+
+
+def _refusal_cell(line) -> str:
+    return "runs (not refused)" if line is None else \
+        "refused: " + line.replace("invalid config: ", "").replace("|", "/")
+
+
+def bh8_claims_block(doc: dict) -> str:
+    """docs/hands.md's table: the paper's claims on the BH8-280 model and on
+    the paper's hand (benchmarks/bh8_280_claims.py)."""
+    b, p = doc["bh8_280"], doc["paper_hand"]
+    jb, jp = b["joints"], p["joints"]
+    gb, gp = b["grasp"], p["grasp"]
+    return "\n".join([
+        f"`python benchmarks/bh8_280_claims.py` (presets `{b['preset']}` and `{p['preset']}`):",
+        "", "| claim | BH8-280 | the paper's hand |", "|---|---|---|",
+        "| joint HOSM beats SMC and CTC (`final_error_rad`, `joints`) | "
+        + ", ".join(f"{k.upper()} {v(jb[k]['final_error_rad'])}" for k in jb) + " | "
+        + ", ".join(f"{k.upper()} {v(jp[k]['final_error_rad'])}" for k in jp) + " |",
+        f"| HOSM does not chatter (`torque_tv`, N m/s) | {v(jb['hosm']['torque_tv'])} against "
+        f"SMC's {v(jb['smc']['torque_tv'])} | {v(jp['hosm']['torque_tv'])} against "
+        f"{v(jp['smc']['torque_tv'])} |",
+        f"| AFIM holds F_d, IMC does not (`force_ss_error_n`, AFIM / IMC) | box "
+        f"{_grip_cell(gb['box'])} at F_d {v(gb['box']['desired_force_n'])} N, sphere "
+        f"{_grip_cell(gb['sphere'])} | box {_grip_cell(gp['box'])} at F_d "
+        f"{v(gp['box']['desired_force_n'])} N |",
+        f"| the paper's grip of 10 N (box) | {_refusal_cell(b['grip_10_n']['box'])} | "
+        f"{_refusal_cell(p['grip_10_n']['box'])} |",
+        f"| object-space lift and roll (Figs 6-7) | {_refusal_cell(b['manipulate'])} | "
+        f"{_refusal_cell(p['manipulate'])} |"])
+
+
 def rendered(results: dict) -> dict:
     """{path: the text it must have}: README.md, docs/config.md,
-    docs/performance.md, docs/tuning.md, and docs/hardware.md's and
-    docs/sweeps.md's generated blocks."""
+    docs/performance.md, docs/tuning.md, and docs/hardware.md's,
+    docs/sweeps.md's and docs/hands.md's generated blocks."""
     tuning = load_tuning()
     return {README: apply_blocks(README.read_text(), blocks(results, tuning, load_sweeps())),
             CONFIG_MD: config_doc.markdown(), PERFORMANCE_MD: performance_md(),
             TUNING_MD: tuning_md(tuning),
             HARDWARE_MD: apply_blocks(HARDWARE_MD.read_text(), hardware_blocks()),
-            SWEEPS_MD: apply_blocks(SWEEPS_MD.read_text(), sweep_blocks())}
+            SWEEPS_MD: apply_blocks(SWEEPS_MD.read_text(), sweep_blocks()),
+            HANDS_MD: apply_blocks(HANDS_MD.read_text(), {"bh8_280_claims": bh8_claims_block(
+                json.loads(BH8_CLAIMS.read_text()))} if BH8_CLAIMS.exists() else {})}
 
 
 def results_text(results: dict) -> str:

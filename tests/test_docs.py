@@ -97,3 +97,13 @@ def test_friction_md_counts_the_grasps_that_reached_the_cone():
     assert "uses 0.57 of it" in text
     assert "in 2 of 2 on the fast preset and 1 of 2 on the default" in text
     assert "fastest slip 2.5 to 4.5 mm/s" in text
+
+
+def test_hands_md_is_what_its_json_renders(in_repo):
+    """docs/hands.md's BH8-280 table is benchmarks/bh8_280_claims.py's JSON, and a
+    changed number in it changes the page."""
+    doc = json.loads(docs.BH8_CLAIMS.read_text())
+    text = docs.HANDS_MD.read_text()
+    assert text == docs.apply_blocks(text, {"bh8_280_claims": docs.bh8_claims_block(doc)})
+    doc["bh8_280"]["joints"]["hosm"]["final_error_rad"] *= 2
+    assert docs.bh8_claims_block(doc) not in text
