@@ -23,6 +23,7 @@ import numpy as np
 import yaml
 
 from . import registry, report
+from .experiments.table import EXPERIMENTS
 from .sweep.report import summarize
 from .sweep.results import load_results, read_table
 from .sweep.sampling import n_samples
@@ -52,9 +53,10 @@ def first_samples(out: Path, first: int):
     return rows.filter(np.asarray(rows["sample_id"]) < n), summary
 
 
-def collect_sweep(out: Path, first: int | None = None) -> dict:
+def collect_sweep(out: Path, first: int | None = None, now: dict | None = None) -> dict:
     """The docs entry of the sweep in folder ``out`` (its summary.json, spec.yaml
-    and rows), or of its first ``first`` samples."""
+    and rows), or of its first ``first`` samples; with ``now`` (the spec's success
+    criterion today) unlike the run's, the same rows judged by it too."""
     out = Path(out)
     spec = yaml.safe_load((out / "spec.yaml").read_text())
     if first is None:
@@ -77,7 +79,9 @@ def collect_sweep(out: Path, first: int | None = None) -> dict:
                                             summary["success_criteria"])
                            for name in summary["controllers"]},
             "criterion_change": criterion_change(rows.to_pylist(),
-                                                 summary["success_criteria"])}
+                                                 summary["success_criteria"]),
+            "judged_now": None if now is None or now == summary["success_criteria"] else
+            {"criteria": now, "controllers": judged(rows.to_pylist(), now)}}
 
 
 NEAR = 0.1          # a verdict is near its bound within this share of it
@@ -126,6 +130,19 @@ def criterion_change(rows: list, criteria: dict) -> dict | None:
     return {"previous_criteria": old, "controllers": out}
 
 
+def judged(rows: list, criteria: dict) -> dict:
+    """Per controller, the rows' verdicts by ``criteria`` (a spec's success
+    bounds, judged from the rows' metrics; an error row fails): n, successes,
+    the rate and its Wilson interval."""
+    out = {}
+    for name in sorted({r["controller"] for r in rows}):
+        verdicts = [_verdict(r, criteria) for r in rows if r["controller"] == name]
+        k, n = sum(verdicts), len(verdicts)
+        out[name] = {"n": n, "successes": k, "success_rate": k / n if n else float("nan"),
+                     "success_ci95": list(wilson_interval(k, n))}
+    return out
+
+
 def near_bound(rows: list, controller: str, criteria: dict) -> int:
     """How many of ``controller``'s simulated runs have a metric with a max or
     min bound within NEAR of it (|value - bound| <= NEAR |bound|): the verdicts a
@@ -165,8 +182,11 @@ def by_quartile(rows: list, controller: str, parameters) -> dict:
     return out
 
 
-def write_sweep(out: Path, name: str, docs: Path = SWEEPS, first: int | None = None) -> Path:
-    entry = collect_sweep(out, first)      # before any write: a refused --first writes nothing
+def write_sweep(out: Path, name: str, docs: Path = SWEEPS, first: int | None = None,
+                specs: Path = Path("sweeps")) -> Path:
+    spec = Path(specs) / f"{name}.yaml"
+    now = yaml.safe_load(spec.read_text())["success"] if spec.exists() else None
+    entry = collect_sweep(out, first, now)  # before any write: a refused --first writes nothing
     docs.mkdir(parents=True, exist_ok=True)
     path = docs / f"{name}.json"
     path.write_text(json.dumps(entry, indent=1, sort_keys=True) + "\n")
@@ -224,11 +244,27 @@ def sweep_block(doc: dict, spec_path: str) -> str:
              "near a bound |", "|---|---|---|---|---|---|"]
     for name, c in doc["controllers"].items():
         lo, hi = c["success_ci95"]
-        lines.append(f"| `{name}` ({registry.label(doc['experiment'], name)}) | {c['n']} | "
+        space = EXPERIMENTS[doc["experiment"]].space
+        lines.append(f"| `{name}` ({registry.label(space, name)}) | {c['n']} | "
                      f"{_pct(c['success_rate'])} ({c['successes']}) | "
                      f"[{_pct(lo)}, {_pct(hi)}] | {c['status'].get('error', 0)} | "
                      f"{doc['near_bound'][name]} |")
-    return "\n".join(lines + change_block(doc) + quartile_block(doc))
+    return "\n".join(lines + now_block(doc) + change_block(doc) + quartile_block(doc))
+
+
+def now_block(doc: dict) -> list[str]:
+    """The same rows judged by the spec's criterion today, when it is not the run's."""
+    now = doc.get("judged_now")
+    if not now:
+        return []
+    lines = ["", f"The spec's criterion has changed since this run; the same rows judged by "
+             f"today's ({criteria_text(now['criteria'])}):", "",
+             "| controller | samples | success | 95% interval |", "|---|---|---|---|"]
+    for name, c in now["controllers"].items():
+        lo, hi = c["success_ci95"]
+        lines.append(f"| `{name}` | {c['n']} | {_pct(c['success_rate'])} ({c['successes']}) | "
+                     f"[{_pct(lo)}, {_pct(hi)}] |")
+    return lines
 
 
 def change_block(doc: dict) -> list[str]:
@@ -253,16 +289,22 @@ def change_block(doc: dict) -> list[str]:
 
 
 def load_sweeps(docs: Path = SWEEPS, specs: Path = Path("sweeps")) -> dict:
-    """{NAME: docs/sweeps/NAME.json} of the sweeps run on their spec's current
-    success criterion (sweeps/NAME.yaml); one run on another criterion is
-    docs/sweeps.md's record, not a rate to quote beside a claim."""
+    """{NAME: docs/sweeps/NAME.json} of the sweeps judged by their spec's
+    current success criterion (sweeps/NAME.yaml): run on it, or their rows
+    judged by it at collection (``judged_now``, whose rates replace the run's);
+    one judged by another criterion only is docs/sweeps.md's record, not a
+    rate to quote beside a claim."""
     out = {}
     for path in sorted(Path(docs).glob("*.json")):
         doc = json.loads(path.read_text())
         spec = Path(specs) / f"{path.stem}.yaml"
-        if spec.exists() and doc["success_criteria"] == yaml.safe_load(spec.read_text())[
-                "success"]:
+        if not spec.exists():
+            continue
+        success = yaml.safe_load(spec.read_text())["success"]
+        if doc["success_criteria"] == success:
             out[path.stem] = doc
+        elif (doc.get("judged_now") or {}).get("criteria") == success:
+            out[path.stem] = {**doc, "controllers": doc["judged_now"]["controllers"]}
     return out
 
 

@@ -17,6 +17,7 @@ from pathlib import Path
 import yaml
 
 from . import report
+from .experiments.table import EXPERIMENTS
 
 TUNING = Path("docs/tuning.json")
 TUNING_MD = Path("docs/tuning.md")
@@ -121,25 +122,27 @@ def tuned_cell(tuning: dict, experiment: str) -> str:
     return f"{text}{more}" + (f": {verdict}" if verdict else "") + stale_note(entries, experiment)
 
 
-# Success bounds added after a study may have run (the slip read from the motion,
-# docs/design.md item 28): a study recorded without its criterion ran before them.
-NEWER_BOUNDS = ("contact_slip_mm", "object_rotation_deg")
+# The success metric every grasp and object-space study bounded until the slip was
+# read from the motion (docs/design.md item 28); no spec bounds it now.
+RETIRED = "slipped"
 
 
 def stale_note(entries: dict, experiment: str, specs: Path = Path("sweeps/tune")) -> str:
-    """' (on an earlier success criterion: ...)' when a study's entry records no
-    criterion and its spec now bounds what it could not have (NEWER_BOUNDS)."""
+    """' (tuned and held out on ...)' for the studies whose entry records no
+    criterion and whose spec no longer bounds what they were judged by."""
     stale = []
     for law, e in entries.items():
         spec = specs / f"{experiment}_{law}.yaml"
-        if "success" in e or not spec.exists():
+        # Only an experiment with a friction cone to read could have bounded it.
+        if "success" in e or not spec.exists() or \
+                "left_friction_cone" not in EXPERIMENTS[experiment].metrics:
             continue
-        if set(NEWER_BOUNDS) & set(yaml.safe_load(spec.read_text()).get("success", {})):
+        if RETIRED not in yaml.safe_load(spec.read_text()).get("success", {}):
             stale.append(law)
     if not stale:
         return ""
-    return (f" (tuned and held out on the criterion before the slip bounds, the friction "
-            f"cone's: {', '.join(stale)}; not re-run)")
+    return (f" (tuned and held out on the criterion of its day, with the friction cone's "
+            f"`{RETIRED}`: {', '.join(stale)}; not re-run)")
 
 
 def gains_text(gains: dict | None) -> str:

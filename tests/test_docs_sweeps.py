@@ -55,6 +55,16 @@ def test_the_same_rows_are_judged_by_both_criteria_and_the_changes_named():
     assert docs_sweeps.criterion_change(rows, {"force_ss_error_n": {"max": 0.2}}) is None
 
 
+def test_rows_are_judged_again_by_a_criterion_changed_since_the_run():
+    rows = [{"controller": "hosm", "status": "ok", "pos_final_mm": 0.1, "contact_slip_mm": s}
+            for s in (0.5, 3.0, 3.5)] + [{"controller": "hosm", "status": "error"}]
+    now = docs_sweeps.judged(rows, {"pos_final_mm": {"max": 1.0}})["hosm"]
+    assert (now["n"], now["successes"]) == (4, 3)
+    run = docs_sweeps.judged(rows, {"pos_final_mm": {"max": 1.0},
+                                    "contact_slip_mm": {"max": 2.0}})["hosm"]
+    assert run["successes"] == 1 and run["success_ci95"][1] < now["success_ci95"][1]
+
+
 def test_numeric_parameters_leave_out_choices():
     spec = {"parameters": {"a": {"uniform": [0, 1]}, "b": {"choice": ["box"]},
                            "c": {"loguniform": [1, 10]}}}

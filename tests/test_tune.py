@@ -252,7 +252,7 @@ def test_the_tuned_column_says_whether_the_method_is_ahead_of_every_tuned_baseli
     tuning = {"grasp/afim": entry(90), "grasp/imc": entry(20)}
     assert tuned_cell(tuning, "grasp").endswith("afim ahead of every tuned baseline (imc)")
     del tuning["grasp/imc"]["success"]
-    assert "on the criterion before the slip bounds, the friction cone's: imc" in \
+    assert "on the criterion of its day, with the friction cone's `slipped`: imc" in \
         tuned_cell(tuning, "grasp")
     tuning["grasp/imc"]["success"] = {}
     tuning["grasp/imc"] = entry(97)

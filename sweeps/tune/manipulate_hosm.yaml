@@ -20,7 +20,6 @@ success:
   pos_final_mm: {max: 1.0}
   ori_final_rad: {max: 0.01}
   object_dropped: {equals: false}
-  contact_slip_mm: {max: 2.0}
 tune:
   controller: hosm
   gains:
