@@ -109,23 +109,21 @@ def criterion_change(rows: list, criteria: dict) -> dict | None:
     old = previous_criterion(criteria)
     if old is None:
         return None
-    out = {}
-    for name in sorted({r["controller"] for r in rows}):
+    then, now, out = judged(rows, old), judged(rows, criteria), {}
+    for name in then:
         mine = [r for r in rows if r["controller"] == name]
-        before = [_verdict(r, old) for r in mine]
-        after = [_verdict(r, criteria) for r in mine]
+        flips = [(_verdict(r, old), _verdict(r, criteria), r) for r in mine]
         failed_by = {}
-        for r, b, a in zip(mine, before, after):
-            if b and not a:
-                for key in SLIP_BOUNDS:
-                    if key in criteria and not success_of(
-                            SimpleNamespace(success={key: criteria[key]}), r):
-                        failed_by[key] = failed_by.get(key, 0) + 1
-        out[name] = {"n": len(mine), "previous": sum(before), "now": sum(after),
-                     "previous_ci95": list(wilson_interval(sum(before), len(mine))),
-                     "now_ci95": list(wilson_interval(sum(after), len(mine))),
-                     "to_fail": sum(b and not a for b, a in zip(before, after)),
-                     "to_pass": sum(a and not b for b, a in zip(before, after)),
+        for r in (r for b, a, r in flips if b and not a):
+            for key in SLIP_BOUNDS:
+                if key in criteria and not _verdict(r, {key: criteria[key]}):
+                    failed_by[key] = failed_by.get(key, 0) + 1
+        out[name] = {"n": now[name]["n"], "previous": then[name]["successes"],
+                     "now": now[name]["successes"],
+                     "previous_ci95": then[name]["success_ci95"],
+                     "now_ci95": now[name]["success_ci95"],
+                     "to_fail": sum(b and not a for b, a, _ in flips),
+                     "to_pass": sum(a and not b for b, a, _ in flips),
                      "failed_by": failed_by}
     return {"previous_criteria": old, "controllers": out}
 
