@@ -27,6 +27,7 @@ from .load import load_config
 from .simulation import _Run, set_quiet, simulate
 from .station import AddHandStation, ObjectPlacement
 from .sweep.bench import bench_sweep
+from .sweep.task import versions
 
 
 def _best_wall(cfg, repeats, controller, replay=None):
@@ -314,10 +315,17 @@ def bench_compile() -> dict:
             "import_s": float(runs[1][0])}
 
 
+def measured() -> dict:
+    """When (UTC) and on which code a bench runs: docs/performance.md names each
+    table by both."""
+    return {"utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), **versions()}
+
+
 def run_bench(cfg: Config, out: Path) -> dict:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    doc = {"machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
+    doc = {"measured": measured(),
+           "machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
                        "platform": platform.platform(), **machine_speed()},
            "config": to_dict(cfg), "joints": bench_joints(cfg),
            "pipeline": bench_pipeline(cfg), "finger_mesh_resolution": bench_resolution(cfg),

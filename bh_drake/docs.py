@@ -320,27 +320,53 @@ def _at(doc: dict, path: str):
     return doc
 
 
+BENCH_OUTPUTS = (PROFILE.name, AB_STEP.name, CALL_COST.name, CALL_TIMES.name, FRICTION.name)
+
+
+def bench_docs(bench_dir: Path = BENCHES) -> list[dict]:
+    """Every bench.json in ``bench_dir`` (not the benchmarks' outputs), newest first
+    (two of one time, committed together, by their file names: DATE-WHAT.json)."""
+    paths = sorted((p for p in Path(bench_dir).glob("*.json") if p.name not in BENCH_OUTPUTS),
+                   key=lambda p: p.name)
+    docs = [json.loads(p.read_text()) for p in paths]
+    missing = [d for d in docs if "measured" not in d]
+    if missing:
+        raise ValueError(f"{bench_dir}: a bench.json without 'measured' (when and on which "
+                         "commit it ran): write it with today's `bh-drake bench`")
+    order = sorted(range(len(docs)), key=lambda i: (docs[i]["measured"]["utc"], i), reverse=True)
+    return [docs[i] for i in order]
+
+
+def bench_title(m: dict) -> str:
+    sha = m.get("git_sha") or m.get("committed_in") or "unknown commit"
+    return f"{m['utc'][:16].replace('T', ' ')} UTC, {sha[:7]}{'-dirty' * sha.endswith('-dirty')}"
+
+
+def bench_provenance(m: dict) -> list[str]:
+    """What the title's commit is, where the bench did not record its own."""
+    lines = [f"The code: {m['code']}." if m.get("code") else ""]
+    if m.get("backfilled"):
+        lines.append(f"Backfilled: {m['backfilled']}.")
+    return [" ".join(x for x in lines if x), ""] if any(lines) else []
+
+
 def performance_md(bench_dir: Path = BENCHES) -> str:
     """docs/performance.md: a table per bench.json in ``bench_dir``, with the
     machine's speed (so benches from different days compare)."""
     out = ["# Performance", "",
            "Generated from `docs/bench/*.json` (each written by `bh-drake bench --out DIR`, "
-           "copied there under the machine's and the day's name) by `python -m bh_drake.docs "
-           "render`. Speed is measured by `bh-drake bench` and `benchmarks/`, never asserted in "
-           "tests; `benchmarks/profile_step.py` writes the per-phase profile. The measuring "
-           "host's speed drifts by tens of percent within minutes (the same code's "
-           "`pipeline.python_us_per_step` has been measured at twice another run's), so compare "
-           "two tables only where they differ by more than that. The rows marked *paired* advance "
-           "the pipeline and its floor alternately in 20 ms pieces in one process "
-           "(`bench.advance_paired`), so a slow spell falls on both; `benchmarks/ab_step.py` "
-           "pairs two versions of the code the same way.", ""]
-    for path in sorted(Path(bench_dir).glob("*.json")):
-        if path.name in (PROFILE.name, AB_STEP.name, CALL_COST.name, CALL_TIMES.name,
-                         FRICTION.name):
-            continue
-        doc = json.loads(path.read_text())
+           "copied there as DATE[-WHAT].json) by `python -m bh_drake.docs "
+           "render`, newest first, each named by when it ran and on which commit. Speed is "
+           "measured by `bh-drake bench` and `benchmarks/`, never asserted in tests; "
+           "`benchmarks/profile_step.py` writes the per-phase profile. Each table gives the "
+           "machine's speed (its first rows) with the figures measured on it: compare two tables "
+           "through it. The rows marked *paired* advance the pipeline and its floor alternately "
+           "in 20 ms pieces in one process (`bench.advance_paired`), so a change in the machine's "
+           "speed falls on both; `benchmarks/ab_step.py` pairs two versions of the code the same "
+           "way.", ""]
+    for doc in bench_docs(bench_dir):
         m = doc.get("machine", {})
-        out += [f"## {path.stem}", "",
+        out += [f"## {bench_title(doc['measured'])}", "", *bench_provenance(doc["measured"]),
                 f"{m.get('cpus', '?')} cores, Python {m.get('python', '?')}, "
                 f"{m.get('platform', '?')}", "", "| measure | value | unit | `bench.json` key |",
                 "|---|---|---|---|"]
@@ -364,8 +390,8 @@ def ab_md(doc: dict) -> list[str]:
     out = ["## What the last change saved, paired", "",
            f"`python benchmarks/ab_step.py {doc['ref']} OUT`: the default pipeline of "
            f"`{doc['ref']}` and of this tree in one process, advanced alternately in 20 ms "
-           "pieces, so the host's drift falls on both; CPU time a step, the least of "
-           f"{doc['repeats']} runs of each.", "",
+           "pieces, so a change in the machine's speed falls on both; CPU time a step, the "
+           f"least of {doc['repeats']} runs of each.", "",
            f"| phase | `{doc['ref']}` (us a step) | this tree (us a step) | saved (us a step) |",
            "|---|---|---|---|"]
     out += [f"| {w} | {v(doc[w]['ref_us_per_step'])} | {v(doc[w]['tree_us_per_step'])} | "
@@ -470,8 +496,8 @@ def profile_md(doc: dict, top: int = 8) -> list[str]:
         out += [f"### {phase} (t = {v(w['t'][0])} to {v(w['t'][1])} s)", "",
                 f"{v(w['us_per_step'])} us a step against a floor of "
                 f"{v(w['floor_us_per_step'])} us: Python {v(w['python_us_per_step'])} us a step"
-                + (f", in {v(w['callbacks_per_step'])} calls from Drake into Python (a count: "
-                   "it does not drift with the host)." if "callbacks_per_step" in w else "."),
+                + (f", in {v(w['callbacks_per_step'])} calls from Drake into Python (a count, "
+                   "not a time)." if "callbacks_per_step" in w else "."),
                 "", "| function | us per step | share of a profiled step | calls per step |",
                 "|---|---|---|---|"]
         out += [f"| `{e['function']}` | {v(e['us_per_step'])} | {v(e['share'])} | "

@@ -4,11 +4,13 @@ config's dataclasses (docs/results.json itself is compared with a fresh run
 by `make docs-check`, a CI step)."""
 import json
 import re
+import subprocess
+import time
 from pathlib import Path
 
 import pytest
 
-from bh_drake import config_doc, docs, docs_tuning
+from bh_drake import bench, config_doc, docs, docs_tuning
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -57,13 +59,15 @@ def test_readme_is_a_users_document(in_repo):
 
 def test_performance_md_is_a_table_per_bench_json(in_repo):
     assert docs.PERFORMANCE_MD.read_text() == docs.performance_md()
-    benches = [p for p in sorted(docs.BENCHES.glob("*.json"))
-               if p not in (docs.PROFILE, docs.AB_STEP, docs.CALL_COST, docs.CALL_TIMES,
-                            docs.FRICTION)]
+    benches = docs.bench_docs()
     assert benches, "docs/bench/ holds at least one bench.json"
     text = docs.PERFORMANCE_MD.read_text()
-    for path in benches:
-        assert f"## {path.stem}" in text
+    # One section per bench, named by its time and commit, newest first.
+    titles = [line[3:] for line in text.splitlines() if line.startswith("## 20")]
+    assert titles == [docs.bench_title(b["measured"]) for b in benches]
+    assert titles == sorted(titles, reverse=True)
+    assert all(re.fullmatch(r"20\d\d-\d\d-\d\d \d\d:\d\d UTC, [0-9a-f]{7}(-dirty)?", t)
+               for t in titles)
     assert "pipeline.python_us_per_step" in text
     for path, title in ((docs.AB_STEP, "## What the last change saved, paired"),
                         (docs.CALL_COST, "## What a call into Python costs"),
@@ -107,3 +111,19 @@ def test_hands_md_is_what_its_json_renders(in_repo):
     assert text == docs.apply_blocks(text, {"bh8_280_claims": docs.bh8_claims_block(doc)})
     doc["bh8_280"]["joints"]["hosm"]["final_error_rad"] *= 2
     assert docs.bh8_claims_block(doc) not in text
+
+
+def test_a_bench_json_without_its_time_and_commit_is_refused(tmp_path):
+    (tmp_path / "2026-01-01.json").write_text(json.dumps({"machine": {}}))
+    with pytest.raises(ValueError, match="'measured'"):
+        docs.bench_docs(tmp_path)
+
+
+def test_bench_records_when_and_on_which_commit_it_ran(in_repo):
+    m = bench.measured()
+    head = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True).stdout
+    assert m["git_sha"].startswith(head.strip()) and len(head.strip()) == 40
+    assert abs(time.mktime(time.strptime(m["utc"], "%Y-%m-%dT%H:%M:%SZ")) - time.mktime(
+        time.gmtime())) < 3600
+    assert docs.bench_title(m).endswith(head.strip()[:7] + "-dirty" * m["git_sha"].endswith(
+        "-dirty"))
