@@ -12,6 +12,8 @@ import pytest
 
 from bh_drake import bench, config_doc, docs, docs_tuning
 
+import doc_numbers
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -127,3 +129,22 @@ def test_bench_records_when_and_on_which_commit_it_ran(in_repo):
         time.gmtime())) < 3600
     assert docs.bench_title(m).endswith(head.strip()[:7] + "-dirty" * m["git_sha"].endswith(
         "-dirty"))
+
+
+HAND_WRITTEN = sorted(set(Path(ROOT / "docs").glob("*.md")) - {
+    ROOT / docs.PERFORMANCE_MD, ROOT / docs_tuning.TUNING_MD, ROOT / "docs/config.md"})
+
+
+@pytest.mark.parametrize("page", HAND_WRITTEN, ids=lambda p: p.name)
+def test_hand_written_docs_quote_no_result(page):
+    """A decimal in a hand-written page's prose is a parameter (tests/doc_numbers.py):
+    results live in generated blocks."""
+    assert doc_numbers.typed_results(page) == []
+
+
+def test_the_doc_number_rule_catches_a_typed_result(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text("AFIM ends 0.2131 N off F_d (2.7e-4 rad).\n"
+                    "`--set grasp.desired_force=0.2131` and a lift of 0.02 m.\n"
+                    "<!-- generated:x -->\n0.2131\n<!-- end generated:x -->\n")
+    assert doc_numbers.typed_results(page) == ["page.md:1: 0.2131", "page.md:1: 2.7e-4"]
