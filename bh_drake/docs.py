@@ -109,7 +109,27 @@ def tour_block(r: dict) -> str:
         f"| Figs 6-7: lifting the box and rolling it. `pos_final_mm` / `ori_final_rad`: HOSM "
         f"{_m(r, m, 'hosm', 'pos_final_mm')} / {_m(r, m, 'hosm', 'ori_final_rad')}, CTC (same "
         f"poles) {_m(r, m, 'ctc', 'pos_final_mm')} / {_m(r, m, 'ctc', 'ori_final_rad')}. |",
+        "| ![Fig 4](docs/fig4_joint_q3_sp2.png) | ![Fig 7](docs/fig7_object_orientation_error.png) |",
+        "| Fig 4: the same runs as Fig 3, the other fingers' joints. | Fig 7: the same runs as "
+        "Fig 6, the orientation error. |",
+        *_study_tour(r),
     ])
+
+
+def _study_tour(r: dict) -> list[str]:
+    """The joint studies' figures, where ``make docs`` ran them."""
+    if "envelope" not in r or "gains" not in r:
+        return []
+    worst = {c: max(x for row in grid for x in row)
+             for c, grid in r["envelope"]["final_error_rad"].items()}
+    best = ", ".join(f"{law} {v(q['final_error_rad']) if q else 'none'}"
+                     for law, q in r["gains"]["best_within_budget"].items())
+    return ["| ![Envelope](docs/fig_envelope_final_error.png) | "
+            "![Gain study](docs/fig_gain_study.png) |",
+            f"| The joint envelope (model mass x disturbance frequency): worst "
+            f"`final_error_rad` {', '.join(f'{c} {v(x)}' for c, x in worst.items())}. "
+            f"| Each law over its robust-term gain: best `final_error_rad` within "
+            f"{v(r['gains']['tv_budget'])} N m/s of torque TV: {best}. |"]
 
 
 def _envelope_row(r: dict) -> str:
@@ -140,7 +160,8 @@ def _gains_row(r: dict) -> str:
     qc = "also holds" if beats_smc("hosm_qc") else "does not hold"
     return (f"| HOSM does not chatter (Fig 5) | each law at its best robust-term gain within "
             f"a torque-TV budget of {v(r['gains']['tv_budget'])} N m/s | best "
-            f"`final_error_rad`: {text} | {_holds(beats_smc('hosm_fixed'))} for super-twisting "
+            f"`final_error_rad`: {text} | {_holds(beats_smc('hosm'))} for the default adaptive "
+            f"super-twisting (`hosm`), {_holds(beats_smc('hosm_fixed'))} for the fixed-gain one "
             f"(smaller error than SMC's within the budget); for eq. 28 as printed "
             f"(`hosm_qc`) it {qc} |")
 

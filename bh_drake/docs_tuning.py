@@ -179,8 +179,9 @@ def tuning_md(tuning: dict) -> str:
                 f"(seed {next(iter(entries.values()))['heldout']['seed']})"
                 + (f": {verdict}" if verdict else "") + stale_note(entries, experiment) + ".",
                 ""]
-        out += [f"![{experiment} {law}](tuning/{experiment}_{law}_history.png)"
-                for law in entries if (TUNING_FIGURES / f"{experiment}_{law}_history.png").exists()]
+        out += [f"![{experiment} {law} {fig}](tuning/{experiment}_{law}_{fig}.png)"
+                for law in entries for fig in ("history", "pareto")
+                if (TUNING_FIGURES / f"{experiment}_{law}_{fig}.png").exists()]
         out.append("")
     return "\n".join(out)
 

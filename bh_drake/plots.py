@@ -7,8 +7,11 @@ from pathlib import Path
 import numpy as np
 # Figure without pyplot: no backend is chosen or changed, so importing this
 # module leaves a notebook's inline backend (and a headless CI) alone.
+from matplotlib import colormaps
 from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
 from . import registry
 from .kinematics import JOINT_NAMES
@@ -256,38 +259,57 @@ def fig7(runs, out: Path):
                          "fig7_object_orientation_error.png", out)
 
 
+PHASE_SHADES = (("approach", "0.95"), ("grasp", "0.88"), ("manipulate", "0.8"))
+
+
+def _phase_key(fig, handles) -> None:
+    fig.legend(handles=handles + [Patch(color=c, label=name) for name, c in PHASE_SHADES],
+               loc="upper center", ncol=5, fontsize=8, bbox_to_anchor=(0.5, 0.985),
+               frameon=False)
+
+
 def pipeline_overview(run, out: Path):
-    """The pipeline in one figure: phases shaded; joint angles, normal forces and
-    the object's height over time."""
+    """The pipeline in one figure: phases shaded (keyed above); joint angles, normal
+    forces and the object's height against the object law's latched pose (the
+    reference of ``pos_final_mm``, metrics.object_tracking_errors) over time."""
     t = run.t
-    fig = Figure(figsize=(8, 7.5))
+    fig = Figure(figsize=(8, 8))
     axes = fig.subplots(3, 1, sharex=True)
     bounds = [0.0, run.setup.t_grasp, run.setup.t_manip, t[-1]]
+    t_takeover = run.setup.takeover(True)
     for ax in axes:
         ax.axvline(run.setup.t_withdraw_manipulate, color="0.4", ls="--", lw=0.8)
-    for ax in axes:
-        for k, (a, b) in enumerate(zip(bounds[:-1], bounds[1:])):
-            ax.axvspan(a, b, color=("0.95", "0.88", "0.8")[k], zorder=0)
+        ax.axvline(t_takeover, color="0.4", ls="-.", lw=0.8)
+        for (a, b), (_, shade) in zip(zip(bounds[:-1], bounds[1:]), PHASE_SHADES):
+            ax.axvspan(a, b, color=shade, zorder=0)
         ax.grid(alpha=0.3)
     for j, name in enumerate(JOINT_NAMES):
         axes[0].plot(t, run.hand_state[:, j], lw=1, label=name)
     axes[0].set_ylabel("joint angle (rad)")
     axes[0].legend(ncol=2, fontsize=7, loc="center right")
-    axes[0].set_title("Pipeline: approach | grasp (AFIM; dashed: pedestal withdrawn) | "
-                      "manipulate (object HOSM)", fontsize=9)
-    for i in range(3):
-        line, = axes[1].plot(t, run.normal_forces[:, i], lw=1, label=f"F{i + 1}")
+    # Equal targets give equal forces: the earlier finger drawn wider, so both show.
+    for i in range(run.normal_forces.shape[1]):
+        line, = axes[1].plot(t, run.normal_forces[:, i], label=f"F{i + 1}",
+                             lw=2.4 - 0.7 * i, alpha=0.9, zorder=3 + i)
         axes[1].axhline(run.setup.force_targets[i], color=line.get_color(), ls=":", lw=0.9)
     axes[1].plot([], [], "k:", lw=0.9, label="targets")
     axes[1].set_ylabel("normal force (N)")
     axes[1].legend(fontsize=8, loc="lower right")
-    z0 = run.object_state[0, 6]
-    axes[2].plot(t, 1e3 * (run.object_state[:, 6] - z0), label="object z - z(0)")
-    axes[2].plot(t, 1e3 * run.desired_motion[:, 2], ls="--", label="desired lift")
+    i0 = int(np.argmax(t >= t_takeover - 1e-9))
+    axes[2].plot(t, 1e3 * (run.object_state[:, 6] - run.object_state[i0, 6]),
+                 label="object z - z at the takeover")
+    axes[2].plot(t[i0:], 1e3 * run.desired_motion[i0:, 2], ls="--", label="desired lift")
     axes[2].set_ylabel("height (mm)")
     axes[2].set_xlabel("time (s)")
     axes[2].legend(fontsize=8, loc="upper left")
-    return save(fig, out / "pipeline_overview.png")
+    _phase_key(fig, [Line2D([], [], color="0.4", ls="-.", lw=0.8,
+                            label="object law takes over"),
+                     Line2D([], [], color="0.4", ls="--", lw=0.8, label="pedestal withdrawn")])
+    fig.suptitle("Pipeline: approach, grasp (AFIM), manipulate (object HOSM)", fontsize=10,
+                 y=0.955)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    fig.savefig(out / "pipeline_overview.png", dpi=110)
+    return out / "pipeline_overview.png"
 
 
 def envelope_heatmaps(doc: dict, out: Path) -> Path:
@@ -318,39 +340,59 @@ def envelope_heatmaps(doc: dict, out: Path) -> Path:
 
 
 def gain_study(doc: dict, out: Path) -> Path:
-    """Final error against torque TV for each law over its robust-term gains."""
-    fig = Figure(figsize=(6.5, 4.5))
+    """Final error against torque TV for each law over its robust-term gains
+    (marker size grows with alpha), each law's best point within the chattering
+    budget labelled with its alpha."""
+    fig = Figure(figsize=(7.0, 4.8))
     ax = fig.subplots()
-    for law, points in doc["laws"].items():
+    alphas = np.asarray(doc["alphas"], dtype=float)
+    sizes = np.interp(np.log(alphas), np.log(alphas[[0, -1]]), [12, 70])
+    best = doc.get("best_within_budget", {})
+    for k, (law, points) in enumerate(doc["laws"].items()):
         tv = [p["torque_tv"] for p in points]
         err = [p["final_error_rad"] for p in points]
         style = _style("joint", law)
-        ax.loglog(tv, err, marker="o", **style)
-        for p in points[::3]:
-            ax.annotate(f"{p['alpha']:.3g}", (p["torque_tv"], p["final_error_rad"]), fontsize=6,
-                        textcoords="offset points", xytext=(3, 3))
+        ax.loglog(tv, err, lw=1.2, **style)
+        ax.scatter(tv, err, s=sizes[:len(points)], color=style.get("color"), zorder=3)
+        b = best.get(law)
+        if b:
+            ax.annotate(f"alpha {b['alpha']:.3g}", (b["torque_tv"], b["final_error_rad"]),
+                        fontsize=7, color=style.get("color"), textcoords="offset points",
+                        xytext=(8, -14 + 12 * k), arrowprops={"arrowstyle": "-", "lw": 0.6,
+                                                               "color": style.get("color")})
     ax.axvline(doc["tv_budget"], color="k", ls=":", lw=0.9, label="chattering budget")
     ax.set_xlabel("torque total variation (N m/s)")
     ax.set_ylabel("final error (rad)")
-    ax.set_title("Each law over its robust-term gain alpha (rad/s^2, labels)", fontsize=10)
+    ax.set_title(f"Each law over its robust-term gain alpha, {alphas[0]:g} to {alphas[-1]:g} "
+                 "rad/s^2 (larger marker: larger alpha;\nlabelled: the best within the budget; "
+                 "for the adaptive HOSM alpha is its gain's floor)", fontsize=9)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left")
     return save(fig, out / "fig_gain_study.png")
 
 
 def _loop_grid(doc: dict, config: str, experiment: str, controller: str):
-    """(error / tolerance over periods x delays, cells where the claim fails)."""
+    """(error / tolerance over periods x delays, cells where the claim fails,
+    cells whose run stopped: the object dropped or the run diverged). A stopped
+    run's error is the error until it stopped, so the map leaves it uncoloured."""
     key, tol = (("force_ss_error_rel", doc["force_tolerance"]) if experiment == "grasp"
                 else ("final_error_rad", doc["joint_tolerance_rad"]))
     periods, delays = doc["periods_ms"], doc["delays_ms"]
-    grid, fails = np.full((len(periods), len(delays)), np.nan), []
+    grid, fails, stopped = np.full((len(periods), len(delays)), np.nan), [], []
     for r in doc["rows"]:
         if (r["config"], r["experiment"], r["controller"]) == (config, experiment, controller):
             i, j = periods.index(r["period_ms"]), delays.index(r["delay_ms"])
-            grid[i, j] = r[key] / tol if r[key] is not None else np.nan
+            if r.get("object_dropped") or not r["ok"] or r[key] is None:
+                stopped.append((i, j))
+                continue
+            grid[i, j] = r[key] / tol
             if not r["holds"]:
                 fails.append((i, j))
-    return grid, fails
+    return grid, fails, stopped
+
+
+# Grey where a run stopped: its error is not comparable with a finished run's.
+LOOP_CMAP = colormaps["viridis"].with_extremes(bad="0.8")
 
 
 def loop_study_figure(doc: dict, path: Path) -> Path:
@@ -366,26 +408,29 @@ def loop_study_figure(doc: dict, path: Path) -> Path:
     image = None
     for row, config in zip(axes, doc["configs"]):
         for ax, (experiment, controller) in zip(row, laws):
-            grid, fails = _loop_grid(doc, config, experiment, controller)
+            grid, fails, stopped = _loop_grid(doc, config, experiment, controller)
             ax.set_title(f"{experiment} {controller} ({config})", fontsize=8)
-            if np.all(np.isnan(grid)):
+            if np.all(np.isnan(grid)) and not stopped:
                 ax.set_axis_off()
                 continue
-            image = ax.imshow(np.nan_to_num(grid, nan=1e3), origin="lower", cmap="viridis",
+            image = ax.imshow(np.ma.masked_invalid(grid), origin="lower", cmap=LOOP_CMAP,
                               norm=LogNorm(1e-2, 1e2), aspect="auto")
             for i, j in fails:
                 ax.text(j, i, "x", ha="center", va="center", color="w", fontsize=11)
+            for i, j in stopped:
+                ax.text(j, i, "drop" if experiment == "grasp" else "stop", ha="center",
+                        va="center", color="k", fontsize=7)
             ax.set_xticks(range(len(delays)), [f"{d:g}" for d in delays])
             ax.set_yticks(range(len(periods)), [f"{p:g}" for p in periods])
         row[0].set_ylabel("control period (ms)")
     for ax in axes[-1]:
         ax.set_xlabel("delay (ms)")
-    fig.suptitle("Error / tolerance over control period x delay (x: the claim fails)",
-                 fontsize=9)
+    fig.suptitle("Error / tolerance over control period x delay (x: the claim fails; grey: "
+                 "the run stopped, drop: the object dropped)", fontsize=9)
     fig.subplots_adjust(left=0.06, right=0.92, bottom=0.12, top=0.86, wspace=0.12,
                         hspace=0.35)
     if image is not None:
-        bar = fig.colorbar(image, cax=fig.add_axes((0.935, 0.12, 0.01, 0.74)))
+        bar = fig.colorbar(image, cax=fig.add_axes((0.935, 0.12, 0.01, 0.74)), extend="both")
         bar.set_label("error / tolerance", fontsize=8)
     fig.savefig(path, dpi=110)
     return path

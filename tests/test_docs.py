@@ -148,3 +148,13 @@ def test_the_doc_number_rule_catches_a_typed_result(tmp_path):
                     "`--set grasp.desired_force=0.2131` and a lift of 0.02 m.\n"
                     "<!-- generated:x -->\n0.2131\n<!-- end generated:x -->\n")
     assert doc_numbers.typed_results(page) == ["page.md:1: 0.2131", "page.md:1: 2.7e-4"]
+
+
+def test_every_figure_in_docs_is_shown_in_a_doc(in_repo):
+    """A figure written into docs/ and shown nowhere is dead weight or a lost result."""
+    pages = [docs.README, *Path("docs").glob("*.md")]
+    shown = {(page.parent / m).resolve() for page in pages
+             for m in re.findall(r"!\[[^\]]*\]\(([^)]+\.png)\)", page.read_text())}
+    written = {p.resolve() for p in Path("docs").rglob("*.png")}
+    assert sorted(map(str, written - shown)) == []
+    assert sorted(map(str, shown - written)) == []

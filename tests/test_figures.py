@@ -139,3 +139,18 @@ def test_the_table_shows_a_run_that_never_settled_as_not_settled():
     assert header.split()[-2:] == ["paper's", "claim"]
     assert "0.4" in settling and "> 3 (not settled)" in settling
     assert peak.endswith("(not given; the actuators give 2.5 N m)")
+
+
+def test_the_loop_map_leaves_a_stopped_run_uncoloured():
+    """A dropped grasp's error is the error until the drop: not a cell of the colour scale."""
+    row = dict(config="c", experiment="grasp", controller="afim", period_ms=1.0)
+    doc = {"periods_ms": [1.0], "delays_ms": [0.0, 1.0], "force_tolerance": 0.05,
+           "joint_tolerance_rad": 0.01,
+           "rows": [{**row, "delay_ms": 0.0, "ok": True, "holds": True,
+                     "object_dropped": False, "force_ss_error_rel": 0.01},
+                    {**row, "delay_ms": 1.0, "ok": False, "holds": False,
+                     "object_dropped": True, "force_ss_error_rel": 0.02}]}
+    grid, fails, stopped = plots._loop_grid(doc, "c", "grasp", "afim")
+    np.testing.assert_allclose(grid[0, 0], 0.2)
+    assert np.isnan(grid[0, 1]) and stopped == [(0, 1)] and fails == []
+    assert to_hex(plots.LOOP_CMAP.get_bad()) not in {to_hex(plots.LOOP_CMAP(x)) for x in (0.0, 1.0)}

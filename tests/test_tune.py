@@ -8,9 +8,11 @@ import math
 import subprocess
 import time
 
+import numpy as np
 import pandas as pd
 import pytest
 from pydrake.systems.analysis import Simulator
+from figure_capture import capture_saves
 from sweep_util import (
     ROOT,
     SHORT_BASE,
@@ -25,6 +27,7 @@ from sweep_util import (
 from bh_drake.cli import main
 from bh_drake.tune.files import load_trials, read_rows
 from bh_drake.tune.objective import constraint_values, statistic, trials_to_fraction
+from bh_drake.tune import plots as tune_plots
 from bh_drake.tune.plots import pareto_front
 from bh_drake.tune.report import best_record
 from bh_drake.tune.spec import Constraint, parse_tune_spec
@@ -264,3 +267,32 @@ def test_the_tuned_column_says_whether_the_method_is_ahead_of_every_tuned_baseli
     assert "afim's interval overlaps imc's" in tuned_cell(tuning, "grasp")
     assert tuned_cell({}, "manipulate").startswith("not run")
     assert "not run: ctc" in tuned_cell({"manipulate/hosm": entry(50)}, "manipulate")
+
+
+def _records(rows):
+    return [{"trial": n, "state": "COMPLETE", "objective": obj, "feasible": ok,
+             "constraint:torque_tv:p95": tv, "joint_hosm.alpha": 10.0, "joint_hosm.lam": 5.0}
+            for n, (obj, tv, ok) in enumerate(rows)]
+
+
+def test_the_pareto_figure_joins_only_feasible_trials(tmp_path, monkeypatch):
+    """A trial past the chattering bound is drawn hollow and left off the front."""
+    spec = parse_tune_spec(copy.deepcopy(SPEC))        # torque_tv p95 at most 3000
+    drawn = capture_saves(monkeypatch, tune_plots, "_save")
+    tune_plots.plot_pareto(spec, _records([(0.0, 1.0, True), (0.4, 4000.0, False)]),
+                           tmp_path / "pareto.png")
+    ax = drawn["pareto.png"].axes[0]
+    front = next(line for line in ax.lines if line.get_label().startswith("non-dominated"))
+    np.testing.assert_array_equal(front.get_xdata(), [1.0])
+    hollow = next(line for line in ax.lines if "violates" in line.get_label())
+    np.testing.assert_array_equal(hollow.get_xdata(), [4000.0])
+
+
+def test_a_history_of_zeros_sits_on_a_rate_axis_that_starts_at_zero(tmp_path, monkeypatch):
+    spec = parse_tune_spec(copy.deepcopy(SPEC))
+    drawn = capture_saves(monkeypatch, tune_plots, "_save")
+    tune_plots.plot_history(spec, _records([(0.0, 1.0, True), (0.0, 2.0, True)]),
+                            tmp_path / "history.png")
+    ax = drawn["history.png"].axes[0]
+    assert ax.get_ylim() == (0.0, 1.0)
+    assert "every feasible trial scored 0" in [t.get_text() for t in ax.texts]

@@ -4,8 +4,9 @@
   feasible one (infeasible trials hollow, failed ones marked at the bottom);
 - ``gains.png``: the objective against each searched gain;
 - ``pareto.png`` (with a constraint): the objective against the first
-  constraint's statistic, the non-dominated feasible trials joined: the front
-  where the objective and the constrained quantity trade.
+  constraint's statistic, the non-dominated feasible trials joined (the
+  infeasible hollow, off the front): the front where the objective and the
+  constrained quantity trade.
 """
 from __future__ import annotations
 
@@ -60,10 +61,20 @@ def plot_history(spec, records, path: Path) -> Path:
         ys.append(best)
     if xs:
         ax.step(xs, ys, where="post", color="tab:red", label="best so far")
+    rate = spec.objective.kind != "metric"
+    if rate:
+        # A success rate (or its lower bound) lies in [0, 1]: the axis too, so a study
+        # whose trials all score 0 reads as that and not as points about a zero line.
+        ax.set_ylim(0.0, 1.0)
     if failed:
         lo = ax.get_ylim()[0]
         ax.plot([r["trial"] for r in failed], [lo] * len(failed), "x", color="k",
-                label="failed (config refused it)")
+                clip_on=False, label="failed (config refused it)")
+    if rate and feasible and max(r["objective"] for r in feasible) == 0.0:
+        ax.text(0.5, 0.5, "every feasible trial scored 0", transform=ax.transAxes,
+                ha="center", va="center", fontsize=9, color="0.3")
+    for line in ax.lines:
+        line.set_clip_on(False)      # points on the axis's ends stay whole
     ax.set_xlabel("trial (Optuna number; 0: the preset's gains when in range)")
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel(_objective_label(spec))
@@ -114,11 +125,17 @@ def plot_pareto(spec, records, path: Path) -> Path:
     fig = Figure(figsize=(6.5, 4.2))
     ax = fig.add_subplot()
     pts = [(r[key], r["objective"]) for r in done]
-    ax.plot([p[0] for p in pts], [p[1] for p in pts], "o", color="tab:blue", alpha=0.6,
-            label="trial")
-    front = sorted((pts[i] for i in pareto_front(pts, _goal(spec))), key=lambda p: p[0])
+    ok = [p for p, r in zip(pts, done) if r["feasible"]]
+    bad = [p for p, r in zip(pts, done) if not r["feasible"]]
+    ax.plot([p[0] for p in ok], [p[1] for p in ok], "o", color="tab:blue", alpha=0.6,
+            label="trial (feasible)")
+    if bad:
+        ax.plot([p[0] for p in bad], [p[1] for p in bad], "o", mfc="none", color="tab:gray",
+                label="trial (violates a constraint)")
+    # The front is the feasible trials' only: a trial past a bound is no trade on offer.
+    front = sorted((ok[i] for i in pareto_front(ok, _goal(spec))), key=lambda p: p[0])
     if front:
-        ax.plot(*np.asarray(front).T, "-s", color="tab:red", label="non-dominated")
+        ax.plot(*np.asarray(front).T, "-s", color="tab:red", label="non-dominated, feasible")
     ax.axvline(c.value, color="k", ls="--", lw=1, label=f"constraint: {c.bound} {c.value:g}")
     xs = [p[0] for p in pts if p[0] > 0]
     if xs and min(xs) > 0 and max(xs) / min(xs) > 100:   # chattering spans decades
