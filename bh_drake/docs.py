@@ -157,13 +157,22 @@ def _gains_row(r: dict) -> str:
     def beats_smc(law):
         p, smc = best.get(law), best.get("smc")
         return p is not None and (smc is None or p["final_error_rad"] < smc["final_error_rad"])
-    qc = "also holds" if beats_smc("hosm_qc") else "does not hold"
+    verdicts = {law: _holds(beats_smc(law)) for law in ("hosm", "hosm_fixed", "hosm_qc")}
+    said = "; ".join(f"{verdict} for {', '.join(f'`{law}`' for law in laws)}"
+                     for verdict, laws in _grouped(verdicts).items())
     return (f"| HOSM does not chatter (Fig 5) | each law at its best robust-term gain within "
             f"a torque-TV budget of {v(r['gains']['tv_budget'])} N m/s | best "
-            f"`final_error_rad`: {text} | {_holds(beats_smc('hosm'))} for the default adaptive "
-            f"super-twisting (`hosm`), {_holds(beats_smc('hosm_fixed'))} for the fixed-gain one "
-            f"(smaller error than SMC's within the budget); for eq. 28 as printed "
-            f"(`hosm_qc`) it {qc} |")
+            f"`final_error_rad`: {text} | {said} (a smaller error than SMC's within the "
+            f"budget; `hosm` the default adaptive super-twisting, `hosm_fixed` its fixed "
+            f"gain, `hosm_qc` eq. 28 as printed) |")
+
+
+def _grouped(verdicts: dict) -> dict:
+    """{verdict: [law, ...]} in the order the verdicts first appear."""
+    grouped = {}
+    for law, verdict in verdicts.items():
+        grouped.setdefault(verdict, []).append(law)
+    return grouped
 
 
 def _holds(ok: bool) -> str:

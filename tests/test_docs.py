@@ -158,3 +158,13 @@ def test_every_figure_in_docs_is_shown_in_a_doc(in_repo):
     written = {p.resolve() for p in Path("docs").rglob("*.png")}
     assert sorted(map(str, written - shown)) == []
     assert sorted(map(str, shown - written)) == []
+
+
+def test_the_chatter_row_judges_each_law_against_smc_within_the_budget():
+    def point(err):
+        return {"final_error_rad": err}
+    best = {"smc": point(1e-2), "hosm": point(1e-3), "hosm_fixed": None, "hosm_qc": point(5e-2)}
+    row = docs._gains_row({"gains": {"best_within_budget": best, "tv_budget": 1000.0}})
+    assert "holds for `hosm`;" in row
+    assert "does not hold for `hosm_fixed`, `hosm_qc`" in row
+    assert "hosm_fixed none" in row

@@ -1,6 +1,6 @@
 # Object-space CTC: the poles (no robust term).
 # One of the object-space tuning study's two laws (hosm, ctc): the same budget
-# (24 trials x 12 draws, the joints studies'), the same draws of manipulation_robustness's
+# (12 trials x 8 draws), the same draws of manipulation_robustness's
 # uncertainty (object mass kg, shape, contact modulus Pa, the hand's link-mass
 # error and the object's believed mass, x true;
 # sweeps/manipulation_robustness.yaml), the same success bounds. Both search
@@ -8,7 +8,7 @@
 # terms (m/s^2, rad/s^2).
 # Held out: the preset's gains and best.yaml on 100 fresh draws (seed 2).
 experiment: manipulate
-samples: 12
+samples: 8
 seed: 1
 parameters:
   object.mass: {uniform: [0.05, 0.2]}
@@ -26,6 +26,6 @@ tune:
     manipulation.lam: {uniform: [2.0, 40.0]}
     manipulation.k: {uniform: [5.0, 200.0]}
   objective: success_lower_bound
-  trials: 24
+  trials: 12
   sampler: tpe
   heldout: {seed: 2, samples: 100}

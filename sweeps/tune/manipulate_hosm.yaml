@@ -1,6 +1,6 @@
 # Object-space HOSM: the poles and both robust terms.
 # One of the object-space tuning study's two laws (hosm, ctc): the same budget
-# (24 trials x 12 draws, the joints studies'), the same draws of manipulation_robustness's
+# (12 trials x 8 draws), the same draws of manipulation_robustness's
 # uncertainty (object mass kg, shape, contact modulus Pa, the hand's link-mass
 # error and the object's believed mass, x true;
 # sweeps/manipulation_robustness.yaml), the same success bounds. Both search
@@ -8,7 +8,7 @@
 # terms (m/s^2, rad/s^2).
 # Held out: the preset's gains and best.yaml on 100 fresh draws (seed 2).
 experiment: manipulate
-samples: 12
+samples: 8
 seed: 1
 parameters:
   object.mass: {uniform: [0.05, 0.2]}
@@ -28,6 +28,6 @@ tune:
     manipulation.alpha: {loguniform: [100.0, 2.0e+4]}
     manipulation.alpha_rotation: {loguniform: [100.0, 5.0e+4]}
   objective: success_lower_bound
-  trials: 24
+  trials: 12
   sampler: tpe
   heldout: {seed: 2, samples: 100}
