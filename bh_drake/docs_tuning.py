@@ -14,6 +14,7 @@ import json
 import shutil
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from . import report
@@ -46,6 +47,7 @@ def study_entry(summary: dict) -> dict:
             "objective": summary["objective"], "budget": summary["budget"],
             "trials": summary["trials"], "trials_to_95": summary["trials_to_95"],
             "default_gains": summary["default_gains"], "tuned_gains": best.get("gains"),
+            "search": summary.get("search"),
             "tuning_score": best.get("objective"), "constraints": best.get("constraints"),
             "heldout": {"seed": h.get("seed"), "samples": h.get("samples"),
                         "default": h.get("default"), "tuned": h.get("tuned")}}
@@ -151,6 +153,31 @@ def gains_text(gains: dict | None) -> str:
     return ", ".join(f"`{k.split('.', 1)[1]}` {v(x)}" for k, x in gains.items())
 
 
+# Of a range's width (its log width for loguniform), the nearness to an end at
+# which a tuned gain is said to sit at the edge: the search may have wanted more.
+EDGE_SHARE = 0.02
+
+
+def at_edge(entry: dict) -> str:
+    """The tuned gains within EDGE_SHARE of their searched range's ends, as
+    '`key` at the upper end (high)'; '' if none; 'not recorded' for an entry
+    collected before the ranges were."""
+    search, gains = entry.get("search"), entry.get("tuned_gains") or {}
+    if search is None:
+        return "not recorded"
+    said = []
+    for key, x in gains.items():
+        ((kind, values),) = search[key].items()
+        if kind not in ("uniform", "loguniform", "int"):
+            continue
+        scale = np.log if kind == "loguniform" else float
+        lo, hi, at = scale(values[0]), scale(values[1]), scale(x)
+        for end, name, bound in ((lo, "lower", values[0]), (hi, "upper", values[1])):
+            if abs(at - end) <= EDGE_SHARE * (hi - lo):
+                said.append(f"`{key.split('.', 1)[1]}` at the {name} end ({v(bound)})")
+    return ", ".join(said)
+
+
 def tuning_md(tuning: dict) -> str:
     out = ["# Tuning studies", "",
            "Generated from `docs/tuning.json` by `python -m bh_drake.docs render`; the file is "
@@ -167,13 +194,15 @@ def tuning_md(tuning: dict) -> str:
             out += [f"Not run yet: `sweeps/tune/{experiment}_*.yaml`.", ""]
             continue
         out += ["| law | budget (trials x draws) | held-out success, preset's gains | "
-                "held-out success, tuned | trials to 95 % of the best | tuned gains |",
-                "|---|---|---|---|---|---|"]
+                "held-out success, tuned | trials to 95 % of the best | tuned gains | "
+                "at a searched range's end |",
+                "|---|---|---|---|---|---|---|"]
         for law, e in entries.items():
             b = e["budget"]
             out.append(f"| `{law}` | {b['trials']} x {b['samples']} | "
                        f"{rate(e['heldout']['default'])} | {rate(e['heldout']['tuned'])} | "
-                       f"{v(e['trials_to_95'])} | {gains_text(e['tuned_gains'])} |")
+                       f"{v(e['trials_to_95'])} | {gains_text(e['tuned_gains'])} | "
+                       f"{at_edge(e) or 'none'} |")
         verdict = separation(entries, experiment)
         out += ["", f"Held out on {next(iter(entries.values()))['heldout']['samples']} draws "
                 f"(seed {next(iter(entries.values()))['heldout']['seed']})"
@@ -190,6 +219,11 @@ def load_tuning(path: Path = TUNING) -> dict:
     return json.loads(path.read_text()) if path.exists() else {}
 
 
-def write_tuning(dirs) -> Path:
-    TUNING.write_text(json.dumps(collect_tuning(dirs), indent=1, sort_keys=True) + "\n")
-    return TUNING
+def write_tuning(dirs, path: Path = TUNING) -> Path:
+    """Writes the studies of ``dirs`` into ``path``: each replaces its own
+    experiment/controller entry, the other entries are kept (a re-run study
+    does not drop the ones not re-run)."""
+    kept = json.loads(path.read_text()) if path.exists() else {}
+    kept.update(collect_tuning(dirs, path.parent))
+    path.write_text(json.dumps(dict(sorted(kept.items())), indent=1, sort_keys=True) + "\n")
+    return path

@@ -168,3 +168,33 @@ def test_the_chatter_row_judges_each_law_against_smc_within_the_budget():
     assert "holds for `hosm`;" in row
     assert "does not hold for `hosm_fixed`, `hosm_qc`" in row
     assert "hosm_fixed none" in row
+
+
+def _summary(experiment, controller, k):
+    return {"experiment": experiment, "controller": controller, "objective": "success_rate",
+            "budget": {"trials": 2, "samples": 2}, "trials": {"complete": 2},
+            "trials_to_95": 1, "default_gains": {"manipulation.k": 20.0},
+            "search": {"manipulation.k": {"uniform": [5.0, 200.0]}},
+            "best": {"gains": {"manipulation.k": k}, "objective": 0.5}, "heldout": {}}
+
+
+def test_collecting_a_rerun_study_replaces_its_entry_and_keeps_the_others(tmp_path):
+    path = tmp_path / "tuning.json"
+    path.write_text(json.dumps({"joints/hosm": {"kept": True},
+                                "manipulate/ctc": {"old": True}}))
+    study = tmp_path / "study"
+    study.mkdir()
+    (study / "summary.json").write_text(json.dumps(_summary("manipulate", "ctc", 199.0)))
+    docs_tuning.write_tuning([study], path)
+    written = json.loads(path.read_text())
+    assert written["joints/hosm"] == {"kept": True}
+    assert written["manipulate/ctc"]["tuned_gains"] == {"manipulation.k": 199.0}
+    assert written["manipulate/ctc"]["search"] == {"manipulation.k": {"uniform": [5.0, 200.0]}}
+
+
+@pytest.mark.parametrize("k, said", [(199.0, "`k` at the upper end (200)"),
+                                     (5.5, "`k` at the lower end (5)"), (100.0, "")])
+def test_a_tuned_gain_at_its_searched_range_end_is_said(k, said):
+    entry = docs_tuning.study_entry(_summary("manipulate", "ctc", k))
+    assert docs_tuning.at_edge(entry) == said
+    assert docs_tuning.at_edge({"tuned_gains": {"a.k": 1.0}}) == "not recorded"

@@ -145,6 +145,7 @@ def _summary(spec, records, best) -> dict:
            "budget": {"trials": spec.trials, "samples": len(_sample_ids(spec))},
            "trials": {s.lower(): states.count(s) for s in ("COMPLETE", "FAIL", "RUNNING")},
            "default_gains": default_gains(spec),
+           "search": {g.key: g.to_yaml() for g in spec.gains},
            "best": None, "trials_to_95": trials_to_fraction(values, goal)}
     if best is not None:
         doc["best"] = {"trial": best["trial"], "gains": {k: best[k] for k in spec.gain_keys},
