@@ -109,7 +109,7 @@ def _run(command: str, cfg, out: Path, meshcat, paper=None) -> None:
         exp = EXPERIMENTS[command]
         exp.print_table({k: r.metrics for k, r in
                          run_with_studies(exp, cfg, out, meshcat).items()},
-                        hand_of(cfg).geometry.effort_limit)
+                        hand_of(cfg).effort_limit())
     elif command == "run":
         run_all(cfg, out, meshcat, paper)
     elif command == "bench":

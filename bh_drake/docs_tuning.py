@@ -121,7 +121,8 @@ def tuned_cell(tuning: dict, experiment: str) -> str:
     missing = [law for law in laws(experiment) if law not in entries]
     more = f"; not run: {', '.join(missing)}" if missing else ""
     verdict = separation(entries, experiment)
-    return f"{text}{more}" + (f": {verdict}" if verdict else "") + stale_note(entries, experiment)
+    return (f"{text}{more}" + (f": {verdict}" if verdict else "") + stale_note(entries, experiment)
+            + ranges_note(entries, experiment))
 
 
 # The success metric every grasp and object-space study bounded until the slip was
@@ -155,7 +156,7 @@ def gains_text(gains: dict | None) -> str:
 
 # Of a range's width (its log width for loguniform), the nearness to an end at
 # which a tuned gain is said to sit at the edge: the search may have wanted more.
-EDGE_SHARE = 0.02
+EDGE_SHARE = 0.05
 
 
 def at_edge(entry: dict) -> str:
@@ -176,6 +177,24 @@ def at_edge(entry: dict) -> str:
             if abs(at - end) <= EDGE_SHARE * (hi - lo):
                 said.append(f"`{key.split('.', 1)[1]}` at the {name} end ({v(bound)})")
     return ", ".join(said)
+
+
+def ranges_note(entries: dict, experiment: str, specs: Path = Path("sweeps/tune")) -> str:
+    """' (... searched other ranges than its spec's now: ...; not re-run)' for
+    the studies whose recorded ranges differ from their spec's."""
+    moved = []
+    for law, e in entries.items():
+        spec = specs / f"{experiment}_{law}.yaml"
+        if e.get("search") is None or not spec.exists():
+            continue
+        now = yaml.safe_load(spec.read_text())["tune"]["gains"]
+        changed = [k.split(".", 1)[1] for k in now if e["search"].get(k) != now[k]]
+        if changed:
+            moved.append(f"{law} ({', '.join(f'`{k}`' for k in changed)})")
+    if not moved:
+        return ""
+    return (f" (searched other ranges than their specs' now: {', '.join(moved)}; not re-run "
+            f"on the new ranges)")
 
 
 def tuning_md(tuning: dict) -> str:
@@ -206,7 +225,8 @@ def tuning_md(tuning: dict) -> str:
         verdict = separation(entries, experiment)
         out += ["", f"Held out on {next(iter(entries.values()))['heldout']['samples']} draws "
                 f"(seed {next(iter(entries.values()))['heldout']['seed']})"
-                + (f": {verdict}" if verdict else "") + stale_note(entries, experiment) + ".",
+                + (f": {verdict}" if verdict else "") + stale_note(entries, experiment)
+                + ranges_note(entries, experiment) + ".",
                 ""]
         out += [f"![{experiment} {law} {fig}](tuning/{experiment}_{law}_{fig}.png)"
                 for law in entries for fig in ("history", "pareto")

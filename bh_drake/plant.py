@@ -35,8 +35,7 @@ from .grasp_planning import (
     object_size,
     pressure_depth,
 )
-from .kinematics import H_BASE, JOINT_NAMES
-from .resources import model_text
+from .kinematics import H_BASE
 
 def make_controller_plant(cfg: Config) -> MultibodyPlant:
     """The controllers' model: the hand alone, masses scaled by uncertainty.mass_scale.
@@ -75,9 +74,6 @@ def add_plant(builder, cfg: Config, object_pose=None, fixture=None):
     if fixture is not None:
         add_fixture(plant, cfg.object, *fixture)
     plant.Finalize()
-    names = [plant.get_joint(j).name() for j in plant.GetJointIndices(hand)
-             if plant.get_joint(j).num_velocities() == 1]
-    assert tuple(names) == JOINT_NAMES, names
     return plant, scene_graph, hand, body
 
 

@@ -14,7 +14,6 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from . import registry
-from .kinematics import JOINT_NAMES
 from .metrics import finger_force_errors
 
 
@@ -90,9 +89,9 @@ def _finish(fig, axes, title: str, xlabel: str, path: Path) -> Path:
 
 
 def _joint_panels(runs, q_target, joints, title, path: Path):
+    """A panel per joint of ``joints`` ((index into q, name) pairs)."""
     fig, axes = _panels(len(joints), 2.2 * len(joints) + 0.6)
-    for ax, name in zip(axes, joints):
-        j = JOINT_NAMES.index(name)
+    for ax, (j, name) in zip(axes, joints):
         for ctrl, run in runs.items():
             ax.plot(run.t, run.q[:, j], **_style("joint", ctrl))
         ax.axhline(q_target[j], color="k", lw=0.8, ls=":", label="target")
@@ -102,18 +101,19 @@ def _joint_panels(runs, q_target, joints, title, path: Path):
     return _finish(fig, axes, f"{title}, {compared('joint', runs)}", "time (s)", path)
 
 
-def fig3(runs, q_target, out: Path):
-    """Fig 3: the first revolute joint q2 of all fingers and F1's spread, every run."""
-    return _joint_panels(runs, q_target, ["f1_spread", "f1_proximal", "f2_proximal",
-                                          "f3_proximal"],
-                         "Fig 3: spread sp1 and proximal q2", out / "fig3_joint_q2_sp1.png")
+def fig3(runs, q_target, out: Path, figure_joints: dict):
+    """Fig 3: the first finger's spread and each finger's proximal joint, every
+    run (``figure_joints``: Hand.figure_joints())."""
+    spread = "spread and " if figure_joints["fig3_spread"] else ""
+    return _joint_panels(runs, q_target, figure_joints["fig3"],
+                         f"Fig 3: {spread}proximal joints", out / "fig3_joint_q2_sp1.png")
 
 
-def fig4(runs, q_target, out: Path):
-    """Fig 4: the second revolute joint q3 of all fingers and F2's spread, every run."""
-    return _joint_panels(runs, q_target, ["f2_spread", "f1_distal", "f2_distal",
-                                          "f3_distal"],
-                         "Fig 4: spread sp2 and distal q3", out / "fig4_joint_q3_sp2.png")
+def fig4(runs, q_target, out: Path, figure_joints: dict):
+    """Fig 4: the second finger's spread and each finger's distal joint, every run."""
+    spread = "spread and " if figure_joints["fig4_spread"] else ""
+    return _joint_panels(runs, q_target, figure_joints["fig4"],
+                         f"Fig 4: {spread}distal joints", out / "fig4_joint_q3_sp2.png")
 
 
 def envelope(t, y, bins: int = ENVELOPE_BINS):
@@ -134,8 +134,7 @@ def envelope(t, y, bins: int = ENVELOPE_BINS):
             np.add.reduceat(pairs, start) / count)
 
 
-def _torque_band(ax, run, name: str, color: str) -> None:
-    j = JOINT_NAMES.index(name)
+def _torque_band(ax, run, j: int, name: str, color: str) -> None:
     mid, lo, hi, mean = envelope(run.t, run.tau[:, j])
     ax.fill_between(mid, lo, hi, color=color, alpha=0.35, lw=0)
     width = (mid[1] - mid[0]) if mid.size > 1 else 0.0
@@ -146,24 +145,28 @@ def _torque_band(ax, run, name: str, color: str) -> None:
 FIG5_PAPER = ("smc", "hosm")      # the paper's Fig 5 compares these two
 
 
-def fig5(runs, out: Path):
-    """Fig 5: F3's joint torques of every run, a panel each with its own torque
-    scale so the HOSM torque's shape is visible (the TV in the titles compares
-    them). The paper's figure is SMC vs HOSM: one of them not run is said."""
+def fig5(runs, out: Path, figure_joints: dict):
+    """Fig 5: one finger's joint torques (Hand.figure_joints()'s fig5, the
+    finger fig5_finger) of every run, a panel each
+    with its own torque scale so the HOSM torque's shape is visible (the TV in
+    the titles compares them). The paper's figure is SMC vs HOSM on F3: one of
+    them not run is said."""
     names = list(runs)
+    joints, finger = figure_joints["fig5"], figure_joints["fig5_finger"]
     fig, axes = _panels(max(1, len(names)), 1.9 * max(1, len(names)) + 1.0)
+    colors = colormaps["tab10"].colors
     for ax, ctrl in zip(axes, names):
         run = runs[ctrl]
-        for name, color in (("f3_proximal", "tab:blue"), ("f3_distal", "tab:green")):
-            _torque_band(ax, run, name, color)
+        for (j, name), color in zip(joints, colors):
+            _torque_band(ax, run, j, name, color)
         tv = run.metrics.get("torque_tv", float("nan"))
-        ax.set_title(f"{registry.label('joint', ctrl)}: F3 joint torque "
+        ax.set_title(f"{registry.label('joint', ctrl)}: {finger} joint torque "
                      f"(torque TV {tv:.3g} N m/s, all joints)", fontsize=9)
         ax.set_ylabel("torque (N m)")
         ax.grid(alpha=0.3)
     not_run = {c: "not in joints.controllers" for c in FIG5_PAPER if c not in runs}
     _say_missing(axes[0], not_run, "joint", not names, what="not run")
-    fig.suptitle(f"Fig 5: F3 joint torques, {compared('joint', names)}"
+    fig.suptitle(f"Fig 5: {finger} joint torques, {compared('joint', names)}"
                  + (" (the paper compares SMC and HOSM)" if not_run else ""), fontsize=10)
     axes[-1].set_xlabel("time (s)")
     fig.align_ylabels(axes)
@@ -268,10 +271,11 @@ def _phase_key(fig, handles) -> None:
                frameon=False)
 
 
-def pipeline_overview(run, out: Path):
-    """The pipeline in one figure: phases shaded (keyed above); joint angles, normal
-    forces and the object's height against the object law's latched pose (the
-    reference of ``pos_final_mm``, metrics.object_tracking_errors) over time."""
+def pipeline_overview(run, out: Path, joint_names):
+    """The pipeline in one figure: phases shaded (keyed above); joint angles
+    (``joint_names``, the hand's, in q's order), normal forces and the object's
+    height against the object law's latched pose (the reference of
+    ``pos_final_mm``, metrics.object_tracking_errors) over time."""
     t = run.t
     fig = Figure(figsize=(8, 8))
     axes = fig.subplots(3, 1, sharex=True)
@@ -283,7 +287,7 @@ def pipeline_overview(run, out: Path):
         for (a, b), (_, shade) in zip(zip(bounds[:-1], bounds[1:]), PHASE_SHADES):
             ax.axvspan(a, b, color=shade, zorder=0)
         ax.grid(alpha=0.3)
-    for j, name in enumerate(JOINT_NAMES):
+    for j, name in enumerate(joint_names):
         axes[0].plot(t, run.hand_state[:, j], lw=1, label=name)
     axes[0].set_ylabel("joint angle (rad)")
     axes[0].legend(ncol=2, fontsize=7, loc="center right")

@@ -6,8 +6,9 @@ Three spaces, each with its own ports (checked on every factory's system):
 - ``joint`` (``joints.controllers``): Drake's InverseDynamicsController ports,
   inputs ``estimated_state`` [q; v] (2 nq = 16), ``desired_state`` (2 m),
   ``desired_acceleration`` (m) -> output ``generalized_force`` (m, N m), m the
-  hand's actuators (``ports``): the 8 joints, or on a hand with an actuator map
-  its motors (bh_drake.hands), with an optional ``clutch_engaged`` (3) input.
+  hand's actuators (``ports``): its nq joints, or on a hand with an actuator
+  map its motors (bh_drake.hands), with the optional inputs its driver gives
+  (``Hand.joint_controller_inputs``).
 - ``grasp`` (``grasp.controllers``): the X_d generator in front of the
   impedance filter (eq. 32): input ``normal_forces`` (3, N) -> output
   ``desired_position`` (3, m along each push direction, 0 = the surface).
@@ -41,7 +42,6 @@ from .config import Config, ConfigError
 from .grasp_setup import GraspSetup
 from .hands import hand_of
 from .hands.base import Hand
-from .kinematics import NUM_JOINTS
 from .plant import make_controller_plant, object_inertia
 from .systems.adaptive_force_trajectory import AdaptiveForceTrajectory
 from .systems.impedance_setpoint import ImpedanceSetpoint
@@ -57,9 +57,9 @@ def ports(space: str, hand: Hand):
     """(required inputs, optional inputs, output) of ``space`` with their sizes,
     on ``hand``: nq joints, m actuators (a joint controller's references and
     torque are in the actuator space)."""
-    nq, m = NUM_JOINTS, hand.num_actuators()
+    nq, m = hand.num_joints(), hand.num_actuators()
     if space == "joint":
-        optional = {} if hand.actuator_map() is None else {"clutch_engaged": 3}
+        optional = hand.joint_controller_inputs()
         return ({"estimated_state": 2 * nq, "desired_state": 2 * m,
                  "desired_acceleration": m}, optional, ("generalized_force", m))
     if space == "grasp":
@@ -237,10 +237,9 @@ def style(space: str, name: str) -> tuple[str, str]:
     return (e.color, e.linestyle) if e else (_plugin_color(name), "-.")
 
 
-def port_problem(system, space: str, hand: Hand | None = None) -> str:
-    """Why ``system`` lacks the ports of ``space`` on ``hand`` (default: a hand
-    with one actuator per joint) ('' if it has them)."""
-    required, optional, (out, out_size) = ports(space, hand or Hand())
+def port_problem(system, space: str, hand: Hand) -> str:
+    """Why ``system`` lacks the ports of ``space`` on ``hand`` ('' if it has them)."""
+    required, optional, (out, out_size) = ports(space, hand)
     inputs = {system.get_input_port(i).get_name(): system.get_input_port(i).size()
               for i in range(system.num_input_ports())}
     outputs = {system.get_output_port(i).get_name(): system.get_output_port(i).size()

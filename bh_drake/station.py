@@ -8,9 +8,8 @@ the contact-force sensor live inside, and the outside world sees named ports.
         --> joint torques (8) --> [saturation at the SDF's effort limits] --> plant
     disturbance sine (8, N m) --> the plant's applied generalized force (hand joints)
     [pedestal_desired_state (2: z m, z' m/s) --> the pedestal's PD drive]
-    outputs: hand_state [q; v] (16), actuator_torque (8, N m, what the joint
-             actuators apply), clutch_engaged (3, the driver's clutch state: 1
-             engaged), the driver's own outputs (bh_drake.hands.base.Driver),
+    outputs: hand_state [q; v] (2 nq), actuator_torque (nq, N m, what the joint
+             actuators apply), the driver's own outputs (bh_drake.hands.base.Driver),
              contact_results (abstract) and, with an object: object_state
              (13, [q_wxyz, p_WO, w_WO, v_WO]), contact_forces, contact_points,
              contact_normals, contact_moments (9 each, W frame), normal_forces
@@ -57,6 +56,7 @@ class HandStation:
     model: Hand = None            # the hand (bh_drake.hands)
     after_step: object = None     # the driver's after_step(root_context), or None
     object_body: object = None
+    measured: tuple = ()          # the driver's outputs the controllers read (Driver.measured)
 
     def port(self, name: str):
         """The output port ``name``, as the controllers read it."""
@@ -88,11 +88,12 @@ def AddHandStation(builder, cfg: Config, placement: ObjectPlacement | None = Non
                                            placement.pedestal_height)
     plant, scene_graph, hand, body = add_plant(b, cfg, pose, fixture)
     plant.set_name("plant")
-    driver = _add_actuation(b, cfg, plant, hand)
+    model = hand_of(cfg)
+    driver = _add_actuation(b, cfg, model, plant, hand)
     b.ExportOutput(plant.get_state_output_port(hand), "hand_state")
     b.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
     if body is not None:
-        _add_sensor(b, cfg, plant, body, placement.size)
+        _add_sensor(b, cfg, model, plant, body, placement.size)
     if plant.HasModelInstanceNamed("pedestal"):
         pedestal = plant.GetModelInstanceByName("pedestal")
         b.ExportInput(plant.get_desired_state_input_port(pedestal), "pedestal_desired_state")
@@ -102,8 +103,8 @@ def AddHandStation(builder, cfg: Config, placement: ObjectPlacement | None = Non
     station = b.Build()
     station.set_name("hand_station")
     builder.AddSystem(station)
-    return HandStation(station, plant, scene_graph, hand, hand_of(cfg), driver.after_step,
-                       body)
+    return HandStation(station, plant, scene_graph, hand, model, driver.after_step,
+                       body, driver.measured)
 
 
 def effort_limits(plant, hand) -> np.ndarray:
@@ -112,7 +113,7 @@ def effort_limits(plant, hand) -> np.ndarray:
                      for a in plant.GetJointActuatorIndices(hand)])
 
 
-def _add_actuation(b, cfg: Config, plant, hand):
+def _add_actuation(b, cfg: Config, model: Hand, plant, hand):
     """actuation -> the hand's driver -> Saturation (the SDF's effort limits) ->
     the plant's actuation (B = I: one actuator per joint, in joint order),
     exported as actuator_torque; the disturbance sine (disturbance.amplitude N m
@@ -122,10 +123,9 @@ def _add_actuation(b, cfg: Config, plant, hand):
     limit = effort_limits(plant, hand)
     sat = b.AddNamedSystem("effort_limit", Saturation(-limit, limit))
     b.Connect(sat.get_output_port(), plant.get_actuation_input_port(hand))
-    driver = hand_of(cfg).AddDriver(b, cfg, plant, hand, sat.get_input_port())
+    driver = model.AddDriver(b, cfg, plant, hand, sat.get_input_port())
     b.ExportInput(driver.actuation, "actuation")
     b.ExportOutput(sat.get_output_port(), "actuator_torque")
-    b.ExportOutput(driver.clutch_engaged, "clutch_engaged")
     for name, port in driver.outputs.items():
         b.ExportOutput(port, name)
     d = cfg.disturbance
@@ -141,10 +141,10 @@ def _add_actuation(b, cfg: Config, plant, hand):
     return driver
 
 
-def _add_sensor(b, cfg: Config, plant, body, size) -> None:
+def _add_sensor(b, cfg: Config, model: Hand, plant, body, size) -> None:
     object_state = plant.get_state_output_port(plant.GetModelInstanceByName("object"))
     sensor = b.AddNamedSystem("contact_force_sensor", ContactForceSensor(
-        plant, body, cfg.object.shape, size))
+        plant, body, cfg.object.shape, size, list(model.finger_bodies().values())))
     b.Connect(plant.get_contact_results_output_port(), sensor.get_input_port_contact_results())
     b.Connect(object_state, sensor.get_input_port_object_state())
     b.ExportOutput(object_state, "object_state")

@@ -193,7 +193,7 @@ def test_collecting_a_rerun_study_replaces_its_entry_and_keeps_the_others(tmp_pa
 
 
 @pytest.mark.parametrize("k, said", [(199.0, "`k` at the upper end (200)"),
-                                     (5.5, "`k` at the lower end (5)"), (100.0, "")])
+                                     (5.5, "`k` at the lower end (5)"), (192.0, "`k` at the upper end (200)"), (100.0, "")])
 def test_a_tuned_gain_at_its_searched_range_end_is_said(k, said):
     entry = docs_tuning.study_entry(_summary("manipulate", "ctc", k))
     assert docs_tuning.at_edge(entry) == said

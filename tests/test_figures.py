@@ -10,6 +10,9 @@ from matplotlib.colors import to_hex
 
 from figure_capture import capture_saves
 from bh_drake import plots, registry
+from bh_drake.hands import hand
+
+PANELS = hand("paper").figure_joints()
 
 PLUGIN = "pd_controller:make_pd"
 OK = NS(ok=True, message="")
@@ -40,7 +43,7 @@ def joint_run(offset: float, chatter: float = 0.0):
 
 def test_fig3_draws_a_plugin_in_its_own_colour_and_names_it(tmp_path, drawn):
     runs = {"hosm": joint_run(0.0), "smc": joint_run(0.01, 1.0), PLUGIN: joint_run(0.02)}
-    plots.fig3(runs, np.full(8, 0.5), tmp_path)
+    plots.fig3(runs, np.full(8, 0.5), tmp_path, PANELS)
     fig = drawn["fig3_joint_q2_sp1.png"]
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
     assert legend[:3] == ["HOSM", "SMC", PLUGIN]
@@ -53,7 +56,7 @@ def test_fig3_draws_a_plugin_in_its_own_colour_and_names_it(tmp_path, drawn):
 
 
 def test_fig5_draws_every_run_and_says_which_of_smc_and_hosm_did_not_run(tmp_path, drawn):
-    plots.fig5({"hosm": joint_run(0.0, 0.01), PLUGIN: joint_run(0.0)}, tmp_path)
+    plots.fig5({"hosm": joint_run(0.0, 0.01), PLUGIN: joint_run(0.0)}, tmp_path, PANELS)
     fig = drawn["fig5_f3_torque_smc_vs_hosm.png"]
     titles = [ax.get_title() for ax in fig.axes]
     assert titles[0].startswith("HOSM:") and titles[1].startswith(PLUGIN + ":")

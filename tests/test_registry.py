@@ -97,7 +97,8 @@ def test_every_registry_entry_has_its_space_ports():
     for space, entries in registry.REGISTRY.items():
         for name, e in entries.items():
             assert e.paper_name and e.description, (space, name)
-            assert registry.port_problem(e.factory(plant, cfg, setup), space) == "", \
+            assert registry.port_problem(e.factory(plant, cfg, setup), space,
+                                          hand_of(cfg)) == "", \
                 (space, name)
 
 

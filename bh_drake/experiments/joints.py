@@ -9,6 +9,7 @@ import numpy as np
 from .. import plots
 from ..config import Config
 from ..diagrams import build_joint_tracking_diagram
+from ..hands import hand_of
 from ..hardware.sampling import loop_label, loop_setup
 from ..metrics import joint_metrics, torque_metrics
 from ..simulation import simulate
@@ -30,11 +31,11 @@ class JointRun:
     """One joint-tracking run: logs every plant step (s, rad, rad/s, N m)."""
     controller: str
     t: np.ndarray
-    q: np.ndarray              # (N, 8)
-    v: np.ndarray              # (N, 8)
-    q_desired: np.ndarray      # (N, 8), the reference tracked
-    tau: np.ndarray            # (N, 8), what the actuators applied (no disturbance)
-    q_target: np.ndarray       # (8,)
+    q: np.ndarray              # (N, nq)
+    v: np.ndarray              # (N, nq)
+    q_desired: np.ndarray      # (N, nq), the reference tracked
+    tau: np.ndarray            # (N, nq), what the actuators applied (no disturbance)
+    q_target: np.ndarray       # (nq,)
     status: RunStatus
     metrics: dict
 
@@ -94,8 +95,9 @@ def run_joints(cfg: Config, out: Path | str | None = None, meshcat=None,
                   {"status": run_status(runs)})
     q_target = next(iter(runs.values())).q_target
     save_logs(out, runs, ("t", "q", "v", "q_desired", "tau"), q_target=q_target)
-    plots.fig3(runs, q_target, out)
-    plots.fig4(runs, q_target, out)
-    plots.fig5(runs, out)
+    panels = hand_of(cfg).figure_joints()
+    plots.fig3(runs, q_target, out, panels)
+    plots.fig4(runs, q_target, out, panels)
+    plots.fig5(runs, out, panels)
     raise_if_failed(runs)
     return runs

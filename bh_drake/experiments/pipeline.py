@@ -5,6 +5,7 @@ import numpy as np
 
 from .. import plots
 from ..config import Config
+from ..hands import hand_of
 from ..metrics import joint_metrics, torque_metrics
 from ..trajectories import quintic_rise
 from .common import ExperimentFailed, write_metrics
@@ -37,7 +38,7 @@ def write_pipeline(run: ManipulationRun, cfg: Config, out: Path) -> dict:
     keys = ("t", "phase", "hand_state", "object_state", "normal_forces", "torque",
             "desired_motion", "regulated_position", "desired_position")
     np.savez_compressed(out / "log.npz", **{k: getattr(g, k) for k in keys})
-    plots.pipeline_overview(g, out)
+    plots.pipeline_overview(g, out, hand_of(cfg).joint_names())
     return phases
 
 

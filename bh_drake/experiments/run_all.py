@@ -97,7 +97,7 @@ def run_all(cfg: Config, out: Path, meshcat=None, paper: Config | None = None,
         results["paper"] = paper_docs
         results["paper_status"] = paper_failures or "ok"
     # The peak torque's note names the hands' effort limit only when both presets share it.
-    limits = {hand_of(c).geometry.effort_limit for c in presets.values()}
+    limits = {hand_of(c).effort_limit() for c in presets.values()}
     limit = limits.pop() if len(limits) == 1 else None
     for name, exp in EXPERIMENTS.items():
         print(f"== {exp.title} ==")

@@ -25,14 +25,29 @@ def hand(model: str) -> Hand:
     module_name, _, attr = path.partition(":")
     try:
         factory = getattr(importlib.import_module(module_name), attr)
-        made = factory()
     except Exception as e:          # a user's module may fail in any way
         raise ConfigError("hand.model", model, f"an importable package.module:factory "
                           f"that makes a Hand ({type(e).__name__}: {e})") from None
+    missing = sorted(getattr(factory, "__abstractmethods__", ()))
+    if missing:
+        raise ConfigError("hand.model", model, f"a Hand that defines {', '.join(missing)}() "
+                          f"(bh_drake.hands.base.Hand's required members)")
+    try:
+        made = factory()
+    except Exception as e:
+        raise ConfigError("hand.model", model, f"a factory that makes a Hand "
+                          f"({type(e).__name__}: {e})") from None
     if not isinstance(made, Hand):
         raise ConfigError("hand.model", model,
                           f"a factory that returns a bh_drake.hands.base.Hand, not "
                           f"{type(made).__name__}")
+    try:
+        made.check_interface()
+    except ValueError as e:
+        raise ConfigError("hand.model", model, f"a Hand that defines {e}") from None
+    except Exception as e:          # its model may not parse, a tip body not exist
+        raise ConfigError("hand.model", model, f"a Hand whose model and fingers load "
+                          f"({type(e).__name__}: {str(e).splitlines()[0]})") from None
     return made
 
 

@@ -8,35 +8,49 @@ system of the grasp chain and the experiments it supports. Code outside
 ``bh_drake/hands/`` asks the hand (``bh_drake.hands.hand_of(cfg)``) and never
 names one.
 
-Coordinates: q (nq, rad) are the plant's joint angles in its order
-(kinematics.JOINT_NAMES); w (m, rad) the actuator coordinates. A hand whose
-actuators are its joints (``actuator_map()`` None) has w = q; otherwise
-v = T(engaged) w' and w = P q (``ActuatorMap``). Forces in N, torques in N m,
-frames as in bh_drake.plant (W, palm-up).
+Sizes come from the hand: its fingers (``fingers()``, one contact each),
+its joints (nq, the plant's revolute joints in the plant's order) and its
+actuators (m). Coordinates: q (nq, rad); w (m, rad) the actuator coordinates.
+A hand whose actuators are its joints (``actuator_map()`` None) has w = q;
+otherwise v = T(state) w' and w = P q (``ActuatorMap``). Forces in N, torques
+in N m, frames as in bh_drake.plant (W, palm-up: the hand's ``base_link``
+welded to the world at its model frame).
 
-The base class is the paper's kind of hand: one actuator per joint, no clutch,
-no constraints; a subclass overrides what differs.
+``Hand`` is an abstract base: a hand must give ``name``, its model
+(``model_text()``) and its fingers (``fingers()``); everything else has a
+default computed from its plant (tip kinematics, joint names and limits,
+joint targets) or is needed only by the experiments it lists
+(``REQUIRED_BY``), checked when the hand is selected (``check_interface``).
 """
 from __future__ import annotations
 
+import abc
+import functools
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
 from pydrake.multibody.parsing import Parser
-from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.primitives import MatrixGain
 
-from .. import kinematics as kin
 from ..config import Config, ConfigError
 from ..grasp_planning import GraspPlan
-from ..resources import model_text
 
 SDF_NS = "{http://drake.mit.edu}"
 # Of the effort limit, the share the grip's feed-forward may take; the rest is
 # the controllers' while the force rises.
 EFFORT_SHARE = 0.8
 EXPERIMENTS = ("joints", "grasp", "manipulate")
+# What each experiment asks of a hand beyond its model and fingers: the members
+# a hand that lists the experiment must define (the base's raise NotImplementedError).
+REQUIRED_BY = {"grasp": ("plan_grasp", "check_grip", "grip_effort", "AddFingertipReference"),
+               "manipulate": ("plan_grasp", "check_grip", "grip_effort",
+                              "AddFingertipReference", "manipulable")}
+# joints.target's entries: what a joint of each role is sent to (Hand.joint_roles).
+TARGET_ROLES = ("spread", "proximal", "distal")
 
 
 def utime_of(t: float) -> int:
@@ -49,8 +63,9 @@ def utime_of(t: float) -> int:
 @dataclass(frozen=True)
 class ActuatorMap:
     """Actuator coordinates w of a hand whose actuators are not its joints:
-    ``map_of(engaged)`` -> T (nq x m), v = T w' for the 3 clutch states, and
-    ``projection`` P (m x nq), w = P q, with P T = I."""
+    ``map_of(state)`` -> T (nq x m), v = T w' for the driver's transmission
+    state (``state`` as its driver's ``map_state`` output gives it; None at
+    its reset), and ``projection`` P (m x nq), w = P q, with P T = I."""
     map_of: Callable
     projection: np.ndarray
 
@@ -62,15 +77,27 @@ class ActuatorMap:
 @dataclass
 class Driver:
     """What a hand's driver adds inside the station: the input port the
-    station exports as ``actuation`` (the hand's actuator space), the clutch
-    state it exports as ``clutch_engaged`` (3: 1 engaged), more outputs to
-    export by name, and ``after_step(root_context)``, called after every
-    simulator step, for a change of state Drake cannot make from inside the
-    diagram (None if the driver needs none)."""
+    station exports as ``actuation`` (the hand's actuator space), its own
+    state outputs the station exports by name (e.g. a transmission's state;
+    ``measured`` names those the controllers read, held at the loop's
+    instants like the hand's state), and ``after_step(root_context)``, called
+    after every simulator step, for a change of state Drake cannot make from
+    inside the diagram (None if the driver needs none)."""
     actuation: object
-    clutch_engaged: object
     outputs: dict = field(default_factory=dict)
     after_step: Callable | None = None
+    measured: tuple = ()
+
+
+@dataclass(frozen=True)
+class Finger:
+    """One finger: its ``name``, the body its tip is on (``tip_body``, a link
+    name of the hand's model), the tip-sphere centre in that body's frame
+    (``p_BT``, m) and the sphere's radius (m). A finger is one contact."""
+    name: str
+    tip_body: str
+    p_BT: np.ndarray
+    tip_radius: float
 
 
 def _scale_mass(link, mass_scale: float) -> None:
@@ -85,8 +112,9 @@ def _scale_mass(link, mass_scale: float) -> None:
 
 def edit_sdf(text: str, mass_scale: float = 1.0, friction: float | None = None,
              resolution_hint: float | None = None,
-             point_stiffness: float | None = None) -> str:
-    """A hand's SDF with masses scaled and the fingers' contact set.
+             point_stiffness: float | None = None, base_link: str = "palm") -> str:
+    """A hand's SDF with masses scaled and the fingers' contact set (every link
+    but ``base_link``).
 
     ``friction`` replaces every finger geometry's coefficient so that the pair
     value with an object of the same coefficient is that coefficient (Drake
@@ -97,7 +125,7 @@ def edit_sdf(text: str, mass_scale: float = 1.0, friction: float | None = None,
     root = ET.fromstring(text)
     for link in root.iter("link"):
         _scale_mass(link, mass_scale)
-        if friction is not None and link.get("name") != "palm":
+        if friction is not None and link.get("name") != base_link:
             for tag in ("mu_dynamic", "mu_static"):
                 for el in link.iter(SDF_NS + tag):
                     el.text = repr(float(friction))
@@ -124,36 +152,61 @@ def check_targets(hand: str, targets, limits) -> None:
                               f"limits [{lo:g}, {hi:g}] rad")
 
 
-class Hand:
-    """One hand. ``name`` is its hand.model value; ``model_file`` its SDF in
-    bh_drake.models (or override ``model_text``); ``geometry`` its lengths and
-    limits; ``experiments`` what it supports; ``object_space`` whether the
-    object-space controllers (manipulate, grasp.hold_controller) drive it."""
+class Hand(abc.ABC):
+    """One hand. ``name`` is its hand.model value; ``experiments`` what it
+    supports; ``object_space`` whether the object-space controllers
+    (manipulate, grasp.hold_controller) drive it; ``base_link`` the link
+    welded to the world."""
 
     name = ""
-    model_file = ""
-    geometry = kin.PAPER
     experiments = EXPERIMENTS
     object_space = True
+    base_link = "palm"
+
+    # --- what every hand must give ---
+    @abc.abstractmethod
+    def model_text(self) -> str:
+        """The hand's SDF (text): its links, revolute joints with limits and
+        actuators with effort limits, and collision geometry on the fingers."""
+
+    @abc.abstractmethod
+    def fingers(self) -> tuple[Finger, ...]:
+        """Its fingers (Finger), one contact each, in the order every
+        per-contact vector follows."""
+
+    # --- checked when the hand is selected ---
+    def check_interface(self) -> None:
+        """ValueError naming what this hand lacks for an experiment it lists,
+        or a size that does not fit; bh_drake.hands turns it into one line."""
+        if not self.name:
+            raise ValueError("a name (the class attribute name)")
+        for experiment in self.experiments:
+            for member in REQUIRED_BY.get(experiment, ()):
+                if getattr(type(self), member) is getattr(Hand, member):
+                    raise ValueError(f"{member}() (its experiments list {experiment})")
+        roles = self.joint_roles()
+        if len(roles) != self.num_joints():
+            raise ValueError(f"joint_roles() of {self.num_joints()} entries, one per joint "
+                             f"(it gives {len(roles)})")
+        names = {f.name for f in self.fingers()}
+        if len(names) != len(self.fingers()):
+            raise ValueError("fingers() with distinct names")
 
     # --- the model ---
-    def model_text(self) -> str:
-        return model_text(self.model_file)
-
     def sdf_text(self, mass_scale: float = 1.0, friction: float | None = None,
                  resolution_hint: float | None = None,
                  point_stiffness: float | None = None) -> str:
         return edit_sdf(self.model_text(), mass_scale, friction, resolution_hint,
-                        point_stiffness)
+                        point_stiffness, self.base_link)
 
     def add_to_plant(self, plant, mass_scale: float = 1.0, friction: float | None = None,
                      resolution_hint: float | None = None,
                      point_stiffness: float | None = None):
-        """Parses the hand into ``plant`` (not finalized) and welds its palm to
-        the world (palm-up); returns its model instance."""
+        """Parses the hand into ``plant`` (not finalized) and welds its base link
+        to the world (palm-up); returns its model instance."""
         (hand,) = Parser(plant).AddModelsFromString(self.sdf_text(
             mass_scale, friction, resolution_hint, point_stiffness), "sdf")
-        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("palm", hand))
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(self.base_link, hand))
         return hand
 
     def add_constraints(self, plant, hand) -> None:
@@ -164,6 +217,43 @@ class Hand:
     def check_config(self, cfg: Config) -> None:
         """What this hand refuses of a config (ConfigError), before any build."""
 
+    @functools.cached_property
+    def _model(self) -> "PlantKinematics":
+        return PlantKinematics(self)
+
+    def joint_names(self) -> tuple[str, ...]:
+        """The plant's revolute joints of the hand, in its order (q's order)."""
+        return self._model.joint_names
+
+    def num_joints(self) -> int:
+        return len(self.joint_names())
+
+    def num_fingers(self) -> int:
+        return len(self.fingers())
+
+    def joint_limits(self) -> np.ndarray:
+        """(nq, 2) lower and upper position limits (rad), from the model."""
+        return self._model.limits
+
+    def effort_limits(self) -> np.ndarray:
+        """(m,) the actuators' effort limits (N m), from the model."""
+        return self._model.effort_limits
+
+    def effort_limit(self) -> float | None:
+        """The actuators' effort limit (N m) when they share one, else None."""
+        limits = np.unique(self.effort_limits())
+        return float(limits[0]) if limits.size == 1 else None
+
+    def finger_joints(self) -> dict:
+        """{finger name: its joints' indices into q, base to tip}: the joints
+        between the base link and the finger's tip body."""
+        return self._model.finger_joints
+
+    def finger_bodies(self) -> dict:
+        """{finger name: the names of its links, base to tip}: the bodies
+        between the base link (not included) and its tip body, welded ones too."""
+        return self._model.finger_bodies
+
     # --- actuation ---
     def actuator_map(self) -> ActuatorMap | None:
         """None: one actuator per joint, in joint order."""
@@ -171,7 +261,7 @@ class Hand:
 
     def num_actuators(self) -> int:
         m = self.actuator_map()
-        return kin.NUM_JOINTS if m is None else m.size
+        return self.num_joints() if m is None else m.size
 
     def actuator_positions(self, q) -> np.ndarray:
         """w (rad) of joint angles q."""
@@ -181,10 +271,14 @@ class Hand:
 
     def AddDriver(self, builder, cfg: Config, plant, hand, joint_torque) -> Driver:
         """The driver inside the station (``builder``): actuation -> the joint
-        torques into the input port ``joint_torque`` (8, N m, before the effort
-        limits). Here the actuation is the joint torque; no clutch."""
-        clutch = builder.AddNamedSystem("clutch_state", ConstantVectorSource(np.ones(3)))
-        return Driver(joint_torque, clutch.get_output_port())
+        torques into the input port ``joint_torque`` (nq, N m, before the
+        effort limits). Here the actuation is the joint torque; no state."""
+        return Driver(joint_torque)
+
+    def joint_controller_inputs(self) -> dict:
+        """{name: size} of the driver's outputs a joint controller may read as
+        inputs of the same name (none here)."""
+        return {}
 
     def AddJointStateOfActuators(self, builder, actuator_state):
         """[q; v] (2 nq) of an actuator-space state port [w; w'] (the same port
@@ -193,68 +287,89 @@ class Hand:
         if m is None:
             return actuator_state
         gain = builder.AddNamedSystem("joint_state_of_actuators", MatrixGain(
-            np.kron(np.eye(2), m.map_of((True, True, True)))))
+            np.kron(np.eye(2), m.map_of(None))))
         builder.Connect(actuator_state, gain.get_input_port())
         return gain.get_output_port()
 
     # --- the joints experiment ---
+    def joint_roles(self) -> tuple[int | None, ...]:
+        """Per joint, the entry of joints.target ([spread, proximal, distal],
+        TARGET_ROLES) it is sent to, None for 0. By default along each finger
+        from the base: the last joint distal, the first spread when the finger
+        has three or more, the others proximal."""
+        roles = [None] * self.num_joints()
+        for joints in self.finger_joints().values():
+            n = len(joints)
+            for i, j in enumerate(joints):
+                roles[j] = 2 if i == n - 1 else 1 if i == n - 2 or n > 3 and i > 0 else 0
+        return tuple(roles)
+
+    def figure_joints(self) -> dict:
+        """The joints the paper's Figs 3-5 show, as (index into q, name) lists:
+        ``fig3`` the first finger's spread and each finger's proximal joint,
+        ``fig4`` the second finger's spread and each finger's distal joint,
+        ``fig5`` the last finger's joints (its torques), with ``fig5_finger``
+        its name; ``fig3_spread``, ``fig4_spread`` whether a spread is shown.
+        By joint_roles; a finger without a spread adds none."""
+        names, roles = self.joint_names(), self.joint_roles()
+        chains = list(self.finger_joints().values())
+
+        def first(chain, role):
+            return [(j, names[j]) for j in chain if roles[j] == role][:1]
+        spread = [first(c, 0) for c in chains[:2]] + [[], []]
+        return {"fig3": spread[0] + [p for c in chains for p in first(c, 1)],
+                "fig4": spread[1] + [p for c in chains for p in first(c, 2)],
+                "fig3_spread": bool(spread[0]), "fig4_spread": bool(spread[1]),
+                "fig5": [(j, names[j]) for j in chains[-1]],
+                "fig5_finger": self.fingers()[-1].name}
+
     def joint_targets(self, cfg: Config) -> tuple[np.ndarray, np.ndarray]:
-        """(w target, q target (8)) of joints.target [sp, q2, q3] (rad): each
-        finger's spread, proximal and distal (F3 has no spread)."""
-        sp, q2, q3 = cfg.joints.target
-        q = np.zeros(kin.NUM_JOINTS)
-        q[list(kin.FINGER_JOINTS["f1"])] = [sp, q2, q3]
-        q[list(kin.FINGER_JOINTS["f2"])] = [sp, q2, q3]
-        q[list(kin.FINGER_JOINTS["f3"])] = [q2, q3]
-        return q, q
+        """(w target, q target (nq)) of joints.target: each joint at the
+        entry of its role (joint_roles)."""
+        target = np.asarray(cfg.joints.target, float)
+        q = np.array([0.0 if r is None else target[r] for r in self.joint_roles()])
+        return self.actuator_positions(q), q
 
     def check_joint_targets(self, cfg: Config) -> None:
-        """ConfigError naming joints.target[i] if it is beyond this hand's joint
-        limits: [sp, q2, q3] against the spread, proximal and distal limits."""
-        g = self.geometry
-        limits = (("spread", g.lim_spread), ("proximal", g.lim_prox), ("distal", g.lim_dist))
-        check_targets(self.name, cfg.joints.target, limits)
+        """ConfigError naming joints.target[i] if a joint of its role would go
+        beyond that joint's limits (the model's)."""
+        roles, limits = self.joint_roles(), self.joint_limits()
+        names = self.joint_names()
+        for i, t in enumerate(cfg.joints.target):
+            for j in (j for j, r in enumerate(roles) if r == i):
+                lo, hi = limits[j]
+                if not lo <= t <= hi:
+                    raise ConfigError(f"joints.target[{i}]", t, f"the {self.name} hand's "
+                                      f"{names[j]} limits [{lo:g}, {hi:g}] rad")
 
     # --- kinematics ---
     def tip_centers(self, q) -> np.ndarray:
-        """Tip-sphere centres p_WT (3 x 3, m, W) at joint angles q."""
-        raise NotImplementedError
+        """Tip-sphere centres p_WT (n_fingers x 3, m, W) at joint angles q."""
+        return self._model.tip_centers(q)
 
     def tip_jacobians(self, q) -> np.ndarray:
-        """Their Jacobians (3 x 3 x nq, m/rad) in q."""
-        raise NotImplementedError
-
-    def max_span(self) -> float:
-        """The largest distance (m) across the object between opposing contacts:
-        the proximal joints of opposing fingers are 2 (finger_y + l_knuckle)
-        apart and the tips, curled inward, push from inside that span."""
-        g = self.geometry
-        return 2 * (g.finger_y + g.l_knuckle) - 2 * g.tip_radius
+        """Their Jacobians (n_fingers x 3 x nq, m/rad) in q."""
+        return self._model.tip_jacobians(q)
 
     def check_span(self, shape: str, size) -> None:
-        """ConfigError at once if the object is wider, across every grasp of its
-        shape, than opposing fingertips can close on."""
-        across = min(size[:2]) if shape == "box" else 2 * size[0]
-        if across > self.max_span():
-            raise ConfigError("object.size", list(size),
-                              f"an object at most {self.max_span():.2f} m across between "
-                              f"opposing fingers (this {shape} is {across:.3f} m)")
+        """ConfigError at once if the object cannot be grasped for its size
+        (none here: the planner refuses what it cannot plan)."""
 
-    # --- grasping ---
+    # --- grasping (REQUIRED_BY) ---
     def plan_grasp(self, cfg: Config, size) -> tuple[GraspPlan, float]:
         """(plan, pedestal height) of cfg's object of dimensions ``size``;
         ConfigError naming the key that makes it ungraspable."""
         raise NotImplementedError
 
     def check_grip(self, cfg: Config, plan: GraspPlan, targets) -> None:
-        """ConfigError if the grip at ``targets`` (3, N) exceeds what the hand's
-        actuators (and clutches) carry."""
+        """ConfigError if the grip at ``targets`` (n_fingers, N) exceeds what
+        the hand's actuators (and driver) carry."""
         raise NotImplementedError
 
     def grip_effort(self, cfg: Config, plan: GraspPlan, forces) -> np.ndarray:
-        """(k,) per row of contact forces ``forces`` (k x 9, N, W) at the touch
-        pose: the largest of the actuators' torques as a share of what the grip
-        may take of them (check_grip refuses above 1)."""
+        """(k,) per row of contact forces ``forces`` (k x 3 n_fingers, N, W) at
+        the touch pose: the largest of the actuators' torques as a share of
+        what the grip may take of them (check_grip refuses above 1)."""
         raise NotImplementedError
 
     def manipulable(self, plan: GraspPlan) -> np.ndarray:
@@ -269,9 +384,9 @@ class Hand:
                               f"{', '.join(self.experiments)})")
 
     def AddFingertipReference(self, builder, cfg: Config, setup, station):
-        """The system that turns X_r (3, m along each push) into the joint
-        controller's references in actuator space; returns it (its inputs
-        regulated_position, regulated_rate, regulated_acceleration; its
+        """The system that turns X_r (n_fingers, m along each push) into the
+        joint controller's references in actuator space; returns it (its
+        inputs regulated_position, regulated_rate, regulated_acceleration; its
         outputs desired_state [w; w'] and desired_acceleration w'', and, as
         output 0, their concatenation, which the diagram splits in C++)."""
         raise NotImplementedError
@@ -283,11 +398,75 @@ class Hand:
 
     def lcm(self):
         """The hand's LCM messages and their wiring (bh_drake.hardware: its
-        driver's command and status, e.g. bh_drake/hands/bh8_280/lcm_wiring.py),
-        or None: this hand has no driver over LCM."""
+        driver's command and status), or None: this hand has no driver over LCM."""
         return None
 
     def contact_torque_model(self) -> dict:
-        """Keyword arguments of ExpectedContactTorque for this hand ({}: the
-        paper's analytic Jacobians, joint torques)."""
-        return {}
+        """Keyword arguments of ExpectedContactTorque for this hand: by default
+        its tip Jacobians on its plant (tip_jacobians), joint torques."""
+        return {"tip_jacobians": self.tip_jacobians}
+
+
+class PlantKinematics:
+    """A hand's facts read from a plant of its model (continuous, palm welded
+    palm-up): joint names, limits and effort limits, each finger's joints,
+    and the tip-sphere centres p_WT (n x 3, m, W) and their Jacobians
+    (n x 3 x nq, m/rad) at joint angles q."""
+
+    def __init__(self, hand: Hand):
+        plant = MultibodyPlant(0.0)
+        model = hand.add_to_plant(plant)
+        plant.Finalize()
+        self._plant, self._ctx = plant, plant.CreateDefaultContext()
+        joints = [plant.get_joint(j) for j in plant.GetJointIndices(model)
+                  if plant.get_joint(j).num_velocities() == 1]
+        self.joint_names = tuple(j.name() for j in joints)
+        self.limits = np.array([[j.position_lower_limits()[0], j.position_upper_limits()[0]]
+                                for j in joints])
+        self.effort_limits = np.array([plant.get_joint_actuator(a).effort_limit()
+                                       for a in plant.GetJointActuatorIndices(model)])
+        fingers = hand.fingers()
+        self._frames = [plant.GetBodyByName(f.tip_body, model).body_frame() for f in fingers]
+        self._p = [np.asarray(f.p_BT, float) for f in fingers]
+        chains = {f.name: self._chain(f.tip_body, model) for f in fingers}
+        by_child = {j.child_body().index(): i for i, j in enumerate(joints)}
+        self.finger_joints = {name: tuple(by_child[b] for b in chain if b in by_child)
+                              for name, chain in chains.items()}
+        self.finger_bodies = {name: tuple(plant.get_body(b).name() for b in chain)
+                              for name, chain in chains.items()}
+
+    def _chain(self, body_name: str, model) -> list:
+        """The body indices from the base link (not included) out to the body."""
+        plant = self._plant
+        parent_of = {j.child_body().index(): j.parent_body().index()
+                     for j in map(plant.get_joint, plant.GetJointIndices(model))}
+        base = plant.world_body().index()
+        chain, body = [], plant.GetBodyByName(body_name, model).index()
+        while body in parent_of and parent_of[body] != base:
+            chain.append(body)
+            body = parent_of[body]
+        return list(reversed(chain))
+
+    def _set(self, q) -> bool:
+        q = np.asarray(q, float)
+        if not np.isfinite(q).all():
+            # A diverged controller state: NaN reaches the plant, whose monitor
+            # stops the run with its message (the plant would abort the process).
+            return False
+        self._plant.SetPositions(self._ctx, q)
+        return True
+
+    def tip_centers(self, q) -> np.ndarray:
+        if not self._set(q):
+            return np.full((len(self._frames), 3), np.nan)
+        world = self._plant.world_frame()
+        return np.array([self._plant.CalcPointsPositions(self._ctx, f, p, world)[:, 0]
+                         for f, p in zip(self._frames, self._p)])
+
+    def tip_jacobians(self, q) -> np.ndarray:
+        if not self._set(q):
+            return np.full((len(self._frames), 3, len(q)), np.nan)
+        world = self._plant.world_frame()
+        return np.array([self._plant.CalcJacobianTranslationalVelocity(
+            self._ctx, JacobianWrtVariable.kQDot, f, p, world, world)
+            for f, p in zip(self._frames, self._p)])

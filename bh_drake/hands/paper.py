@@ -15,20 +15,23 @@ from ..grasp_planning import GEOMETRIES, PEDESTAL_HEIGHTS, GraspPlan, MotionOutO
 from ..grip import MIN_FRICTION_MARGIN, friction_margin, max_desired_force, object_motion, \
     press_depth
 from ..systems.fingertip_reference import FingertipReference
-from .base import EFFORT_SHARE, Hand
+from .barrett import BarrettFamilyHand
+from .base import EFFORT_SHARE
 
 # N: a light grip, at which a grasp planned in vain at F_d is tried again, to
 # tell a force the tips cannot press to from an object they cannot grasp.
 LIGHT_GRIP = 1.0
 
 
-class PaperHand(Hand):
+class PaperHand(BarrettFamilyHand):
     """Hasan, Vepa and Shaheed's hand: the paper's lengths, masses and offsets."""
 
     name = "paper"
     model_file = "barrett.sdf"
     geometry = kin.PAPER
 
+    # The paper's closed forms (bh_drake.kinematics): its plant's, checked in
+    # tests/test_kinematics.py, without a plant evaluation a call.
     def tip_centers(self, q) -> np.ndarray:
         return np.array([kin.fingertip_position(q, f, kin.L_TIP_CENTER) for f in kin.FINGERS])
 
@@ -118,6 +121,10 @@ class PaperHand(Hand):
     def manipulable(self, plan: GraspPlan) -> np.ndarray:
         """Of the 8 joints (analyze_grasp)."""
         return analyze_grasp(plan.q_touch, plan.p_WC, plan.p_WO).manipulable
+
+    def contact_torque_model(self) -> dict:
+        """{}: ExpectedContactTorque's closed-form Jacobians, the paper's."""
+        return {}
 
     def AddFingertipReference(self, builder, cfg: Config, setup, station):
         g, plan = cfg.grasp, setup.plan

@@ -20,8 +20,9 @@ from pydrake.systems.primitives import DiscreteTimeDelay, ZeroOrderHold
 from ..config import Config
 from ..station import AddHandStation, HandStation
 
-# The station's ports that controllers read (held at the loop's instants).
-MEASURED = ("hand_state", "normal_forces", "clutch_engaged", "breakaway_angles")
+# The station's ports that controllers read (held at the loop's instants), with
+# those its hand's driver names (HandStation.measured).
+MEASURED = ("hand_state", "normal_forces")
 
 
 @dataclass
@@ -39,11 +40,12 @@ class SampledStation:
     hand: object = field(init=False)
     after_step: object = field(init=False)
     system: object = field(init=False)
+    measured: tuple = field(init=False)
 
     def __post_init__(self):
         s = self.station
-        self.plant, self.model, self.hand, self.after_step, self.system = \
-            s.plant, s.model, s.hand, s.after_step, s.system
+        self.plant, self.model, self.hand, self.after_step, self.system, self.measured = \
+            s.plant, s.model, s.hand, s.after_step, s.system, s.measured
 
     def port(self, name: str):
         return self.held[name] if name in self.held else self.station.port(name)
@@ -68,7 +70,7 @@ def AddSampledStation(builder, cfg: Config, placement, meshcat, period: float,
     s (rounded to plant steps; none at 0) before the actuation."""
     station = AddHandStation(builder, cfg, placement, meshcat)
     held = {}
-    for name in MEASURED:
+    for name in MEASURED + station.measured:
         if station.has_port(name):
             port = station.port(name)
             zoh = builder.AddNamedSystem(f"held_{name}", ZeroOrderHold(period, port.size()))

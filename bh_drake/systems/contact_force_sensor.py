@@ -5,7 +5,6 @@ from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ..contact_summary import SHAPE_CODES, SUMMARY_SIZE, contact_summary
-from ..kinematics import FINGERS
 
 _OBJECT = -2            # the role of the object's geometries (fingers: 0-2, others: -1)
 # No hydroelastic contact, no point pair, no contact at all (made once).
@@ -59,8 +58,8 @@ class ContactForceSensor(LeafSystem):
     (REPORT_object.md). The pedestal's reaction (up to 4.4 N while the grip
     still presses the object onto it at the hand-over) is ``external_wrench``.
 
-    Geometries map to fingers by their body's name prefix
-    (f1_, f2_, f3_). The normal is the
+    Geometries map to fingers by their body (``finger_bodies``: per finger,
+    its links' names, Hand.finger_bodies). The normal is the
     object's inward surface normal at the contact centroid, from its known
     shape and measured pose (box: the face the centroid lies on; sphere and
     cylinder: radial, or a cylinder's cap), so friction does not tilt it and a
@@ -69,7 +68,7 @@ class ContactForceSensor(LeafSystem):
     contacts of the last step's state (one step old).
     """
 
-    def __init__(self, plant, object_body, shape: str, size):
+    def __init__(self, plant, object_body, shape: str, size, finger_bodies):
         super().__init__()
         if shape not in SHAPE_CODES:
             raise ValueError(f"shape={shape!r}: allowed {', '.join(SHAPE_CODES)}")
@@ -81,10 +80,9 @@ class ContactForceSensor(LeafSystem):
         # keyed by the int, which hashes cheaper than a GeometryId
         self._role = {g.get_value(): _OBJECT
                       for g in plant.GetCollisionGeometriesForBody(object_body)}
-        for i, finger in enumerate(FINGERS):
-            for link in ("proximal", "distal", "knuckle"):
-                body = plant.GetBodyByName(f"{finger}_{link}_link")
-                for g in plant.GetCollisionGeometriesForBody(body):
+        for i, links in enumerate(finger_bodies):
+            for link in links:
+                for g in plant.GetCollisionGeometriesForBody(plant.GetBodyByName(link)):
                     self._role[g.get_value()] = i
         self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
         self.DeclareVectorInputPort("object_state", 13)

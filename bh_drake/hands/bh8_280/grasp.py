@@ -17,9 +17,6 @@ height, and so the pedestal's, follows.
 from __future__ import annotations
 
 import numpy as np
-from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import JacobianWrtVariable
 
 from ... import kinematics as kin
 from ...config import Config, ConfigError
@@ -33,42 +30,6 @@ from . import transmission as bh8
 GRID_POINTS = 2441         # flexion angles from 0 to the proximal limit, ~1 mrad apart
 MIN_PEDESTAL = 0.01        # m: a shorter post would put the object on the palm
 EDGE_MARGIN = 0.005        # m, tip-sphere centres inside a box face's edges (the patch radius)
-
-
-class Bh8Kinematics:
-    """Tip-sphere centres p_WT (3 x 3, m, W) and their Jacobians (3 x 3 x 8,
-    m/rad) of a coupled hand at joint angles q (8, rad), on a plant of its SDF
-    text (palm welded palm-up); ``l_tip_center`` (m) along each distal link."""
-
-    def __init__(self, sdf_text: str, l_tip_center: float):
-        plant = MultibodyPlant(0.0)
-        (hand,) = Parser(plant).AddModelsFromString(sdf_text, "sdf")
-        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("palm", hand))
-        plant.Finalize()
-        self._plant, self._ctx = plant, plant.CreateDefaultContext()
-        self._frames = [plant.GetFrameByName(f"{f}_distal_link") for f in kin.FINGERS]
-        self._p = np.array([0.0, l_tip_center, 0.0])
-
-    def tip_centers(self, q) -> np.ndarray:
-        q = np.asarray(q, float)
-        if not np.isfinite(q).all():
-            # A diverged controller state: NaN reaches the plant, whose monitor
-            # stops the run with its message (the plant would abort the process).
-            return np.full((3, 3), np.nan)
-        self._plant.SetPositions(self._ctx, q)
-        world = self._plant.world_frame()
-        return np.array([self._plant.CalcPointsPositions(self._ctx, f, self._p, world)[:, 0]
-                         for f in self._frames])
-
-    def tip_jacobians(self, q) -> np.ndarray:
-        q = np.asarray(q, float)
-        if not np.isfinite(q).all():
-            return np.full((3, 3, len(q)), np.nan)      # as tip_centers
-        self._plant.SetPositions(self._ctx, q)
-        world = self._plant.world_frame()
-        return np.array([self._plant.CalcJacobianTranslationalVelocity(
-            self._ctx, JacobianWrtVariable.kQDot, f, self._p, world, world)
-            for f in self._frames])
 
 
 def finger_angles(w, engaged=(True, True, True), latched=(0.0, 0.0, 0.0)) -> np.ndarray:

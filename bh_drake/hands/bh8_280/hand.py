@@ -3,13 +3,12 @@ coupled distals, breakaway clutches, worm gears), its kinematics evaluated on
 a plant of its SDF, the coupled-finger planner and the clutch checks."""
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 
 from ...checks import positive
 from ...config import ClutchDriver, Config, ConfigError
-from ..base import ActuatorMap, Driver, Hand, check_targets
+from ..barrett import BarrettFamilyHand
+from ..base import ActuatorMap, Driver, check_targets
 from . import grasp
 from . import transmission as bh8
 from .breakaway import run_breakaway
@@ -22,7 +21,7 @@ OBJECT_SPACE_WHY = ("its 4 motors leave the planned grasps a 1-D manipulable sub
                     "and no object-space controller is built for them")
 
 
-class Bh8Hand(Hand):
+class Bh8Hand(BarrettFamilyHand):
     """The BH8-280 (models/bh8_280.sdf): Barrett's masses and lengths."""
 
     name = "bh8_280"
@@ -66,8 +65,13 @@ class Bh8Hand(Hand):
         builder.Connect(tx.get_output_port_generalized_force(), joint_torque)
         outputs = {"motor_idle": tx.get_output_port_motor_idle(),
                    "breakaway_angles": tx.GetOutputPort("breakaway_angles")}
-        return Driver(tx.get_input_port_motor_torque(), tx.get_output_port_clutch_engaged(),
-                      outputs, bh8.TransmissionSync(plant, tx, hand))
+        outputs["clutch_engaged"] = tx.get_output_port_clutch_engaged()
+        return Driver(tx.get_input_port_motor_torque(), outputs,
+                      bh8.TransmissionSync(plant, tx, hand),
+                      measured=("clutch_engaged", "breakaway_angles"))
+
+    def joint_controller_inputs(self) -> dict:
+        return {"clutch_engaged": len(bh8.FLEX_JOINTS)}
 
     def joint_targets(self, cfg: Config):
         """The spread and each flexion motor at the proximal target q2 (the distal
@@ -84,17 +88,6 @@ class Bh8Hand(Hand):
         g = self.geometry
         check_targets(self.name, cfg.joints.target,
                       (("spread", g.lim_spread), ("proximal", g.lim_prox), None))
-
-    # --- kinematics, on a plant of its SDF ---
-    @functools.cached_property
-    def _kinematics(self) -> grasp.Bh8Kinematics:
-        return grasp.Bh8Kinematics(self.sdf_text(), self.geometry.l_tip_center)
-
-    def tip_centers(self, q) -> np.ndarray:
-        return self._kinematics.tip_centers(q)
-
-    def tip_jacobians(self, q) -> np.ndarray:
-        return self._kinematics.tip_jacobians(q)
 
     # --- grasping ---
     def plan_grasp(self, cfg: Config, size):

@@ -34,10 +34,12 @@ FLEX_JOINTS = ((1, 2), (4, 5), (6, 7))                  # (proximal, distal) per
 NUM_MOTORS = 4
 
 
-def motor_map(engaged=(True, True, True)) -> np.ndarray:
+def motor_map(engaged=None) -> np.ndarray:
     """T (8 x 4): joint velocities v = T w of motor velocities w (the Jacobian of
     the joint angles in the motor coordinates). A broken clutch (``engaged`` False
-    for that finger) holds its proximal still: its column drives the distal alone."""
+    for that finger) holds its proximal still: its column drives the distal alone.
+    ``engaged`` None: every clutch engaged."""
+    engaged = (True,) * len(FLEX_JOINTS) if engaged is None else engaged
     T = np.zeros((8, NUM_MOTORS))
     T[list(SPREAD_JOINTS), 0] = 1.0
     for k, (p, d) in enumerate(FLEX_JOINTS):

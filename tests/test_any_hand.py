@@ -1,0 +1,137 @@
+"""A hand that is not a Barrett, written from bh_drake.hands.base.Hand alone
+(tests/four_finger_hand.py: three fingers and a thumb, 12 joints): its sizes
+come from its model, it runs joints with HOSM to the end from the command
+line, and a hand that lacks a member or whose sizes do not fit is refused
+when it is selected, in one line naming what is missing."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.multibody.plant import MultibodyPlant
+
+import four_finger_hand as ffh
+from bh_drake.config import ConfigError
+from bh_drake.hands import hand
+from bh_drake.hands.base import Finger, Hand
+from bh_drake.load import load_config
+
+ROOT = Path(__file__).resolve().parent.parent
+FOUR = "tests.four_finger_hand:FourFingerHand"
+
+
+@pytest.fixture
+def on_path(monkeypatch):
+    monkeypatch.syspath_prepend(str(ROOT))
+
+
+def test_its_sizes_come_from_its_model(on_path):
+    four = hand(FOUR)
+    assert four.num_joints() == 12 and four.num_fingers() == 4 and four.num_actuators() == 12
+    assert four.finger_joints()["thumb"] == (9, 10, 11)
+    assert four.joint_roles() == (0, 1, 2) * 4
+    assert four.effort_limit() == ffh.EFFORT
+    q = np.full(12, 0.3)
+    assert four.tip_centers(q).shape == (4, 3) and four.tip_jacobians(q).shape == (4, 3, 12)
+
+
+def test_its_plant_tip_kinematics_match_a_hand_calculation(on_path):
+    """The index finger bent by its proximal and distal joints alone (no
+    spread): the tip centre moves in the finger's y-z plane by the two links'
+    planar chain, and the Jacobian is that chain's derivative."""
+    four = hand(FOUR)
+    q = np.zeros(12)
+    q[1], q[2] = 0.4, 0.7
+    l1, l2 = ffh.LINKS
+    x0, y0 = ffh.FINGERS[0][1:3]
+    # Flexion about +x turns +z toward -y.
+    want = np.array([x0, y0 - l1 * np.sin(0.4) - l2 * np.sin(1.1),
+                     ffh.PALM_HEIGHT + l1 * np.cos(0.4) + l2 * np.cos(1.1)])
+    assert np.allclose(four.tip_centers(q)[0], want, atol=1e-12)
+    J = four.tip_jacobians(q)[0]
+    assert np.allclose(J[:, 2], [0.0, -l2 * np.cos(1.1), -l2 * np.sin(1.1)], atol=1e-12)
+    assert np.allclose(J[:, 3:], 0.0)        # the other fingers do not move it
+
+
+def test_the_paper_hand_s_closed_forms_are_its_plant_s():
+    paper = hand("paper")
+    rng = np.random.default_rng(0)
+    lo, hi = paper.joint_limits().T
+    for q in rng.uniform(lo, hi, size=(5, 8)):
+        assert np.allclose(paper.tip_centers(q), Hand.tip_centers(paper, q), atol=1e-12)
+        assert np.allclose(paper.tip_jacobians(q), Hand.tip_jacobians(paper, q), atol=1e-12)
+
+
+def test_the_four_finger_hand_runs_joints_with_hosm_to_the_end(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    p = subprocess.run([sys.executable, "-m", "bh_drake", "joints", "--out", str(tmp_path),
+                        "--set", f"hand.model={FOUR}", "--set", "duration=1.5",
+                        "--set", "joints.controllers=[hosm, ctc]", "--quiet"], cwd=ROOT,
+                       env=env, capture_output=True, text=True, timeout=900)
+    assert p.returncode == 0, p.stderr
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics["status"] == {"hosm": "ok", "ctc": "ok"}
+    assert metrics["controllers"]["hosm"]["final_error_rad"] < 1e-3
+    assert metrics["controllers"]["hosm"]["final_error_rad"] \
+        < metrics["controllers"]["ctc"]["final_error_rad"]
+    log = np.load(tmp_path / "log.npz")
+    assert log["hosm_q"].shape[1] == 12 and log["q_target"].shape == (12,)
+    cfg = load_config()
+    assert np.allclose(log["q_target"], np.tile(cfg.joints.target, 4))
+    for fig in ("fig3_joint_q2_sp1.png", "fig4_joint_q3_sp2.png",
+                "fig5_f3_torque_smc_vs_hosm.png"):
+        assert (tmp_path / fig).stat().st_size > 0
+
+
+class NoFingers(Hand):
+    name = "no_fingers"
+
+    def model_text(self):
+        return ffh.sdf_text()
+
+
+class GraspWithoutPlanner(ffh.FourFingerHand):
+    experiments = ("joints", "grasp")
+
+
+class WrongRoles(ffh.FourFingerHand):
+    def joint_roles(self):
+        return (0, 1, 2)
+
+
+class NoSuchTip(ffh.FourFingerHand):
+    def fingers(self):
+        return (Finger("index", "index_nail_link", np.zeros(3), 0.01),)
+
+
+@pytest.mark.parametrize("cls, said", [
+    ("NoFingers", "a Hand that defines fingers()"),
+    ("GraspWithoutPlanner", "a Hand that defines plan_grasp() (its experiments list grasp)"),
+    ("WrongRoles", "joint_roles() of 12 entries, one per joint (it gives 3)"),
+    ("NoSuchTip", "index_nail_link")])
+def test_a_hand_that_lacks_a_member_is_refused_when_selected(on_path, cls, said):
+    with pytest.raises(ConfigError) as e:
+        hand(f"test_any_hand:{cls}")
+    assert e.value.key == "hand.model" and said in str(e.value)
+    assert "\n" not in str(e.value)
+
+
+def test_a_missing_member_exits_2_with_one_line_before_anything_runs(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["PYTHONPATH"] = str(ROOT / "tests")
+    p = subprocess.run([sys.executable, "-m", "bh_drake", "joints", "--out", str(tmp_path),
+                        "--set", "hand.model=test_any_hand:NoFingers"], cwd=ROOT, env=env,
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 2
+    assert len(p.stderr.strip().splitlines()) == 1 and "fingers()" in p.stderr
+    assert not (tmp_path / "metrics.json").exists()
+
+
+def test_the_controllers_plant_has_the_hand_s_joints(on_path):
+    plant = MultibodyPlant(0.0)
+    hand(FOUR).add_to_plant(plant)
+    plant.Finalize()
+    assert plant.num_velocities() == 12 and plant.num_actuators() == 12
