@@ -37,6 +37,7 @@ from pydrake.trajectories import PiecewisePolynomial
 from . import registry
 from .config import Config
 from .grasp_setup import GraspSetup, object_motion
+from .hands.base import MAP_STATE_INPUT
 from .plant import make_controller_plant
 from .split import AddJoinedLogger, AddSplit
 from .station import AddHandStation, HandStation, ObjectPlacement
@@ -84,16 +85,23 @@ def AddJointReference(builder, name: str, traj):
 def AddJointServo(builder, cfg: Config, name: str, controller_plant, station: HandStation,
                   desired_state, desired_acceleration, setup: GraspSetup | None = None):
     """The registry's joint controller ``name`` on the station's hand_state, in
-    the hand's actuator space; its torque port. The station's clutch state goes
-    to a controller that has a ``clutch_engaged`` input."""
+    the hand's actuator space; its torque port. The driver's state that
+    selects the actuator map goes to a controller that reads it."""
     ctrl = builder.AddNamedSystem(name, registry.make("joint", name, controller_plant, cfg,
                                                       setup))
     builder.Connect(station.port("hand_state"), ctrl.GetInputPort("estimated_state"))
     builder.Connect(desired_state, ctrl.GetInputPort("desired_state"))
     builder.Connect(desired_acceleration, ctrl.GetInputPort("desired_acceleration"))
-    if ctrl.HasInputPort("clutch_engaged"):
-        builder.Connect(station.port("clutch_engaged"), ctrl.GetInputPort("clutch_engaged"))
+    ConnectActuatorMapState(builder, station, ctrl)
     return ctrl.GetOutputPort("generalized_force")
+
+
+def ConnectActuatorMapState(builder, station: HandStation, system) -> None:
+    """The station's port that selects the hand's actuator map
+    (ActuatorMap.state_port) into ``system``'s MAP_STATE_INPUT, if it has one."""
+    if system.HasInputPort(MAP_STATE_INPUT):
+        port = station.model.actuator_map().state_port
+        builder.Connect(station.port(port), system.GetInputPort(MAP_STATE_INPUT))
 
 
 @dataclass
@@ -201,8 +209,7 @@ def AddGripForceChain(builder, cfg: Config, setup: GraspSetup, law: str,
     builder.Connect(station.port("hand_state"), ff.GetInputPort("estimated_state"))
     builder.Connect(filt.GetOutputPort("regulated_position"),
                     ff.GetInputPort("regulated_position"))
-    if ff.HasInputPort("clutch_engaged"):
-        builder.Connect(station.port("clutch_engaged"), ff.GetInputPort("clutch_engaged"))
+    ConnectActuatorMapState(builder, station, ff)
     feedforward = ff.GetOutputPort("generalized_force") if g.contact_feedforward else None
     return GripChain(xd_law.GetOutputPort("desired_position"),
                      filt.GetOutputPort("regulated_position"), *AddReferenceSplit(builder, tip),
@@ -363,7 +370,7 @@ class GraspDiagram:
 
 GRASP_LOGS = ("state", "object_state", "normal_forces", "contact_forces", "contact_normals",
               "desired_position", "regulated_position", "torque", "phase", "desired_motion",
-              "pedestal_state", "clutch_engaged", "actuation")
+              "pedestal_state", "actuation")
 
 
 def _object_laws(cfg: Config, manipulation) -> tuple[tuple, object]:
@@ -429,9 +436,10 @@ def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", mes
     builder.Connect(torque, station.torque_input())
     ports.update(phase=supervisor.get_output_port_phase(), actuation=torque,
                  **station_ports(station, ("object_state", "normal_forces", "contact_forces",
-                                           "contact_normals", "clutch_engaged")))
+                                           "contact_normals", *station.measured())))
     logged = station_ports(station, ("hand_state", "actuator_torque"))
     ports.update(state=logged["hand_state"], torque=logged.get("actuator_torque"))
-    loggers = add_loggers(builder, ports, log, cfg.plant.time_step)
+    # The driver's measured outputs are logged with the rest (GraspRun.driver_state).
+    loggers = add_loggers(builder, ports, (*log, *station.measured()), cfg.plant.time_step)
     return GraspDiagram(builder.Build(), station, controller_plant, setup, loggers,
                         manipulation, laws=laws if len(laws) > 1 else ())

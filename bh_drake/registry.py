@@ -7,8 +7,8 @@ Three spaces, each with its own ports (checked on every factory's system):
   inputs ``estimated_state`` [q; v] (2 nq = 16), ``desired_state`` (2 m),
   ``desired_acceleration`` (m) -> output ``generalized_force`` (m, N m), m the
   hand's actuators (``ports``): its nq joints, or on a hand with an actuator
-  map its motors (bh_drake.hands), with the optional inputs its driver gives
-  (``Hand.joint_controller_inputs``).
+  map its motors (bh_drake.hands), with an optional ``actuator_map_state``
+  input when the map has a state (ActuatorMap.state_size).
 - ``grasp`` (``grasp.controllers``): the X_d generator in front of the
   impedance filter (eq. 32): input ``normal_forces`` (3, N) -> output
   ``desired_position`` (3, m along each push direction, 0 = the surface).
@@ -41,7 +41,7 @@ from pydrake.systems.controllers import InverseDynamicsController
 from .config import Config, ConfigError
 from .grasp_setup import GraspSetup
 from .hands import hand_of
-from .hands.base import Hand
+from .hands.base import MAP_STATE_INPUT, Hand
 from .plant import make_controller_plant, object_inertia
 from .systems.adaptive_force_trajectory import AdaptiveForceTrajectory
 from .systems.impedance_setpoint import ImpedanceSetpoint
@@ -59,7 +59,9 @@ def ports(space: str, hand: Hand):
     torque are in the actuator space)."""
     nq, m = hand.num_joints(), hand.num_actuators()
     if space == "joint":
-        optional = hand.joint_controller_inputs()
+        coordinates = hand.actuator_map()
+        optional = {MAP_STATE_INPUT: coordinates.state_size} \
+            if coordinates is not None and coordinates.state_size else {}
         return ({"estimated_state": 2 * nq, "desired_state": 2 * m,
                  "desired_acceleration": m}, optional, ("generalized_force", m))
     if space == "grasp":

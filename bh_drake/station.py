@@ -56,7 +56,6 @@ class HandStation:
     model: Hand = None            # the hand (bh_drake.hands)
     after_step: object = None     # the driver's after_step(root_context), or None
     object_body: object = None
-    measured: tuple = ()          # the driver's outputs the controllers read (Driver.measured)
 
     def port(self, name: str):
         """The output port ``name``, as the controllers read it."""
@@ -76,6 +75,10 @@ class HandStation:
 
     def has_pedestal(self) -> bool:
         return self.system.HasInputPort("pedestal_desired_state")
+
+    def measured(self) -> tuple:
+        """The driver's outputs the controllers read (Hand.measured_outputs)."""
+        return self.model.measured_outputs
 
 
 def AddHandStation(builder, cfg: Config, placement: ObjectPlacement | None = None,
@@ -104,7 +107,7 @@ def AddHandStation(builder, cfg: Config, placement: ObjectPlacement | None = Non
     station.set_name("hand_station")
     builder.AddSystem(station)
     return HandStation(station, plant, scene_graph, hand, model, driver.after_step,
-                       body, driver.measured)
+                       body)
 
 
 def effort_limits(plant, hand) -> np.ndarray:

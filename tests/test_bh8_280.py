@@ -216,7 +216,7 @@ def test_afim_holds_fd_within_2_percent_through_the_flexion_motors(shape):
     m = run.metrics
     assert m["force_ss_error_n"] < 0.02 * force, (force, m)
     assert not m["object_dropped"] and m["support_removed_drift_mm"] < 1.0, m
-    assert np.all(run.clutch_engaged == 1.0)
+    assert np.all(run.driver_state["clutch_engaged"] == 1.0)
     # The distal stayed at 1/3 of the proximal: the fingers moved as the motors say.
     q = run.hand_state[-1, :8]
     np.testing.assert_allclose(q[[2, 5, 7]], q[[1, 4, 6]] / 3, rtol=0.01)

@@ -1,7 +1,7 @@
 """Grasp force control, AFIM vs IMC (the paper's Fig 8)."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -51,18 +51,19 @@ class GraspRun:
     desired_motion: np.ndarray | None   # (N, 18), manipulate runs only
     effort_limits: np.ndarray      # (8,) N m, the actuators'
     metrics: dict                  # the grasp's metrics (force over the supported hold)
-    clutch_engaged: np.ndarray | None = None   # (N, 3), the hand's clutches (1 engaged)
+    # {port: (N, size)} the driver's measured outputs (Hand.measured_outputs)
+    driver_state: dict = field(default_factory=dict)
     actuation: np.ndarray | None = None        # (N, m) N m, the command in its actuator space
     # s: the grip law's metrics window ends here (t_grasp to it: force_ss_error_n's hold).
     force_window_end: float = np.inf
 
 
-def object_drop_check(plan, drop_distance: float, t_held: float, tip_centers):
+def object_drop_check(plan, drop_distance: float, t_held: float, tip_centers, hand):
     """A simulate() check: the object has left its place. Before ``t_held`` (s)
     its COM must stay within ``drop_distance`` of where it rests; after, within
     ``drop_distance`` of where the grasp holds it relative to the centroid of the
-    three tip-sphere centres (``tip_centers``: q -> 3 x 3, the hand's; this
-    follows the hand as it moves the object)."""
+    tip-sphere centres (``tip_centers``: q -> n x 3, the hand's, of the plant's
+    model instance ``hand``; this follows the hand as it moves the object)."""
     def centroid(q):
         return np.mean(tip_centers(q), axis=0)
     offset0 = np.asarray(plan.p_WO) - centroid(plan.q_touch)
@@ -74,7 +75,6 @@ def object_drop_check(plan, drop_distance: float, t_held: float, tip_centers):
             d = np.linalg.norm(p - p_rest)
             where = "from where it rested"
         else:
-            hand = plant.GetModelInstanceByName("barrett_hand")
             d = np.linalg.norm(p - centroid(plant.GetPositions(context, hand)) - offset0)
             where = "out of the grasp"
         return f"object dropped ({1e3 * d:.1f} mm {where})" if d > drop_distance else ""
@@ -96,16 +96,17 @@ def simulate_grasp(cfg: Config, mode: str, meshcat=None, replay_path=None,
     label = f"grasp {mode}" if manipulation is None else f"manipulate {manipulation}"
     label += loop_label(cfg)
     res = simulate(gd.diagram, gd.t_end, gd.station, config=cfg.simulator, label=label,
-                   checks=[drop_check(cfg, setup)])
+                   checks=[drop_check(cfg, gd)])
     if replay_path is not None:
         write_replay(meshcat, replay_path)
     return grasp_run(cfg, gd, mode, res)
 
 
-def drop_check(cfg: Config, setup: GraspSetup):
-    """The run's object_drop_check, from half a second into the grasp on."""
+def drop_check(cfg: Config, gd):
+    """Grasp diagram ``gd``'s object_drop_check, from half a second into the grasp on."""
+    setup, station = gd.setup, gd.station
     return object_drop_check(setup.plan, cfg.grasp.drop_distance, setup.t_grasp + 0.5,
-                             hand_of(cfg).tip_centers)
+                             station.model.tip_centers, station.hand)
 
 
 def grasp_run(cfg: Config, gd, mode: str, res) -> GraspRun:
@@ -131,7 +132,8 @@ def grasp_run(cfg: Config, gd, mode: str, res) -> GraspRun:
                     data["desired_position"], data["regulated_position"], data["state"],
                     data["object_state"], data["torque"], data["phase"].ravel(),
                     data["pedestal_state"], data.get("desired_motion"), limits, metrics,
-                    data.get("clutch_engaged"), data.get("actuation"),
+                    {n: data[n] for n in gd.station.measured() if n in data},
+                    data.get("actuation"),
                     grip_window_end(cfg, setup, manipulation is not None))
 
 

@@ -67,7 +67,7 @@ def simulate_manipulations(cfg: Config, controllers, setup: GraspSetup | None = 
     t_fork = dt * (math.floor(setup.takeover(True) / dt + 1e-6) - 1)
     select = {c: (lambda context, c=c: gd.select_law(context, c)) for c in controllers}
     prefix = SharedPrefix(gd.diagram, t_fork, gd.station, select[controllers[0]],
-                          [drop_check(cfg, setup)], config=cfg.simulator, label="manipulate")
+                          [drop_check(cfg, gd)], config=cfg.simulator, label="manipulate")
     runs = {c: _manipulation_run(cfg, c, grasp_run(cfg, gd, "afim", prefix.branch(
         gd.t_end, select[c], label=f"manipulate {c}"))) for c in controllers}
     first = runs[controllers[0]].grasp

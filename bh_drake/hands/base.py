@@ -60,14 +60,22 @@ def utime_of(t: float) -> int:
     return int(round(t * 1e6))
 
 
+# The input a system on an actuator map with a state declares for that state
+# (ActuatorMap.state_port's value; ConnectActuatorMapState wires it).
+MAP_STATE_INPUT = "actuator_map_state"
+
+
 @dataclass(frozen=True)
 class ActuatorMap:
     """Actuator coordinates w of a hand whose actuators are not its joints:
-    ``map_of(state)`` -> T (nq x m), v = T w' for the driver's transmission
-    state (``state`` as its driver's ``map_state`` output gives it; None at
-    its reset), and ``projection`` P (m x nq), w = P q, with P T = I."""
+    ``map_of(state)`` -> T (nq x m), v = T w', for the value of the driver's
+    output ``state_port`` (``state_size`` entries; None: the map at the
+    driver's reset; no state_port: T constant), and ``projection`` P (m x nq),
+    w = P q, with P T = I."""
     map_of: Callable
     projection: np.ndarray
+    state_port: str = ""
+    state_size: int = 0
 
     @property
     def size(self) -> int:
@@ -79,14 +87,13 @@ class Driver:
     """What a hand's driver adds inside the station: the input port the
     station exports as ``actuation`` (the hand's actuator space), its own
     state outputs the station exports by name (e.g. a transmission's state;
-    ``measured`` names those the controllers read, held at the loop's
-    instants like the hand's state), and ``after_step(root_context)``, called
-    after every simulator step, for a change of state Drake cannot make from
-    inside the diagram (None if the driver needs none)."""
+    Hand.measured_outputs names those the controllers read), and
+    ``after_step(root_context)``, called after every simulator step, for a
+    change of state Drake cannot make from inside the diagram (None if the
+    driver needs none)."""
     actuation: object
     outputs: dict = field(default_factory=dict)
     after_step: Callable | None = None
-    measured: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -162,6 +169,9 @@ class Hand(abc.ABC):
     experiments = EXPERIMENTS
     object_space = True
     base_link = "palm"
+    # The driver's outputs the controllers read (held at a sampled loop's
+    # instants like the hand's state) and the grasp logs keep, by port name.
+    measured_outputs: tuple = ()
 
     # --- what every hand must give ---
     @abc.abstractmethod
@@ -274,11 +284,6 @@ class Hand(abc.ABC):
         torques into the input port ``joint_torque`` (nq, N m, before the
         effort limits). Here the actuation is the joint torque; no state."""
         return Driver(joint_torque)
-
-    def joint_controller_inputs(self) -> dict:
-        """{name: size} of the driver's outputs a joint controller may read as
-        inputs of the same name (none here)."""
-        return {}
 
     def AddJointStateOfActuators(self, builder, actuator_state):
         """[q; v] (2 nq) of an actuator-space state port [w; w'] (the same port

@@ -37,7 +37,7 @@ from .sampling import loop_config
 from .sockets import network_record
 from .timing import loop_metrics, round_trip_metrics
 
-GRASP_LOGS = ("state", "normal_forces", "clutch_engaged", "actuation", "phase")
+GRASP_LOGS = ("state", "normal_forces", "actuation", "phase")
 
 
 class RealTimePace:

@@ -30,9 +30,10 @@ from ..trajectories import quintic_rise
 from .interface import hand_lcm
 from .sockets import network_record
 
-# The station's ports the driver's log keeps (with the driver's own).
+# The station's ports the driver's log keeps (with the hand driver's measured
+# outputs and the LCM driver's own).
 _SUCCEEDED = EventStatus.Succeeded()      # made once: the monitor returns it at every step
-TRUTH = ("hand_state", "object_state", "normal_forces", "clutch_engaged", "pedestal_state")
+TRUTH = ("hand_state", "object_state", "normal_forces", "pedestal_state")
 
 
 @dataclass
@@ -60,8 +61,8 @@ def build_driver(cfg: Config, lcm, world: str = "grasp") -> DriverDiagram:
         if world == "grasp" else None
     station = AddHandStation(builder, cfg, placement)
     driver = hand_lcm(cfg).AddDriver(builder, cfg, station, lcm)
-    ports = {**{name: station.port(name) for name in TRUTH if station.has_port(name)},
-             **driver}
+    ports = {**{name: station.port(name) for name in TRUTH + station.measured()
+                if station.has_port(name)}, **driver}
     loggers = add_loggers(builder, ports, ports, 1.0 / cfg.lcm.status_rate)
     receiver = next(iter(driver.values())).get_system()
     return DriverDiagram(builder.Build(), station, setup, loggers, receiver)

@@ -37,6 +37,9 @@ class HandInterface:
     def has_pedestal(self) -> bool:
         return False
 
+    def measured(self) -> tuple:
+        return tuple(n for n in self.model.measured_outputs if self.has_port(n))
+
 
 def hand_lcm(cfg: Config):
     """The hand's LCM wiring (Hand.lcm); ConfigError (hand.model) if it has none."""

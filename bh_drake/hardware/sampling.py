@@ -21,7 +21,7 @@ from ..config import Config
 from ..station import AddHandStation, HandStation
 
 # The station's ports that controllers read (held at the loop's instants), with
-# those its hand's driver names (HandStation.measured).
+# those its hand's driver names (HandStation.measured()).
 MEASURED = ("hand_state", "normal_forces")
 
 
@@ -40,12 +40,11 @@ class SampledStation:
     hand: object = field(init=False)
     after_step: object = field(init=False)
     system: object = field(init=False)
-    measured: tuple = field(init=False)
 
     def __post_init__(self):
         s = self.station
-        self.plant, self.model, self.hand, self.after_step, self.system, self.measured = \
-            s.plant, s.model, s.hand, s.after_step, s.system, s.measured
+        self.plant, self.model, self.hand, self.after_step, self.system = \
+            s.plant, s.model, s.hand, s.after_step, s.system
 
     def port(self, name: str):
         return self.held[name] if name in self.held else self.station.port(name)
@@ -62,6 +61,9 @@ class SampledStation:
     def has_pedestal(self) -> bool:
         return self.station.has_pedestal()
 
+    def measured(self) -> tuple:
+        return self.station.measured()
+
 
 def AddSampledStation(builder, cfg: Config, placement, meshcat, period: float,
                       delay: float) -> SampledStation:
@@ -70,7 +72,7 @@ def AddSampledStation(builder, cfg: Config, placement, meshcat, period: float,
     s (rounded to plant steps; none at 0) before the actuation."""
     station = AddHandStation(builder, cfg, placement, meshcat)
     held = {}
-    for name in MEASURED + station.measured:
+    for name in MEASURED + station.measured():
         if station.has_port(name):
             port = station.port(name)
             zoh = builder.AddNamedSystem(f"held_{name}", ZeroOrderHold(period, port.size()))

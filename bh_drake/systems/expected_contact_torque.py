@@ -3,6 +3,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from .. import kinematics as kin
+from ..hands.base import MAP_STATE_INPUT
 
 
 class ExpectedContactTorque(LeafSystem):
@@ -51,18 +52,20 @@ class ExpectedContactTorque(LeafSystem):
     ~4 mm when the support is withdrawn, until the sliding-mode integral has
     caught up; fed forward all along, the integral cancels it on the support.
 
-    A coupled hand (``tip_jacobians``, a function q -> the three tip-centre
-    Jacobians (3 x 3 x 8) on its plant, and ``motor_map_of``, clutch states ->
-    T): an input ``clutch_engaged`` (3) appears and the output is its 4 motor
-    torques T^T tau_ff: the normal force through the coupled Jacobian J T.
+    ``tip_jacobians``: a function q -> the tip-centre Jacobians (3 x 3 x 8) on
+    the hand's plant (None: the paper's closed forms). A hand on an actuator
+    map (``coordinates``, bh_drake.hands.base.ActuatorMap): the output is its
+    motor torques T^T tau_ff, the normal force through the coupled Jacobian
+    J T, T selected by an input ``actuator_map_state`` when the map has a state.
     """
 
     def __init__(self, force_basis, coefficient, max_force=np.inf, load=None,
-                 tip_jacobians=None, motor_map_of=None):
+                 tip_jacobians=None, coordinates=None):
         super().__init__()
-        self._jacobians, self._map_of = tip_jacobians, motor_map_of
-        self._clutch = (self.DeclareVectorInputPort("clutch_engaged", 3)
-                        if motor_map_of is not None else None)
+        self._jacobians = tip_jacobians
+        self._map_of = None if coordinates is None else coordinates.map_of
+        self._map_state = (self.DeclareVectorInputPort(MAP_STATE_INPUT, coordinates.state_size)
+                           if coordinates is not None and coordinates.state_size else None)
         self._load = np.zeros(9) if load is None else np.asarray(load, float).reshape(9)
         self._fmax = np.broadcast_to(np.asarray(max_force, float), (3,)).copy()
         self._B = np.asarray(force_basis, float).reshape(9, 3)
@@ -70,7 +73,7 @@ class ExpectedContactTorque(LeafSystem):
         self._x = self.DeclareVectorInputPort("estimated_state", 16)
         self._xr = self.DeclareVectorInputPort("regulated_position", 3)
         self._share = self.DeclareVectorInputPort("load_share", 1)
-        size = 8 if motor_map_of is None else motor_map_of((True, True, True)).shape[1]
+        size = 8 if self._map_of is None else self._map_of(None).shape[1]
         self.DeclareVectorOutputPort("generalized_force", size, self._calc,
                                      prerequisites_of_calc={self.all_input_ports_ticket()})
         self.DeclareVectorOutputPort(
@@ -93,5 +96,6 @@ class ExpectedContactTorque(LeafSystem):
                 if self._jacobians is None else self._jacobians(q)
             tau = np.reshape(J, (9, 8)).T @ f.ravel()
         if self._map_of is not None:
-            tau = self._map_of(self._clutch.Eval(context) > 0.5).T @ tau
+            state = None if self._map_state is None else self._map_state.Eval(context)
+            tau = self._map_of(state).T @ tau
         output.SetFromVector(tau)

@@ -5,6 +5,7 @@ import numpy as np
 from pydrake.multibody.tree import MultibodyForces
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from ..hands.base import MAP_STATE_INPUT
 from ..joint_law import LAW_CODES, commanded_acceleration, integral_update, robust_term
 
 LAWS = ("super_twisting", "adaptive_super_twisting", "quasi_continuous", "first_order",
@@ -72,11 +73,11 @@ class SlidingModeJointController(LeafSystem):
       adapt_decay, floor alpha and ceiling alpha_max), here an amplitude (rad/s^2;
       its rates rad/s^3).
 
-    **Motor coordinates** (``coordinates``: ``map_of``, a function of the 3
-    clutch states -> T (n x m), and ``projection`` P (m x n) with P T = I; a
-    hand's motors, bh_drake.hands.base.ActuatorMap): an input ``clutch_engaged`` (3) selects T every step
-    (a broken clutch's motor moves the distal alone, whose inertia is far
-    smaller), and the errors, s and the
+    **Motor coordinates** (``coordinates``, a bh_drake.hands.base.ActuatorMap:
+    ``map_of``, the driver's state -> T (n x m), and ``projection`` P (m x n)
+    with P T = I): an input ``actuator_map_state`` (its state_size) selects T
+    every step (on the BH8-280 a broken clutch's motor moves the distal alone,
+    whose inertia is far smaller), and the errors, s and the
     robust term live in the m motor coordinates w = P q, the references are
     motor-sized ([w_d; w_d'] 2m, a_d m), and the output is the m motor torques
 
@@ -109,7 +110,7 @@ class SlidingModeJointController(LeafSystem):
         nq = plant.num_velocities()
         motor_map_of = None if coordinates is None else coordinates.map_of
         self._map_of = motor_map_of
-        self._T = np.eye(nq) if motor_map_of is None else motor_map_of((True, True, True))
+        self._T = np.eye(nq) if motor_map_of is None else motor_map_of(None)
         self._P = np.eye(nq) if coordinates is None else np.asarray(coordinates.projection,
                                                                      float)
         self._n = n = self._T.shape[1]
@@ -121,8 +122,8 @@ class SlidingModeJointController(LeafSystem):
         self._x = self.DeclareVectorInputPort("estimated_state", 2 * nq)
         self._xd = self.DeclareVectorInputPort("desired_state", 2 * n)
         self._ad = self.DeclareVectorInputPort("desired_acceleration", n)
-        self._clutch = (self.DeclareVectorInputPort("clutch_engaged", 3)
-                        if motor_map_of is not None else None)
+        self._map_state = (self.DeclareVectorInputPort(MAP_STATE_INPUT, coordinates.state_size)
+                           if coordinates is not None and coordinates.state_size else None)
         self._mu, self._rate_up = float(gains.adapt_boundary), float(gains.adapt_rate)
         # The ceiling is never below the floor: alpha_max < alpha fixes the gain at alpha.
         self._rate_down = float(gains.adapt_decay)
@@ -195,10 +196,10 @@ class SlidingModeJointController(LeafSystem):
         a_cmd = self._acceleration(context, x)
         self._plant.SetPositionsAndVelocities(self._context, x)
         self._plant.CalcForceElementsContribution(self._context, self._forces)
-        if self._clutch is None:       # joint coordinates: T = I, and I a is a to the bit
+        if self._map_of is None:       # joint coordinates: T = I, and I a is a to the bit
             output.SetFromVector(self._plant.CalcInverseDynamics(
                 self._context, a_cmd, self._forces))
             return
-        T = self._map_of(self._clutch.Eval(context) > 0.5)
+        T = self._T if self._map_state is None else self._map_of(self._map_state.Eval(context))
         output.SetFromVector(T.T @ self._plant.CalcInverseDynamics(
             self._context, T @ a_cmd, self._forces))

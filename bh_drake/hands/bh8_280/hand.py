@@ -29,6 +29,7 @@ class Bh8Hand(BarrettFamilyHand):
     geometry = BH8_280
     experiments = ("joints", "grasp", "breakaway")
     object_space = False
+    measured_outputs = ("clutch_engaged", "breakaway_angles")
 
     def add_constraints(self, plant, hand) -> None:
         bh8.add_couplers(plant, hand)
@@ -52,7 +53,9 @@ class Bh8Hand(BarrettFamilyHand):
 
     # --- actuation ---
     def actuator_map(self) -> ActuatorMap:
-        return ActuatorMap(bh8.motor_map, bh8.motor_projection())
+        """T selected by the transmission's clutch state (1 engaged)."""
+        return ActuatorMap(_motor_map_of_clutches, bh8.motor_projection(), "clutch_engaged",
+                           len(bh8.FLEX_JOINTS))
 
     def AddDriver(self, builder, cfg: Config, plant, hand, joint_torque) -> Driver:
         """Bh8Transmission between the 4 motor torques and the joints, and the
@@ -67,11 +70,7 @@ class Bh8Hand(BarrettFamilyHand):
                    "breakaway_angles": tx.GetOutputPort("breakaway_angles")}
         outputs["clutch_engaged"] = tx.get_output_port_clutch_engaged()
         return Driver(tx.get_input_port_motor_torque(), outputs,
-                      bh8.TransmissionSync(plant, tx, hand),
-                      measured=("clutch_engaged", "breakaway_angles"))
-
-    def joint_controller_inputs(self) -> dict:
-        return {"clutch_engaged": len(bh8.FLEX_JOINTS)}
+                      bh8.TransmissionSync(plant, tx, hand))
 
     def joint_targets(self, cfg: Config):
         """The spread and each flexion motor at the proximal target q2 (the distal
@@ -128,4 +127,9 @@ class Bh8Hand(BarrettFamilyHand):
         return Bh8Lcm()
 
     def contact_torque_model(self) -> dict:
-        return {"tip_jacobians": self.tip_jacobians, "motor_map_of": bh8.motor_map}
+        return {"tip_jacobians": self.tip_jacobians, "coordinates": self.actuator_map()}
+
+
+def _motor_map_of_clutches(engaged=None):
+    """bh8.motor_map of the clutch_engaged output's value (None: all engaged)."""
+    return bh8.motor_map(None if engaged is None else np.asarray(engaged) > 0.5)
