@@ -11,6 +11,7 @@ from importlib.resources import files
 
 MODELS = "bh_drake.models"
 CONFIGS = "bh_drake.configs"
+SWEEP_SPECS = "bh_drake.sweeps"
 
 
 def model_text(name: str = "barrett.sdf") -> str:
@@ -25,3 +26,8 @@ def preset_names() -> list[str]:
 
 def preset_text(name: str) -> str:
     return files(CONFIGS).joinpath(f"{name}.yaml").read_text()
+
+
+def sweep_spec(name: str):
+    """The shipped sweep spec ``sweeps/NAME`` (a Traversable: is_file, read_text)."""
+    return files(SWEEP_SPECS).joinpath(name)

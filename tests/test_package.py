@@ -42,7 +42,9 @@ def test_wheel_carries_the_model_and_the_presets(wheel):
               "bh_drake/hardware/driver_sim.py",
               "bh_drake/hands/bh8_280/lcmtypes/bh8_command.lcm",
               "bh_drake/hands/bh8_280/lcmtypes/bh8_status.lcm",
-              "bh_drake/hands/bh8_280/lcmtypes/bh8_status.py"):
+              "bh_drake/hands/bh8_280/lcmtypes/bh8_status.py",
+              "bh_drake/sweeps/joints_envelope.yaml", "bh_drake/sweeps/gain_pareto.yaml",
+              "bh_drake/sweeps/tune/joints_hosm.yaml"):
         assert f in names, f
     assert not [n for n in names if n.startswith(("tests/", "notebooks/"))]
 
@@ -64,5 +66,11 @@ def test_installed_wheel_runs_the_paper_preset_from_elsewhere(wheel, tmp_path):
     assert p.returncode == 0, p.stderr[-3000:]
     doc = json.loads((elsewhere / "out" / "metrics.json").read_text())
     assert doc["config"]["preset"] == "paper"
+    # The joint studies' sweep specs travel too (not looked up in a checkout).
+    study = subprocess.run([sys.executable, "-c", "from bh_drake.experiments.joint_studies "
+                            "import study_spec; from bh_drake.load import load_config; "
+                            "print(study_spec('envelope', load_config()).samples)"],
+                           cwd=elsewhere, env=env, capture_output=True, text=True, timeout=120)
+    assert study.returncode == 0 and study.stdout.strip() == "1", study.stderr[-2000:]
     assert doc["config"]["joint_hosm"]["lam"] == 0.04
     assert set(doc["controllers"]) == set(doc["config"]["joints"]["controllers"])

@@ -2,7 +2,7 @@
 over model error x disturbance frequency (``envelope``), and each law's final
 error against its chattering over a range of robust-term gains (``gains``).
 
-Each study is a sweep of the repository's ``sweeps/`` (joints_envelope.yaml,
+Each study is a sweep of the shipped ``sweeps/`` (bh_drake.sweeps: joints_envelope.yaml,
 gain_pareto.yaml): their grids, controllers and success bound, one run per
 grid cell on the study's own config (the specs' random draws are left out, so
 the cells are the config's points), run by the sweep engine into
@@ -25,13 +25,13 @@ import yaml
 from .. import plots
 from ..config import JOINT_STUDY_SPECS, Config, ConfigError, to_dict
 from ..load import load_config
+from ..resources import sweep_spec
 from ..sweep.results import load_results
 from ..sweep.run import SweepOptions, run_sweep
 from ..sweep.spec import parse_spec
 from .common import ExperimentFailed
 from .table import Experiment
 
-SWEEPS = Path(__file__).resolve().parents[2] / "sweeps"
 TV_BUDGET = 1e3        # N m/s, the chattering budget of the gain study
 TV_SHARE = 0.05        # the envelope's torque-TV limit, as a share of SMC's
 # Config keys a study's base never sets: the config's own name, the
@@ -53,10 +53,11 @@ def study_spec(study: str, cfg: Config, controllers=None):
     """The Spec of ``study``: its sweep's grid, controllers (or ``controllers``)
     and success bound, one sample per cell, with the config keys where
     ``cfg`` differs from the defaults as its base."""
-    path = SWEEPS / JOINT_STUDY_SPECS[study]
+    path = sweep_spec(JOINT_STUDY_SPECS[study])
     if not path.is_file():
         raise ConfigError("joints.studies", study,
-                          f"a study whose sweep spec {path} exists (the repository's sweeps/)")
+                          f"a study whose sweep spec {JOINT_STUDY_SPECS[study]} ships in "
+                          "sweeps/ (bh_drake.sweeps)")
     data = yaml.safe_load(path.read_text())
     grid = {k: d for k, d in data["parameters"].items() if "grid" in d}
     defaults = _leaves(to_dict(load_config()))
