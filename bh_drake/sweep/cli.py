@@ -32,7 +32,8 @@ HELP = {"sweep": "Monte Carlo robustness sweep of an experiment on Dask (a YAML 
 SCHEMES = ("tcp://", "tls://", "inproc://", "ucx://")
 
 
-def _count(text: str) -> int:
+def count_arg(text: str) -> int:
+    """argparse type of a count (an integer >= 1): the sweep and tune command lines'."""
     try:
         n = int(text)
     except ValueError:
@@ -59,7 +60,7 @@ def add_sweep_commands(sub) -> None:
     s.add_argument("spec", nargs="?", type=Path, metavar="SPEC.yaml",
                    help="the sweep spec (optional with --resume: DIR/spec.yaml)")
     s.add_argument("--out", type=Path, required=True, help="output folder")
-    s.add_argument("--samples", type=_count, help="random draws per grid cell (the spec's "
+    s.add_argument("--samples", type=count_arg, help="random draws per grid cell (the spec's "
                    "samples otherwise)")
     preset = s.add_mutually_exclusive_group()
     preset.add_argument("--config", metavar="NAME", help="a preset or YAML file (a tuned "
@@ -69,7 +70,7 @@ def add_sweep_commands(sub) -> None:
                         help="the fast preset (configs/fast.yaml: point contact); "
                         "README: Performance")
     where = s.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=_count, help="local worker processes (default: "
+    where.add_argument("--workers", type=count_arg, help="local worker processes (default: "
                        "the cores)")
     where.add_argument("--scheduler", metavar="ADDRESS",
                        help="an existing Dask cluster, tcp://HOST:PORT")

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from .. import parallel
-from ..sweep.cli import SCHEMES, _count
+from ..sweep.cli import SCHEMES, count_arg
 from ..sweep.spec import SpecError
 from .report import build_tune_report, format_tune_summary
 from .study import TuneOptions, run_tune
@@ -27,9 +27,9 @@ def add_tune_commands(sub) -> None:
     s.add_argument("spec", nargs="?", type=Path, metavar="SPEC.yaml",
                    help="the tune spec (optional with --resume: DIR/spec.yaml)")
     s.add_argument("--out", type=Path, required=True, help="output folder")
-    s.add_argument("--trials", type=_count, help="the study's trials (the spec's otherwise)")
+    s.add_argument("--trials", type=count_arg, help="the study's trials (the spec's otherwise)")
     where = s.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=_count, help="local worker processes (default: "
+    where.add_argument("--workers", type=count_arg, help="local worker processes (default: "
                        "the cores); as many trials run at once")
     where.add_argument("--scheduler", metavar="ADDRESS",
                        help="an existing Dask cluster, tcp://HOST:PORT")
