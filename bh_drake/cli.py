@@ -98,8 +98,11 @@ def _load(args):
     if args.command == "run" and args.config != "paper":
         paper = load_config("paper", args.overrides)
     if args.command in NEEDS_GRASP:
+        experiments = EXPERIMENTS if args.command == "run" else (args.command,)
+        for experiment in experiments:    # one it does not list: before any plan
+            hand.check_runs(cfg, experiment)
         setup = make_grasp_setup(cfg)     # an ungraspable object is bad input, found now
-        for experiment in EXPERIMENTS if args.command == "run" else (args.command,):
+        for experiment in experiments:
             hand.check_experiment(cfg, experiment, setup)    # what the hand cannot run
     return cfg, paper
 

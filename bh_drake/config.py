@@ -67,8 +67,8 @@ class ClutchDriver:
 
 @dc.dataclass
 class HandConfig:
-    # A name of bh_drake.hands.HANDS (the paper's hand, default; Barrett's real
-    # hand; docs/hands.md) or a dotted path package.module:factory of a user's Hand.
+    # A name of bh_drake.hands.HANDS (the paper's hand, default; the others in
+    # docs/hands.md) or a dotted path package.module:factory of a user's Hand.
     model: str = "paper"
     finger_resolution_hint: float = 0.005   # m, rigid hydroelastic meshes of tips and phalanges
     # The driver's parameters, typed by the kind of driver (YAML: a tag,

@@ -119,8 +119,9 @@ def build_joint_tracking_diagram(cfg: Config, controller: str | None,
                                  add_station=None) -> JointDiagram:
     """Free-space joint tracking (Figs 3-5): reference -> controller -> station.
 
-    The reference is a quintic rise to the hand's joint targets
-    (``Hand.joint_targets``) in its actuator space. ``controller=None`` applies
+    The reference is a quintic rise from the hand's home posture
+    (``Hand.home_positions``) to its joint targets (``Hand.joint_targets``) in
+    its actuator space. ``controller=None`` applies
     zero actuation, or with ``replay=(t, u)`` the logged actuation from a C++
     ``TrajectorySource`` (zero-order hold): the same motion without the
     controller, the benchmark's floor. Loggable (every plant step): ``state``
@@ -136,8 +137,8 @@ def build_joint_tracking_diagram(cfg: Config, controller: str | None,
     station = (add_station or AddHandStation)(builder, cfg, None, meshcat)
     hand = station.model
     target, q_target = hand.joint_targets(cfg)
-    traj = quintic_rise(np.zeros(target.size), target, cfg.joints.ramp_time,
-                        cfg.duration + 1.0)
+    traj = quintic_rise(hand.actuator_positions(hand.home_positions()), target,
+                        cfg.joints.ramp_time, cfg.duration + 1.0)
     ref, acc = AddJointReference(builder, "joint_reference", traj)
     ports = {"state": station.log_port("hand_state"),
              "desired_state": hand.AddJointStateOfActuators(builder, ref),

@@ -42,9 +42,9 @@ class JointRun:
 
 def simulate_joint_controller(cfg: Config, controller: str | None, meshcat=None,
                               replay_path=None) -> JointRun:
-    """One run from rest at q = 0 (``controller=None``: zero torque), in
-    cfg.loop's control loop. With a Meshcat the run is shown live, recorded,
-    and written to ``replay_path``."""
+    """One run from rest at the hand's home posture (q = 0 within its limits;
+    ``controller=None``: zero torque), in cfg.loop's control loop. With a
+    Meshcat the run is shown live, recorded, and written to ``replay_path``."""
     controllers_cfg, add_station = loop_setup(cfg)
     jd = build_joint_tracking_diagram(controllers_cfg, controller, meshcat=meshcat,
                                       add_station=add_station)

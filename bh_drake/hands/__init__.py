@@ -11,7 +11,8 @@ from ..config import Config, ConfigError
 from .base import Hand
 
 HANDS = {"paper": "bh_drake.hands.paper:PaperHand",
-         "bh8_280": "bh_drake.hands.bh8_280.hand:Bh8Hand"}
+         "bh8_280": "bh_drake.hands.bh8_280.hand:Bh8Hand",
+         "allegro": "bh_drake.hands.allegro.hand:AllegroHand"}
 
 
 @functools.lru_cache(maxsize=None)

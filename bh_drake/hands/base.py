@@ -212,11 +212,16 @@ class Hand(abc.ABC):
     def add_to_plant(self, plant, mass_scale: float = 1.0, friction: float | None = None,
                      resolution_hint: float | None = None,
                      point_stiffness: float | None = None):
-        """Parses the hand into ``plant`` (not finalized) and welds its base link
-        to the world (palm-up); returns its model instance."""
+        """Parses the hand into ``plant`` (not finalized), welds its base link
+        to the world (palm-up) and sets its joints' default positions to the
+        home posture (home_positions); returns its model instance."""
         (hand,) = Parser(plant).AddModelsFromString(self.sdf_text(
             mass_scale, friction, resolution_hint, point_stiffness), "sdf")
         plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(self.base_link, hand))
+        for j in map(plant.get_joint, plant.GetJointIndices(hand)):
+            if j.num_positions() == 1:
+                j.set_default_positions(np.clip(np.zeros(1), j.position_lower_limits(),
+                                                j.position_upper_limits()))
         return hand
 
     def add_constraints(self, plant, hand) -> None:
@@ -253,6 +258,12 @@ class Hand(abc.ABC):
         """The actuators' effort limit (N m) when they share one, else None."""
         limits = np.unique(self.effort_limits())
         return float(limits[0]) if limits.size == 1 else None
+
+    def home_positions(self) -> np.ndarray:
+        """q (nq, rad) the experiments start from at rest: each joint at 0, or
+        at its nearest limit where 0 is outside them (the plant's default)."""
+        lo, hi = self.joint_limits().T
+        return np.clip(np.zeros(self.num_joints()), lo, hi)
 
     def finger_joints(self) -> dict:
         """{finger name: its joints' indices into q, base to tip}: the joints
@@ -383,6 +394,11 @@ class Hand(abc.ABC):
 
     def check_experiment(self, cfg: Config, experiment: str, setup) -> None:
         """ConfigError if this hand cannot run ``experiment`` with cfg."""
+        self.check_runs(cfg, experiment)
+
+    def check_runs(self, cfg: Config, experiment: str) -> None:
+        """ConfigError naming hand.model if ``experiment`` is not one it lists
+        (checked before any grasp is planned)."""
         if experiment not in self.experiments:
             raise ConfigError("hand.model", cfg.hand.model,
                               f"a hand that runs {experiment} (this one runs "

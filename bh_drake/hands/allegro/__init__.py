@@ -1,0 +1,1 @@
+"""The Wonik Allegro hand (bh_drake/hands/allegro/hand.py)."""

@@ -1,0 +1,11 @@
+# The Wonik Allegro hand (v4, right; models/allegro.sdf): the default config on
+# it, with joint targets inside its limits. Every target of a role goes to every
+# joint of that role (docs/hands.md): the spread to each finger's abduction
+# [-0.47, 0.47] rad and to the thumb's rotation [0.263, 1.396] rad, the proximal
+# to the two middle joints of each finger, the distal to the last. It runs the
+# joints experiment for now. Units in bh_drake/config.py.
+preset: allegro
+hand:
+  model: allegro
+joints:
+  target: [0.3, 0.6, 0.4]

@@ -1,0 +1,89 @@
+"""The Allegro hand (bh_drake/hands/allegro/), written from the hand interface:
+its model is its published facts, its tip kinematics match a hand
+calculation, it starts inside its limits, and it runs joints with HOSM on
+all 16 joints to the end from the command line."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+
+from bh_drake.hands import hand
+from bh_drake.hands.allegro import geometry as g
+from bh_drake.models import generate_allegro_sdf as gen
+from bh_drake.resources import model_text
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_the_generator_writes_the_shipped_model():
+    assert gen.sdf_text() == model_text("allegro.sdf")
+
+
+def test_its_model_has_the_published_limits_masses_and_efforts():
+    plant = MultibodyPlant(0.0)
+    hand("allegro").add_to_plant(plant)
+    plant.Finalize()
+    for i, fact in enumerate(g.JOINTS):
+        joint = plant.GetJointByName(f"joint_{i}")
+        assert (joint.position_lower_limits()[0], joint.position_upper_limits()[0]) \
+            == fact.limits
+        assert joint.child_body().default_mass() == fact.mass
+        assert plant.get_joint_actuator(plant.GetJointActuatorIndices()[i]).effort_limit() \
+            == g.EFFORT_LIMIT
+    assert plant.num_actuators() == 16 and plant.num_velocities() == 16
+
+
+def test_a_finger_s_tip_matches_a_hand_calculation():
+    """The middle finger (no base roll) flexed at its proximal joint by theta:
+    its tip turns about y through the joint at 0.0007 + 0.0164 m."""
+    allegro = hand("allegro")
+    theta = 0.7
+    q = np.zeros(16)
+    q[5] = theta
+    base = g.JOINTS[4].xyz[2] + g.JOINTS[5].xyz[2]
+    reach = g.JOINTS[6].xyz[2] + g.JOINTS[7].xyz[2] + g.FINGER_TIP
+    got = allegro.tip_centers(q)[1]
+    assert np.allclose(got, [reach * np.sin(theta), 0.0, base + reach * np.cos(theta)],
+                       atol=1e-12)
+    J = allegro.tip_jacobians(q)[1]
+    assert np.allclose(J[:, 5], [reach * np.cos(theta), 0.0, -reach * np.sin(theta)],
+                       atol=1e-12)
+    assert np.allclose(J[:, :4], 0.0) and np.allclose(J[:, 8:], 0.0)
+
+
+def test_it_starts_inside_its_limits():
+    """The thumb's rotation joint cannot be at 0 (its limits are [0.263,
+    1.396] rad): the home posture and the plant's default put it at 0.263."""
+    allegro = hand("allegro")
+    home = allegro.home_positions()
+    assert home[12] == g.JOINTS[12].limits[0] and np.count_nonzero(home) == 1
+    plant = MultibodyPlant(0.0)
+    allegro.add_to_plant(plant)
+    plant.Finalize()
+    assert np.array_equal(plant.GetPositions(plant.CreateDefaultContext()), home)
+
+
+def test_the_allegro_runs_joints_with_hosm_on_its_16_joints(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "bh_drake", "joints", "--config", "allegro",
+                        "--out", str(tmp_path), "--set", "duration=1.5",
+                        "--set", "joints.controllers=[hosm, ctc]", "--quiet"], cwd=ROOT,
+                       capture_output=True, text=True, timeout=900)
+    assert p.returncode == 0, p.stderr
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics["status"] == {"hosm": "ok", "ctc": "ok"}
+    hosm, ctc = (metrics["controllers"][c] for c in ("hosm", "ctc"))
+    assert hosm["final_error_rad"] < 1e-3 < ctc["final_error_rad"]
+    assert hosm["saturated_fraction"] == 0.0
+    log = np.load(tmp_path / "log.npz")
+    assert log["hosm_q"].shape[1] == 16
+
+
+def test_grasping_is_refused_in_one_line_before_anything_runs(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "bh_drake", "grasp", "--config", "allegro",
+                        "--out", str(tmp_path)], cwd=ROOT, capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 2 and "hand.model" in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1
