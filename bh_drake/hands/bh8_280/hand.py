@@ -103,6 +103,12 @@ class Bh8Hand(BarrettFamilyHand):
     def manipulable(self, plan) -> np.ndarray:
         return grasp.manipulable(self, plan)[0]
 
+    def check_runs(self, cfg: Config, experiment: str) -> None:
+        # manipulate is refused after the plan instead, by the grasp's manipulable
+        # subspace: that names the motion its motors cannot make, not only the hand
+        if experiment != "manipulate":
+            super().check_runs(cfg, experiment)
+
     def check_experiment(self, cfg: Config, experiment: str, setup) -> None:
         if experiment == "manipulate":
             grasp.check_motion(cfg, setup)       # names what its motors cannot move
