@@ -263,8 +263,9 @@ class LcmConfig:
     """The hand over LCM (``bh-drake driver-sim``, ``grasp --lcm``, ``joints
     --lcm``; docs/hardware.md): the channels, the rates, the driver's watchdog
     and the servo of its position and velocity modes (motor coordinates)."""
-    command_channel: str = "BH8_COMMAND"
-    status_channel: str = "BH8_STATUS"
+    # "": the hand's own channels (its HandLcm.channels)
+    command_channel: str = ""
+    status_channel: str = ""
     status_rate: float = 300.0              # Hz, the driver's bh8_status (--rate)
     control_rate: float = 300.0             # Hz, the controller's bh8_command (--rate)
     # s without a command after which every motor goes idle (the worm gears hold).

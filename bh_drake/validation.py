@@ -51,8 +51,10 @@ def _check_lcm(cfg: Config) -> None:
             raise ConfigError(f"lcm.{name}", getattr(c, name),
                               f"a rate up to 1 / plant.time_step = {1 / cfg.plant.time_step:g} Hz")
     for name in ("command_channel", "status_channel"):
-        if not getattr(c, name):
-            raise ConfigError(f"lcm.{name}", getattr(c, name), "a channel name")
+        value = getattr(c, name)
+        if value != value.strip() or any(ch.isspace() for ch in value):
+            raise ConfigError(f"lcm.{name}", value, "a channel name without spaces "
+                              "('': the hand's own)")
 
 
 def _check_loop(cfg: Config) -> None:

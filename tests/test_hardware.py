@@ -22,6 +22,7 @@ from bh_drake.experiments.joints import simulate_joint_controller
 from bh_drake.hands.bh8_280 import lcmtypes
 from bh_drake.hands.bh8_280.lcmtypes import bh8_command, bh8_status
 from bh_drake.hardware.driver_sim import _Monitor, build_driver
+from bh_drake.hardware.interface import hand_lcm
 from bh_drake.hardware.network import DEFAULT_URL, check_url
 from bh_drake.hardware.report import hardware_blocks, study_block
 from bh_drake.hardware.sampling import AddSampledStation, loop_setup
@@ -85,7 +86,7 @@ class _Driver:
         self.lcm = DrakeLcm("memq://")
         self.dd = build_driver(self.cfg, self.lcm)
         self.status = []
-        self.lcm.Subscribe(self.cfg.lcm.status_channel,
+        self.lcm.Subscribe(hand_lcm(self.cfg).status_channel(self.cfg),
                            lambda data: self.status.append(bh8_status.decode(data)))
         self.sim = Simulator(self.dd.diagram)
         station = self.dd.station.system
@@ -99,7 +100,7 @@ class _Driver:
         self.utime += 1000
         msg = bh8_command()
         msg.utime, msg.mode, msg.motor_torque_nm = self.utime, list(mode), list(torque)
-        self.lcm.Publish(self.cfg.lcm.command_channel, msg.encode())
+        self.lcm.Publish(hand_lcm(self.cfg).command_channel(self.cfg), msg.encode())
 
     def advance(self, dt: float):
         self.sim.AdvanceTo(self.sim.get_context().get_time() + dt)
@@ -185,7 +186,7 @@ def test_position_and_velocity_modes_servo_the_motors():
         msg.utime, msg.mode = d.utime, [1, 1, 1, 2]
         msg.motor_position_rad = [0.3, 0.5, 0.5, 0.0]
         msg.motor_velocity_rad_per_s = [0.0, 0.0, 0.0, 0.5]
-        d.lcm.Publish(d.cfg.lcm.command_channel, msg.encode())
+        d.lcm.Publish(hand_lcm(d.cfg).command_channel(d.cfg), msg.encode())
         d.advance(0.005)
     w = np.asarray(d.status[-1].motor_position_rad)
     np.testing.assert_allclose(w[:3], [0.3, 0.5, 0.5], atol=0.05)

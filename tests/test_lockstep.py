@@ -14,6 +14,7 @@ from bh_drake.cli import main
 from bh_drake.grasp_setup import make_grasp_setup
 from bh_drake.hands.bh8_280.lcmtypes import bh8_command
 from bh_drake.hardware.control import grasp_over_lcm
+from bh_drake.hardware.interface import hand_lcm
 from bh_drake.hardware.lockstep import LockstepPace
 from bh_drake.load import load_config
 
@@ -132,7 +133,7 @@ def test_malformed_commands_on_the_bus_are_counted_and_never_applied(tmp_path):
         msg = at.get(round(t * cfg.lcm.control_rate))
         if msg is not None and msg not in sent:
             msg.utime = round(t * 1e6) + 1           # its own stamp, not the controller's
-            lcm.Publish(cfg.lcm.command_channel, msg.encode())
+            lcm.Publish(hand_lcm(cfg).command_channel(cfg), msg.encode())
             sent.append(msg)
     m = grasp_over_lcm(cfg, LockstepPace(cfg, "grasp", each_period=inject), tmp_path)["afim"]
     d = json.loads((tmp_path / "metrics.json").read_text())["over_lcm"]["driver"]

@@ -34,6 +34,8 @@ import numpy as np
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.lcm import LcmPublisherSystem, LcmSubscriberSystem
 from pydrake.systems.primitives import MatrixGain
 
 from ..config import Config, ConfigError
@@ -80,6 +82,89 @@ class ActuatorMap:
     @property
     def size(self) -> int:
         return self.projection.shape[0]
+
+
+class HandLcm(abc.ABC):
+    """A hand's driver over LCM (``Hand.lcm()``): its messages, its default
+    channels and its two sides, each added in one step. bh_drake.hardware
+    owns the processes, the URL and the pace, and asks only this.
+
+    The driver's side (``AddDriver``) returns the ports its log keeps, by
+    name; ``motor_torque`` (m, N m), ``motor_mode`` (m, 0 while an actuator
+    is idle) and ``bookkeeping`` (5: [last applied command's utime (us),
+    commands applied, malformed commands, watchdog trips, time of the first
+    command (s, -1 before any)]) are what the driver's metrics read."""
+
+    command_type: type
+    status_type: type
+    channels: tuple = ("", "")      # (command, status): lcm's when it names none
+
+    def command_channel(self, cfg: Config) -> str:
+        return cfg.lcm.command_channel or self.channels[0]
+
+    def status_channel(self, cfg: Config) -> str:
+        return cfg.lcm.status_channel or self.channels[1]
+
+    def echo(self, status) -> int | None:
+        """The utime of the last command the driver applied, as ``status``
+        echoes it, or None: none applied yet, or a status without an echo
+        (then the loop's round trip is not measured)."""
+        return None
+
+    @abc.abstractmethod
+    def AddDriver(self, builder, cfg: Config, station, lcm) -> dict:
+        """The command subscriber -> the driver -> the station's actuation,
+        the station's ports -> the status publisher; {name: output port}."""
+
+    @abc.abstractmethod
+    def AddInterface(self, builder, cfg: Config, lcm):
+        """The Diagram ``hand_interface`` (input ``actuation``, the outputs
+        the status carries by the station's port names), added to builder."""
+
+    def AddCommandReceiver(self, builder, cfg: Config, station, lcm, receiver):
+        """The command's subscriber -> ``receiver`` (inputs command and
+        hand_state, output motor_torque) -> the station's actuation; returns it."""
+        sub = builder.AddNamedSystem("command_subscriber", LcmSubscriberSystem.Make(
+            self.command_channel(cfg), self.command_type, lcm))
+        rx = builder.AddNamedSystem("command_receiver", receiver)
+        builder.Connect(sub.get_output_port(), rx.GetInputPort("command"))
+        builder.Connect(station.port("hand_state"), rx.GetInputPort("hand_state"))
+        builder.Connect(rx.GetOutputPort("motor_torque"), station.torque_input())
+        return rx
+
+    def AddStatusPublisher(self, builder, cfg: Config, lcm, sender):
+        """``sender`` (its output the status) -> the status published every
+        1 / lcm.status_rate s; returns the sender."""
+        tx = builder.AddNamedSystem("status_sender", sender)
+        pub = builder.AddNamedSystem("status_publisher", LcmPublisherSystem.Make(
+            self.status_channel(cfg), self.status_type, lcm,
+            publish_period=1.0 / cfg.lcm.status_rate))
+        builder.Connect(tx.get_output_port(), pub.get_input_port())
+        return tx
+
+    def AddInterfaceOf(self, builder, cfg: Config, lcm, receiver, outputs, sender):
+        """The Diagram ``hand_interface``: the status subscribed (waiting up
+        to lcm.status_wait s for the first at initialization) -> ``receiver``,
+        whose ``outputs`` (names) it exports; input ``actuation`` -> ``sender``
+        -> the command published every 1 / lcm.control_rate s. Added to
+        ``builder``, returned."""
+        b = DiagramBuilder()
+        sub = b.AddNamedSystem("status_subscriber", LcmSubscriberSystem.Make(
+            self.status_channel(cfg), self.status_type, lcm,
+            wait_for_message_on_initialization_timeout=cfg.lcm.status_wait))
+        rx = b.AddNamedSystem("status_receiver", receiver)
+        b.Connect(sub.get_output_port(), rx.get_input_port())
+        for name in outputs:
+            b.ExportOutput(rx.GetOutputPort(name), name)
+        tx = b.AddNamedSystem("command_sender", sender)
+        pub = b.AddNamedSystem("command_publisher", LcmPublisherSystem.Make(
+            self.command_channel(cfg), self.command_type, lcm,
+            publish_period=1.0 / cfg.lcm.control_rate))
+        b.Connect(tx.get_output_port(), pub.get_input_port())
+        b.ExportInput(tx.get_input_port(), "actuation")
+        interface = b.Build()
+        interface.set_name("hand_interface")
+        return builder.AddSystem(interface)
 
 
 @dataclass
@@ -417,7 +502,7 @@ class Hand(abc.ABC):
         (its ``experiments`` beyond EXPERIMENTS)."""
         return {}
 
-    def lcm(self):
+    def lcm(self) -> HandLcm | None:
         """The hand's LCM messages and their wiring (bh_drake.hardware: its
         driver's command and status), or None: this hand has no driver over LCM."""
         return None

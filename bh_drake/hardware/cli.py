@@ -14,6 +14,7 @@ from pathlib import Path
 
 from ..checks import check_out
 from ..config import ConfigError
+from ..hands import hand_of
 from ..load import load_config
 from .control import run_grasp_lcm, run_joints_lcm
 from .driver_sim import WORLDS, run_driver_sim
@@ -94,9 +95,11 @@ def _error(message) -> int:
     return 2
 
 
-def lcm_config(args, rate_key: str):
+def lcm_config(args, rate_key: str, experiment: str):
     """The checked config of a run over LCM: the URL first (no socket is
-    opened for a refused one), then --rate as lcm.<rate_key>, then the hand."""
+    opened for a refused one), then --rate as lcm.<rate_key>, then the hand
+    (its LCM driver, and ``experiment``: the one the run is, or its driver's
+    world is set for)."""
     check_url(args.lcm, args.allow_network)
     if getattr(args, "stop_at", None) is not None and not is_lockstep(args.lcm):
         raise ConfigError("--stop-at", args.stop_at, "only with --lcm memq:// (lockstep)")
@@ -109,6 +112,7 @@ def lcm_config(args, rate_key: str):
             raise ConfigError(f"loop.{key}", getattr(cfg.loop, key),
                               "0 with --lcm (the loop over LCM is the real one: lcm.control_rate)")
     hand_lcm(cfg)
+    hand_of(cfg).check_runs(cfg, experiment)
     return cfg
 
 
@@ -118,7 +122,7 @@ def driver_main(args) -> int:
         if is_lockstep(args.lcm):
             raise ConfigError("--lcm", args.lcm, "udpm://GROUP:PORT?ttl=0 (memq:// runs the "
                               "driver in the controller's process: grasp --lcm memq://)")
-        cfg = lcm_config(args, "status_rate")
+        cfg = lcm_config(args, "status_rate", "grasp" if args.world == "grasp" else "joints")
     except ConfigError as e:
         return _error(e)
     metrics = run_driver_sim(cfg, args.lcm, args.duration, args.out, args.world)
@@ -138,7 +142,7 @@ def run_over_lcm(args) -> int:
                       "allowed: a run without --lcm)")
     try:
         check_out(args.out)
-        cfg = lcm_config(args, "control_rate")
+        cfg = lcm_config(args, "control_rate", args.command)
     except ConfigError as e:
         return _error(e)
     run = run_grasp_lcm if args.command == "grasp" else run_joints_lcm

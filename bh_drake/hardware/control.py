@@ -48,10 +48,11 @@ class RealTimePace:
     def __init__(self, lcm):
         self.lcm, self.receipts, self.clock = lcm, [], None
 
-    def listen(self, channel: str, status_type) -> None:
-        """Records (wall s at receipt, the command utime it echoes) per status."""
+    def listen(self, channel: str, wiring) -> None:
+        """Records (wall s at receipt, the command utime it echoes) per status
+        of ``wiring`` (a HandLcm)."""
         self.lcm.Subscribe(channel, lambda data: self.receipts.extend(
-            echo(status_type.decode(data), time.time())))
+            echo(wiring, wiring.status_type.decode(data), time.time())))
 
     def run(self, simulator, duration: float) -> dict:
         """Advances ``simulator`` to ``duration`` s in real time; the loop's
@@ -87,7 +88,8 @@ class _Loop:
 
     def __init__(self, cfg: Config, pace):
         self.pace, self.period = pace, 1.0 / cfg.lcm.control_rate
-        pace.listen(cfg.lcm.status_channel, hand_lcm(cfg).status_type)
+        wiring = hand_lcm(cfg)
+        pace.listen(wiring.status_channel(cfg), wiring)
         self._add = interface_adder(pace.lcm)
 
     def add_station(self, builder, cfg, placement=None, meshcat=None):

@@ -54,7 +54,7 @@ def build_driver(cfg: Config, lcm, world: str = "grasp") -> DriverDiagram:
     hand's LCM driver (Hand.lcm().AddDriver) and an LcmInterfaceSystem on
     ``lcm``; every port of TRUTH it has and the driver's logged at the status
     period."""
-    setup = make_grasp_setup(cfg)
+    setup = make_grasp_setup(cfg) if world == "grasp" else None   # free: no object, no plan
     builder = DiagramBuilder()
     builder.AddNamedSystem("lcm", LcmInterfaceSystem(lcm))
     placement = ObjectPlacement(setup.object_size, setup.plan.p_WO, setup.pedestal_height) \
@@ -98,7 +98,8 @@ class _Monitor:
     since the last anchor (in lockstep the wall clock is never read)."""
 
     def __init__(self, dd: DriverDiagram, cfg: Config, paced: bool = True):
-        self.dd, self.schedule = dd, pedestal_schedule(cfg, dd.setup)
+        self.dd = dd
+        self.schedule = pedestal_schedule(cfg, dd.setup) if dd.station.has_pedestal() else None
         self.dt = cfg.plant.time_step
         self.lags, self.stop, self.pedestal = [] if paced else None, False, np.zeros(2)
         self._bookkeeping = dd.receiver.GetOutputPort("bookkeeping")
@@ -223,8 +224,10 @@ def run_driver_sim(cfg: Config, url: str, duration: float, out: Path,
     ds.simulator.set_target_realtime_rate(1.0)
     for sig in (signal.SIGTERM, signal.SIGINT):
         signal.signal(sig, lambda *_: setattr(ds.monitor, "stop", True))
+    wiring = hand_lcm(cfg)
     print(f"driver-sim: {cfg.hand.model} on {url}, status at {cfg.lcm.status_rate:g} Hz on "
-          f"{cfg.lcm.status_channel}, commands on {cfg.lcm.command_channel}", flush=True)
+          f"{wiring.status_channel(cfg)}, commands on {wiring.command_channel(cfg)}",
+          flush=True)
     start, cpu = time.perf_counter(), time.process_time()
     trace = advance_in_real_time(ds.simulator, ds.monitor, duration)
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
@@ -249,9 +252,10 @@ def real_time_metrics(lags, t_end: float, wall: float) -> dict:
             "lag_max_ms": float(lags.max() * 1e3) if lags.size else float("nan")}
 
 
-def driver_metrics(cfg: Config, setup: GraspSetup, logs: dict, t_end: float) -> dict:
+def driver_metrics(cfg: Config, setup: GraspSetup | None, logs: dict, t_end: float) -> dict:
     """The driver's run from its logs (simulated time only): the commands'
-    counts, the watchdog's response and where the object ended (ground truth)."""
+    counts, the watchdog's response and where the object ended (ground truth;
+    None in a world without one, setup None)."""
     t = logs["bookkeeping"].sample_times()
     book, mode = logs["bookkeeping"].data().T, logs["motor_mode"].data().T
     m = {"sim_time_s": t_end,
@@ -290,6 +294,8 @@ def write_driver_outputs(out: Path, cfg: Config, logs: dict, metrics: dict,
         arrays["lag"] = lags
     arrays.update({name: log.data().T for name, log in logs.items()})
     np.savez_compressed(out / "driver_log.npz", **arrays)
+    wiring = hand_lcm(cfg)
     (out / "driver_metrics.json").write_text(json.dumps(
         {"driver": metrics, "hand": cfg.hand.model,
-         "channels": [cfg.lcm.command_channel, cfg.lcm.status_channel]}, indent=2) + "\n")
+         "channels": [wiring.command_channel(cfg), wiring.status_channel(cfg)]},
+        indent=2) + "\n")

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from pydrake.systems.lcm import LcmInterfaceSystem
 
 from ..config import Config, ConfigError
-from ..hands import hand_of
+from ..hands import hand_names, hand_of
 from ..hands.base import Hand
 
 
@@ -46,7 +46,8 @@ def hand_lcm(cfg: Config):
     wiring = hand_of(cfg).lcm()
     if wiring is None:
         raise ConfigError("hand.model", cfg.hand.model,
-                          "a hand with a driver over LCM (bh8_280)")
+                          "a hand with a driver over LCM: "
+                          + ", ".join(hand_names(lambda h: h.lcm() is not None)))
     return wiring
 
 

@@ -55,12 +55,13 @@ class LockstepPace:
         self.driver = start_driver(self.cfg, self.lcm, self.world, paced=False)
         self.receipts = []
 
-    def listen(self, channel: str, status_type) -> None:
-        """Records (status utime s, the command utime it echoes) per status:
-        the round trip in simulated time (both stamps are context times)."""
+    def listen(self, channel: str, wiring) -> None:
+        """Records (status utime s, the command utime it echoes) per status of
+        ``wiring`` (a HandLcm): the round trip in simulated time (both stamps
+        are context times)."""
         def heard(data):
-            msg = status_type.decode(data)
-            self.receipts.extend(echo(msg, msg.utime * 1e-6))
+            msg = wiring.status_type.decode(data)
+            self.receipts.extend(echo(wiring, msg, msg.utime * 1e-6))
         self.lcm.Subscribe(channel, heard)
 
     def run(self, simulator, duration: float) -> dict:
@@ -87,10 +88,11 @@ class LockstepPace:
         return m
 
 
-def echo(msg, received: float) -> list:
-    """[(``received`` s, the command utime a status echoes)], or [] for a
-    status sent before any command was applied (its echo, 0, is no command's)."""
-    return [(received, msg.last_command_utime)] if msg.command_count > 0 else []
+def echo(wiring, msg, received: float) -> list:
+    """[(``received`` s, the command utime the status ``msg`` echoes)], or []
+    for a status that echoes none (wiring.echo: a HandLcm's)."""
+    utime = wiring.echo(msg)
+    return [] if utime is None else [(received, utime)]
 
 
 def advance_in_lockstep(driver, controller, lcm, period: float, end: float,

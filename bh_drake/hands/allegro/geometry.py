@@ -84,3 +84,4 @@ JOINTS = (
 FINGERS = {"index": (0, 1, 2, 3), "middle": (4, 5, 6, 7), "ring": (8, 9, 10, 11),
            "thumb": (12, 13, 14, 15)}
 TIPS = {"index": FINGER_TIP, "middle": FINGER_TIP, "ring": FINGER_TIP, "thumb": THUMB_TIP}
+NUM_JOINTS = len(JOINTS)     # one motor each, in this order (the message's order too)

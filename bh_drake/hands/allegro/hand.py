@@ -11,6 +11,7 @@ import numpy as np
 from ...resources import model_text
 from ..base import Finger, Hand
 from . import geometry
+from .lcm_wiring import AllegroLcm
 
 
 class AllegroHand(Hand):
@@ -27,3 +28,6 @@ class AllegroHand(Hand):
         """Each fingertip sphere, on its own link welded to the distal one."""
         return tuple(Finger(name, f"link_{chain[-1]}_tip", np.zeros(3), geometry.TIP_RADIUS)
                      for name, chain in geometry.FINGERS.items())
+
+    def lcm(self) -> AllegroLcm:
+        return AllegroLcm()

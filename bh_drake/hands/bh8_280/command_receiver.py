@@ -3,9 +3,7 @@ with the watchdog and the refusal of malformed commands."""
 import math
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, LeafSystem
-
+from ..driver_rules import WatchdogCommandReceiver
 from . import transmission as bh8
 from .lcmtypes import bh8_command
 
@@ -13,9 +11,8 @@ MODES = (bh8_command.MODE_IDLE, bh8_command.MODE_POSITION, bh8_command.MODE_VELO
          bh8_command.MODE_TORQUE)
 _N = bh8.NUM_MOTORS
 _ALL_TORQUE = [float(bh8_command.MODE_TORQUE)] * _N
-# The discrete state: the command in effect [mode, position, velocity, torque] (4 each),
-# then the bookkeeping below.
-_T_LAST, _SEEN, _APPLIED, _COUNT, _BAD, _TRIPS, _T_FIRST = range(4 * _N, 4 * _N + 7)
+# The command in effect (the state's command block): [mode, position, velocity,
+# torque], 4 each.
 
 
 def malformed(msg, max_torque: float) -> str:
@@ -41,7 +38,7 @@ def _none_yet(msg) -> bool:
         (*msg.motor_position_rad, *msg.motor_velocity_rad_per_s, *msg.motor_torque_nm))
 
 
-class Bh8CommandReceiver(LeafSystem):
+class Bh8CommandReceiver(WatchdogCommandReceiver):
     r"""The driver's side of bh8_command: what each motor applies.
 
     @system
@@ -57,80 +54,57 @@ class Bh8CommandReceiver(LeafSystem):
                      command (s, -1 before any)]
     @endsystem
 
-    Every ``time_step`` s a command whose utime differs from the last seen is
-    checked (``malformed``; utime is the controller's context time, so a
+    The rules of every hand's driver (driver_rules.WatchdogCommandReceiver),
+    every ``time_step`` s: utime is the controller's context time, so a
     controller started anew, from t = 0, is heard, and the first command
-    stamped 0 too; the subscriber's empty message before any is none): a malformed one is counted and ignored (the one in
-    effect stays), a well-formed one takes effect. With no command applied for
-    ``watchdog_timeout`` s every motor goes idle (a trip counted). Per motor:
-    idle 0 N m (the worm gear holds, transmission.TransmissionSync); torque the
-    commanded torque; position kp (w_d - w) + kd (w_d' - w'); velocity
-    kd (w_d' - w'), clipped to ``max_torque``; w = P q, w' = P v (transmission).
+    stamped 0 too; the subscriber's empty message before any is none. With no
+    command applied for ``watchdog_timeout`` s every motor goes idle. Per
+    motor: idle 0 N m (the worm gear holds, transmission.TransmissionSync);
+    torque the commanded torque; position kp (w_d - w) + kd (w_d' - w');
+    velocity kd (w_d' - w'), clipped to ``max_torque``; w = P q, w' = P v
+    (transmission).
     """
 
     def __init__(self, max_torque: float, kp: float, kd: float, watchdog_timeout: float,
                  time_step: float):
-        super().__init__()
+        super().__init__(bh8_command, (4 * _N, 16, _N), watchdog_timeout, time_step)
         self._max, self._kp, self._kd = float(max_torque), float(kp), float(kd)
-        self._timeout = float(watchdog_timeout)
         self._P = bh8.motor_projection()
-        self._cmd = self.DeclareAbstractInputPort("command", AbstractValue.Make(bh8_command()))
-        self._x = self.DeclareVectorInputPort("hand_state", 16)
-        initial = np.zeros(4 * _N + 7)
-        initial[[_T_LAST, _SEEN, _T_FIRST]] = -np.inf, -1.0, -1.0
-        self._state = self.DeclareDiscreteState(initial)
-        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
-        self.DeclareVectorOutputPort("motor_torque", _N, self._calc_torque,
-                                     prerequisites_of_calc={self.xd_ticket(), self._x.ticket()})
-        self.DeclareVectorOutputPort("motor_mode", _N,
-                                     lambda c, o: o.SetFromVector(self._s(c)[:_N]),
-                                     prerequisites_of_calc={self.xd_ticket()})
-        self.DeclareVectorOutputPort("bookkeeping", 5,
-                                     lambda c, o: o.SetFromVector(self._s(c)[_APPLIED:]),
-                                     prerequisites_of_calc={self.xd_ticket()})
 
-    def _s(self, context) -> np.ndarray:
-        return context.get_discrete_state(self._state).get_value()
+    def malformed(self, msg) -> str:
+        return malformed(msg, self._max)
 
-    def _calc_torque(self, context, output: BasicVector):
-        s = self._s(context)
-        if s[:_N].tolist() == _ALL_TORQUE:      # a controller's usual command
-            output.SetFromVector(s[3 * _N:4 * _N])
-            return
+    def none_yet(self, msg) -> bool:
+        return _none_yet(msg)
+
+    def store(self, command: np.ndarray, msg) -> None:
+        for k, values in enumerate((msg.mode, msg.motor_position_rad,
+                                    msg.motor_velocity_rad_per_s, msg.motor_torque_nm)):
+            command[k * _N:(k + 1) * _N] = values
+
+    def active(self, command: np.ndarray) -> bool:
+        return bool((command[:_N] != bh8_command.MODE_IDLE).any())
+
+    def idle(self, command: np.ndarray) -> None:
+        command[:_N] = bh8_command.MODE_IDLE
+
+    def modes(self, command: np.ndarray) -> np.ndarray:
+        return command[:_N]
+
+    def torque(self, command: np.ndarray, hand_state) -> np.ndarray:
+        if command[:_N].tolist() == _ALL_TORQUE:      # a controller's usual command
+            return command[3 * _N:4 * _N]
         u, w = np.zeros(_N), None
         for k in range(_N):
-            mode = s[k]
+            mode = command[k]
             if mode == bh8_command.MODE_TORQUE:
-                u[k] = s[3 * _N + k]
+                u[k] = command[3 * _N + k]
             elif mode in (bh8_command.MODE_POSITION, bh8_command.MODE_VELOCITY):
                 if w is None:
-                    x = self._x.Eval(context)
+                    x = hand_state()
                     w, wd = self._P @ x[:8], self._P @ x[8:]
-                servo = self._kd * (s[2 * _N + k] - wd[k])
+                servo = self._kd * (command[2 * _N + k] - wd[k])
                 if mode == bh8_command.MODE_POSITION:
-                    servo += self._kp * (s[_N + k] - w[k])
+                    servo += self._kp * (command[_N + k] - w[k])
                 u[k] = min(max(servo, -self._max), self._max)
-        output.SetFromVector(u)
-
-    def _update(self, context, discrete_state):
-        s, t = self._s(context), context.get_time()
-        msg = self._cmd.EvalAbstract(context).get_value()     # not a copy
-        tripped = t - s[_T_LAST] >= self._timeout and (s[:_N] != bh8_command.MODE_IDLE).any()
-        new = msg.utime != s[_SEEN] and not _none_yet(msg)
-        if not new and not tripped:
-            return      # discrete_state holds the state as it is (Drake copies it in)
-        s = s.copy()
-        if new:
-            s[_SEEN] = msg.utime
-            if malformed(msg, self._max):
-                s[_BAD] += 1
-            else:
-                for k, values in enumerate((msg.mode, msg.motor_position_rad,
-                                            msg.motor_velocity_rad_per_s, msg.motor_torque_nm)):
-                    s[k * _N:(k + 1) * _N] = values
-                s[_T_LAST], s[_APPLIED], s[_COUNT] = t, msg.utime, s[_COUNT] + 1
-                if s[_T_FIRST] < 0:
-                    s[_T_FIRST] = t
-        if (s[:_N] != bh8_command.MODE_IDLE).any() and t - s[_T_LAST] >= self._timeout:
-            s[:_N], s[_TRIPS] = bh8_command.MODE_IDLE, s[_TRIPS] + 1
-        discrete_state.set_value(self._state, s)
+        return u

@@ -5,11 +5,10 @@ ports), in Add* steps. bh_drake.hardware asks the hand for these
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.lcm import LcmPublisherSystem, LcmSubscriberSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
 from ...config import Config
+from ..base import HandLcm
 from .command_receiver import Bh8CommandReceiver, malformed
 from .command_sender import Bh8CommandSender
 from .geometry import BH8_280
@@ -21,13 +20,18 @@ from .status_sender import Bh8StatusSender
 DRIVER_LOGS = ("motor_torque", "motor_mode", "bookkeeping")
 
 
-class Bh8Lcm:
-    """The BH8-280's messages (``command_type``, ``status_type``) and their wiring."""
+class Bh8Lcm(HandLcm):
+    """The BH8-280's messages (``command_type``, ``status_type``), its
+    channels and their wiring."""
 
     command_type = bh8_command
     status_type = bh8_status
+    channels = ("BH8_COMMAND", "BH8_STATUS")
     max_torque = BH8_280.effort_limit        # N m per motor, proximal-joint-equivalent
     malformed = staticmethod(malformed)
+
+    def echo(self, status) -> int | None:
+        return status.last_command_utime if status.command_count > 0 else None
 
     def AddDriver(self, builder, cfg: Config, station, lcm) -> dict:
         """bh8_command (subscribed) -> Bh8CommandReceiver -> the station's
@@ -35,15 +39,10 @@ class Bh8Lcm:
         published every 1 / lcm.status_rate s. Returns the receiver's output
         ports by name (DRIVER_LOGS)."""
         c = cfg.lcm
-        sub = builder.AddNamedSystem("command_subscriber", LcmSubscriberSystem.Make(
-            c.command_channel, bh8_command, lcm))
-        rx = builder.AddNamedSystem("command_receiver", Bh8CommandReceiver(
+        rx = self.AddCommandReceiver(builder, cfg, station, lcm, Bh8CommandReceiver(
             self.max_torque, c.position_kp, c.position_kd, c.watchdog_timeout,
             cfg.plant.time_step))
-        builder.Connect(sub.get_output_port(), rx.GetInputPort("command"))
-        builder.Connect(station.port("hand_state"), rx.GetInputPort("hand_state"))
-        builder.Connect(rx.GetOutputPort("motor_torque"), station.torque_input())
-        tx = builder.AddNamedSystem("status_sender", Bh8StatusSender())
+        tx = self.AddStatusPublisher(builder, cfg, lcm, Bh8StatusSender())
         for name in ("hand_state", "clutch_engaged", "breakaway_angles"):
             builder.Connect(station.port(name), tx.GetInputPort(name))
         if station.has_port("normal_forces"):
@@ -53,9 +52,6 @@ class Bh8Lcm:
             builder.Connect(zero.get_output_port(), tx.GetInputPort("normal_forces"))
         for name in DRIVER_LOGS:
             builder.Connect(rx.GetOutputPort(name), tx.GetInputPort(name))
-        pub = builder.AddNamedSystem("status_publisher", LcmPublisherSystem.Make(
-            c.status_channel, bh8_status, lcm, publish_period=1.0 / c.status_rate))
-        builder.Connect(tx.get_output_port(), pub.get_input_port())
         return {name: rx.GetOutputPort(name) for name in DRIVER_LOGS}
 
     def AddInterface(self, builder, cfg: Config, lcm):
@@ -66,19 +62,6 @@ class Bh8Lcm:
         no object_state, no contact points); added to ``builder``, returned.
         Its subscriber waits up to lcm.status_wait s for the driver's first
         status at initialization."""
-        c, b = cfg.lcm, DiagramBuilder()
-        sub = b.AddNamedSystem("status_subscriber", LcmSubscriberSystem.Make(
-            c.status_channel, bh8_status, lcm,
-            wait_for_message_on_initialization_timeout=c.status_wait))
-        rx = b.AddNamedSystem("status_receiver", Bh8StatusReceiver())
-        b.Connect(sub.get_output_port(), rx.get_input_port())
-        for name, _, _ in OUTPUTS:
-            b.ExportOutput(rx.GetOutputPort(name), name)
-        tx = b.AddNamedSystem("command_sender", Bh8CommandSender(self.max_torque))
-        pub = b.AddNamedSystem("command_publisher", LcmPublisherSystem.Make(
-            c.command_channel, bh8_command, lcm, publish_period=1.0 / c.control_rate))
-        b.Connect(tx.get_output_port(), pub.get_input_port())
-        b.ExportInput(tx.get_input_port(), "actuation")
-        interface = b.Build()
-        interface.set_name("hand_interface")
-        return builder.AddSystem(interface)
+        return self.AddInterfaceOf(builder, cfg, lcm, Bh8StatusReceiver(),
+                                   [name for name, _, _ in OUTPUTS],
+                                   Bh8CommandSender(self.max_torque))
