@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import re
 import shutil
 import statistics
@@ -32,6 +33,11 @@ from .docs_tuning import TUNING_MD, load_tuning, tuned_cell, tuning_md, write_tu
 from .hardware.report import hardware_blocks, write_loop_tune
 
 RESULTS = Path("docs/results.json")
+# make docs-check: a number may differ from the file's by this much. The runs
+# are bit for bit on one host; between CPUs numpy's vectorised maths and the
+# solvers' sums move the last bits (1e-13 relative between two hosts' grasps), and
+# README's blocks print 4 significant digits.
+CHECK_RTOL, CHECK_ATOL = 1e-9, 1e-12
 README = Path("README.md")
 CONFIG_MD = Path("docs/config.md")
 PERFORMANCE_MD = Path("docs/performance.md")
@@ -600,13 +606,43 @@ def _collect(run_dir: Path, check: bool) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         fresh = json.loads(results_text(collect(run_dir, Path(tmp))))
     stored = json.loads(RESULTS.read_text())
-    differ = [k for k in sorted(set(fresh) | set(stored)) if fresh.get(k) != stored.get(k)]
+    differ = differences(stored, fresh)
     if differ:
-        print(f"{RESULTS} differs from the run in {run_dir} at: {', '.join(differ)} "
-              "(run: make docs)", file=sys.stderr)
+        print(f"{RESULTS} differs from the run in {run_dir} at {len(differ)} value(s), "
+              f"beyond {CHECK_RTOL:g} relative (run: make docs): " + "; ".join(differ[:5]),
+              file=sys.stderr)
         return 1
-    print(f"{RESULTS} equals the run in {run_dir}")
+    print(f"{RESULTS} equals the run in {run_dir} (every number within {CHECK_RTOL:g} "
+          "relative, everything else equal)")
     return 0
+
+
+def differences(stored, fresh, path: str = "") -> list[str]:
+    """Where two results documents differ: 'path: stored -> fresh' for a key
+    or length one lacks, a value that is not a number and differs, or a number
+    beyond CHECK_RTOL relative of the other (NaN equals NaN)."""
+    if isinstance(stored, dict) and isinstance(fresh, dict):
+        out = [f"{path}/{k}: {'missing' if k not in stored else stored[k]!r} -> "
+               f"{'missing' if k not in fresh else fresh[k]!r}"
+               for k in sorted(set(stored) ^ set(fresh))]
+        for k in sorted(set(stored) & set(fresh)):
+            out += differences(stored[k], fresh[k], f"{path}/{k}")
+        return out
+    if isinstance(stored, list) and isinstance(fresh, list) and len(stored) == len(fresh):
+        return [d for i, (a, b) in enumerate(zip(stored, fresh))
+                for d in differences(a, b, f"{path}[{i}]")]
+    if _is_number(stored) and _is_number(fresh):
+        a, b = float(stored), float(fresh)
+        if (math.isnan(a) and math.isnan(b)) or math.isclose(a, b, rel_tol=CHECK_RTOL,
+                                                               abs_tol=CHECK_ATOL):
+            return []
+    elif stored == fresh:
+        return []
+    return [f"{path}: {stored!r} -> {fresh!r}"]
+
+
+def _is_number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
 
 
 def main(argv=None) -> int:

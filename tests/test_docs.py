@@ -198,3 +198,24 @@ def test_a_tuned_gain_at_its_searched_range_end_is_said(k, said):
     entry = docs_tuning.study_entry(_summary("manipulate", "ctc", k))
     assert docs_tuning.at_edge(entry) == said
     assert docs_tuning.at_edge({"tuned_gains": {"a.k": 1.0}}) == "not recorded"
+
+
+def test_the_docs_check_takes_a_hosts_last_bits_and_nothing_more():
+    """make docs-check compares the run with docs/results.json number by number
+    within docs.CHECK_RTOL (another CPU's last bits), everything else exactly."""
+    stored = {"grasp": {"afim": {"force_ss_error_n": 0.0033181160678015, "dropped": False,
+                                 "rows": [1.0, float("nan")], "status": "ok"}}}
+    same = json.loads(json.dumps(stored))
+    same["grasp"]["afim"]["force_ss_error_n"] *= 1 + 1e-13       # two hosts' grasps
+    assert docs.differences(stored, same) == []
+    moved = json.loads(json.dumps(stored))
+    moved["grasp"]["afim"]["force_ss_error_n"] *= 1 + 1e-6
+    assert [d.split(":")[0] for d in docs.differences(stored, moved)] == \
+        ["/grasp/afim/force_ss_error_n"]
+    for key, value in (("dropped", True), ("status", "stopped"), ("rows", [1.0])):
+        other = json.loads(json.dumps(stored))
+        other["grasp"]["afim"][key] = value
+        assert docs.differences(stored, other), key
+    other = json.loads(json.dumps(stored))
+    del other["grasp"]["afim"]["status"]
+    assert "missing" in docs.differences(stored, other)[0]

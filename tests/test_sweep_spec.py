@@ -237,3 +237,20 @@ def test_bad_yaml_is_one_line(tmp_path):
     with pytest.raises(SpecError) as e:
         load_spec(path)
     assert "not valid YAML" in str(e.value) and "\n" not in str(e.value)
+
+
+def test_a_grid_range_is_the_same_numbers_on_every_host():
+    """geomspace's values rounded to GRID_DIGITS significant digits: numpy's
+    vectorised exp and log move an ulp between CPUs (13281.489698569587 on one
+    host, ...585 on another, the sixth of gain_pareto.yaml's alphas)."""
+    from bh_drake.sweep.spec import GRID_DIGITS
+    spec = parse_spec({**ALL_KINDS, "parameters": {
+        "joint_hosm.alpha": {"grid": {"geomspace": [100, 30000, 8]}}}})
+    values = spec.grid[0].values
+    assert values[0] == 100.0 and values[-1] == 30000.0 and len(values) == 8
+    for v, exact in zip(values, np.geomspace(100, 30000, 8)):
+        assert v == float(f"{exact:.{GRID_DIGITS}g}")
+        assert abs(v - exact) <= 1e-11 * exact
+    for ulp in (-1, 1):     # a neighbour an ulp away rounds to the same value
+        moved = np.nextafter(np.geomspace(100, 30000, 8)[6], np.inf * ulp)
+        assert float(f"{moved:.{GRID_DIGITS}g}") == values[6]

@@ -36,6 +36,7 @@ TOP_KEYS = ("experiment", "controllers", "samples", "seed", "config", "base", "p
             "success")
 BOUNDS = ("max", "min", "equals")
 GRID_RANGES = ("geomspace", "linspace")
+GRID_DIGITS = 12
 
 
 class SpecError(ValueError):
@@ -363,7 +364,10 @@ def _grid_range(where: str, value: dict) -> list[float]:
     start, stop = (float(_number(f"{where} {name}", a)) for a in args[:2])
     if name == "geomspace" and (start <= 0 or stop <= 0):
         raise SpecError(f"{where} geomspace: {args!r} (allowed: start, stop > 0)")
-    return [float(v) for v in getattr(np, name)(start, stop, args[2])]
+    # Rounded to GRID_DIGITS significant digits: numpy's vectorised log and exp
+    # differ by an ulp between CPUs (its SIMD dispatch), and a grid must be the
+    # same numbers on every host (a chattering law's row moves with that ulp).
+    return [float(f"{v:.{GRID_DIGITS}g}") for v in getattr(np, name)(start, stop, args[2])]
 
 
 def _success(experiment: str, value) -> dict:
