@@ -1,11 +1,11 @@
 """AFIM's adaptive trajectory update (eq. 36-37), one explicit-Euler step for
-three fingers, compiled. Pure: bh_drake.systems.adaptive_force_trajectory
+every contact, compiled. Pure: bh_drake.systems.adaptive_force_trajectory
 holds the state and calls it every step. Scalar arithmetic in the order of
 that system's vector form (numpy's elementwise operations round as these do)."""
 import numpy as np
 from numba import njit
 
-# Discrete state layout (rows), 3 fingers each.
+# Discrete state layout (rows), one column per contact.
 INT_Q, INT_QE, INT_QED, E_PREV, ED_FILT, XD_PREV, XD_RATE, CONTACT = range(8)
 ROWS = 8
 # The gains' order in the vector afim_update takes (bh_drake.config.AfimConfig).
@@ -20,14 +20,15 @@ def gain_vector(gains) -> np.ndarray:
 
 @njit(cache=True)
 def afim_update(x, fn, fd, k, a0, g, dt):
-    """The state (ROWS x 3, flat) after one step of ``dt`` s with the measured
-    normal forces ``fn`` (N, 3); ``fd`` F_d (N), ``k`` k_est (N/m), ``a0``
-    F_d / k_est (m), per finger; ``g``: gain_vector."""
-    out = x.copy().reshape(ROWS, 3)
+    """The state (ROWS x n, flat) after one step of ``dt`` s with the measured
+    normal forces ``fn`` (N, n); ``fd`` F_d (N), ``k`` k_est (N/m), ``a0``
+    F_d / k_est (m), per contact; ``g``: gain_vector."""
+    n = fd.shape[0]
+    out = x.copy().reshape(ROWS, n)
     wp, wd, alpha1, alpha2, kp0, beta1, beta2, kd0, gamma1, gamma2 = (
         g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7], g[8], g[9])
     beta = dt / (g[10] + dt)
-    for i in range(3):
+    for i in range(n):
         e = (fd[i] - fn[i]) / k[i]
         ed = out[ED_FILT, i] + beta * ((e - out[E_PREV, i]) / dt - out[ED_FILT, i])
         contact = max(out[CONTACT, i], 1.0 if fn[i] > g[11] * fd[i] else 0.0)

@@ -206,7 +206,7 @@ def AddGripForceChain(builder, cfg: Config, setup: GraspSetup, law: str,
         builder.Connect(filt.GetOutputPort(name), tip.GetInputPort(name))
     ff = builder.AddNamedSystem("expected_contact_torque", ExpectedContactTorque(
         setup.force_basis, setup.force_coefficient_estimate, 3.0 * setup.force_targets,
-        load=setup.carried_load, **hand.contact_torque_model()))
+        load=setup.carried_load, num_joints=hand.num_joints(), **hand.contact_torque_model()))
     builder.Connect(station.port("hand_state"), ff.GetInputPort("estimated_state"))
     builder.Connect(filt.GetOutputPort("regulated_position"),
                     ff.GetInputPort("regulated_position"))

@@ -137,7 +137,7 @@ def _imc(controller_plant, cfg: Config, setup: GraspSetup):
 
 
 def _imc_surface(controller_plant, cfg: Config, setup: GraspSetup):
-    return ImpedanceSetpoint(np.zeros(3))
+    return ImpedanceSetpoint(np.zeros_like(setup.force_targets))
 
 
 def _object_law(law: str | None):

@@ -122,10 +122,6 @@ class PaperHand(BarrettFamilyHand):
         """Of the 8 joints (analyze_grasp)."""
         return analyze_grasp(plan.q_touch, plan.p_WC, plan.p_WO).manipulable
 
-    def contact_torque_model(self) -> dict:
-        """{}: ExpectedContactTorque's closed-form Jacobians, the paper's."""
-        return {}
-
     def AddFingertipReference(self, builder, cfg: Config, setup, station):
         g, plan = cfg.grasp, setup.plan
         return builder.AddNamedSystem("fingertip_reference", FingertipReference(

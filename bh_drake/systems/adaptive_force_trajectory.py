@@ -12,15 +12,16 @@ class AdaptiveForceTrajectory(LeafSystem):
     @system
     name: AdaptiveForceTrajectory
     input_ports:
-    - normal_forces      F_n (N), 3: measured push force of each finger
+    - normal_forces      F_n (N), n: measured push force of each contact
     output_ports:
-    - desired_position   X_d (m), 3: along each push direction, 0 = nominal surface
-    - desired_rate       dX_d/dt (m/s), 3
+    - desired_position   X_d (m), n: along each push direction, 0 = nominal surface
+    - desired_rate       dX_d/dt (m/s), n
     @endsystem
 
     X is the fingertip's coordinate along the push direction n_i (into the
-    object). ``desired_force`` F_d is per finger (N, 3, or one for all) and
-    ``stiffness_estimate`` k_est per finger (N/m). The force error e_F = F_d - F_n
+    object). ``desired_force`` F_d is per contact (N, n: its size is the
+    number of contacts) and ``stiffness_estimate`` k_est per contact or one
+    for all (N/m). The force error e_F = F_d - F_n
     enters normalised by the
     controller's stiffness estimate, e = e_F / k_est (m), so the gains are
     dimensionless loop gains (the paper leaves their units open). With
@@ -44,15 +45,16 @@ class AdaptiveForceTrajectory(LeafSystem):
     def __init__(self, desired_force: float, stiffness_estimate, gains, time_step: float,
                  start_time: float = 0.0):
         super().__init__()
-        self._fd = np.broadcast_to(np.asarray(desired_force, float), (3,)).copy()
-        self._k = np.broadcast_to(np.asarray(stiffness_estimate, float), (3,)).copy()
+        self._fd = np.atleast_1d(np.asarray(desired_force, float)).copy()
+        n = self._n = self._fd.size
+        self._k = np.broadcast_to(np.asarray(stiffness_estimate, float), (n,)).copy()
         self._g = gains
         self._dt = float(time_step)
         self._t0 = float(start_time)
         self._a0 = self._fd / self._k
         self._gains = gain_vector(gains)
-        self._force = self.DeclareVectorInputPort("normal_forces", 3)
-        x0 = np.zeros((ROWS, 3))
+        self._force = self.DeclareVectorInputPort("normal_forces", n)
+        x0 = np.zeros((ROWS, n))
         x0[E_PREV] = self._fd / self._k
         x0[XD_PREV] = self._law(x0, x0[E_PREV], 0.0)
         self._state = self.DeclareDiscreteState(x0.ravel())
@@ -61,7 +63,7 @@ class AdaptiveForceTrajectory(LeafSystem):
         self._xd = self.DeclareDiscreteState(x0[XD_PREV].copy())
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
         self.DeclareStateOutputPort("desired_position", self._xd)
-        self.DeclareVectorOutputPort("desired_rate", 3, self._calc_rate,
+        self.DeclareVectorOutputPort("desired_rate", n, self._calc_rate,
                                      prerequisites_of_calc={self.xd_ticket()})
 
     def get_input_port_normal_forces(self):
@@ -82,8 +84,9 @@ class AdaptiveForceTrajectory(LeafSystem):
                         self._force.Eval(context), self._fd, self._k, self._a0, self._gains,
                         self._dt)
         discrete_state.set_value(self._state, x)
-        discrete_state.set_value(self._xd, x[3 * XD_PREV:3 * XD_PREV + 3])
+        n = self._n
+        discrete_state.set_value(self._xd, x[n * XD_PREV:n * XD_PREV + n])
 
     def _calc_rate(self, context, output: BasicVector):
-        x = context.get_discrete_state(self._state).get_value().reshape(ROWS, 3)
+        x = context.get_discrete_state(self._state).get_value().reshape(ROWS, self._n)
         output.SetFromVector(x[XD_RATE])

@@ -9,15 +9,15 @@ class ImpedanceFilter(LeafSystem):
     @system
     name: ImpedanceFilter
     input_ports:
-    - desired_position     X_d (m), 3
-    - normal_forces        F_n (N), 3
+    - desired_position     X_d (m), n
+    - normal_forces        F_n (N), n
     output_ports:
-    - regulated_position     X_r (m), 3
-    - regulated_rate         dX_r/dt (m/s), 3
-    - regulated_acceleration d2X_r/dt2 (m/s^2), 3
+    - regulated_position     X_r (m), n
+    - regulated_rate         dX_r/dt (m/s), n
+    - regulated_acceleration d2X_r/dt2 (m/s^2), n
     @endsystem
 
-    Per finger, with X along the push direction into the object::
+    Per contact (n: the size of ``desired_force``), with X along the push direction into the object::
 
         M_I X_r'' + B_I X_r' + K_I (X_r - X_d) = F_d - F_n
 
@@ -27,8 +27,8 @@ class ImpedanceFilter(LeafSystem):
     passed through B_I / M_I (~600 1/s), closes a derivative loop on a
     one-step-old force that diverged in every run measured; with X_d entering
     through K_I alone the filter low-passes it. For IMC (X_d constant) the two
-    forms are the same. Units: M_I kg, B_I N s/m, K_I N/m, F_d N, each per
-    finger (3) or one for all.
+    forms are the same. Units: M_I kg, B_I N s/m, K_I N/m, each per contact
+    or one for all; F_d N, per contact.
     State X_r, X_r', X_r'' (three groups, each copied to its port by Drake)
     starts at ``x0`` (the pre-grasp, -gap) and is held until ``start_time``;
     discrete, semi-implicit Euler every ``time_step``.
@@ -39,19 +39,20 @@ class ImpedanceFilter(LeafSystem):
     def __init__(self, mass, damping, stiffness, desired_force, time_step, x0,
                  start_time: float = 0.0):
         super().__init__()
-        self._m, self._b, self._k = (np.broadcast_to(np.asarray(v, float), (3,)).copy()
+        self._fd = np.atleast_1d(np.asarray(desired_force, float)).copy()
+        n = self._fd.size
+        self._m, self._b, self._k = (np.broadcast_to(np.asarray(v, float), (n,)).copy()
                                      for v in (mass, damping, stiffness))
-        self._fd = np.broadcast_to(np.asarray(desired_force, float), (3,)).copy()
         self._fd_list = self._fd.tolist()
         self._mbk = list(zip(self._m.tolist(), self._b.tolist(), self._k.tolist()))
         self._dt = float(time_step)
         self._t0 = float(start_time)
-        self._xd = self.DeclareVectorInputPort("desired_position", 3)
-        self._fn = self.DeclareVectorInputPort("normal_forces", 3)
-        x0 = np.broadcast_to(np.asarray(x0, float), (3,))
+        self._xd = self.DeclareVectorInputPort("desired_position", n)
+        self._fn = self.DeclareVectorInputPort("normal_forces", n)
+        x0 = np.broadcast_to(np.asarray(x0, float), (n,))
         # One state group per output: Drake's own state output ports copy them,
         # with no Python call a step.
-        self._groups = [self.DeclareDiscreteState(v) for v in (x0, np.zeros(3), np.zeros(3))]
+        self._groups = [self.DeclareDiscreteState(v) for v in (x0, np.zeros(n), np.zeros(n))]
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
         for name, group in zip(("regulated_position", "regulated_rate",
                                 "regulated_acceleration"), self._groups):
@@ -64,12 +65,12 @@ class ImpedanceFilter(LeafSystem):
         return self._fn
 
     def _update(self, context, discrete_state):
-        # Scalar arithmetic per finger in the vector form's order (the same
+        # Scalar arithmetic per contact in the vector form's order (the same
         # floats: numpy's elementwise ops round as Python's), as numpy's
-        # per-call cost dominates on 3-vectors.
+        # per-call cost dominates on vectors this short.
         if context.get_time() < self._t0 - 0.5 * self._dt:
             return
-        dt, acc = self._dt, [0.0] * 3
+        dt, acc = self._dt, [0.0] * len(self._mbk)
         xr, vr = (context.get_discrete_state(g).get_value().tolist() for g in self._groups[:2])
         for i, (fn, xd) in enumerate(zip(self._fn.Eval(context).tolist(),
                                          self._xd.Eval(context).tolist())):

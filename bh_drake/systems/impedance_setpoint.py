@@ -9,18 +9,21 @@ class ImpedanceSetpoint(LeafSystem):
     @system
     name: ImpedanceSetpoint
     input_ports:
-    - normal_forces      F_n (N), 3 (unused; declared so every grasp law has
+    - normal_forces      F_n (N), n (unused; declared so every grasp law has
                          the same ports)
     output_ports:
-    - desired_position   X_d (m), 3: along each push direction, 0 = nominal surface
+    - desired_position   X_d (m), n: along each push direction, 0 = nominal surface
     @endsystem
+
+    n is the size of ``desired_position``, one per contact.
     """
 
     def __init__(self, desired_position):
         super().__init__()
-        self._xd = np.broadcast_to(np.asarray(desired_position, float), (3,)).copy()
-        self.DeclareVectorInputPort("normal_forces", 3)
-        self.DeclareVectorOutputPort("desired_position", 3, self._calc,
+        self._xd = np.atleast_1d(np.asarray(desired_position, float)).copy()
+        n = self._xd.size
+        self.DeclareVectorInputPort("normal_forces", n)
+        self.DeclareVectorOutputPort("desired_position", n, self._calc,
                                      prerequisites_of_calc={self.nothing_ticket()})
 
     def _calc(self, context, output: BasicVector):

@@ -1,0 +1,59 @@
+"""The grasp's force laws per contact, for any number of contacts: AFIM's
+trajectory (eq. 36-37), IMC's setpoint and the impedance filter (eq. 32)
+closed on a spring at each contact, F_n = k X_r (the grasp's force loop
+along each push direction, without the hand). Hand calculations: AFIM's
+integral takes every contact to its F_d; IMC with X_d = 0 settles at
+k F_d / (K_I + k). Four contacts are four independent loops: the first three
+are the three-contact run's bits."""
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain
+
+from bh_drake.config import AfimConfig, ImpedanceConfig
+from bh_drake.systems.adaptive_force_trajectory import AdaptiveForceTrajectory
+from bh_drake.systems.impedance_filter import ImpedanceFilter
+from bh_drake.systems.impedance_setpoint import ImpedanceSetpoint
+
+DT = 1e-3
+F_D = np.array([1.0, 1.5, 2.0, 0.5])             # N, per contact
+K_TRUE = np.array([2000.0, 3000.0, 4000.0, 2500.0])   # N/m, each contact's stiffness
+K_EST = 1.3 * K_TRUE                              # the law's estimate, 30% high
+
+
+def _force_loop(law: str, n: int, t_end: float = 3.0) -> np.ndarray:
+    """F_n (N) at t_end of the loop law -> impedance filter -> spring, n contacts."""
+    imp, fd, k = ImpedanceConfig(), F_D[:n], K_TRUE[:n]
+    b = DiagramBuilder()
+    xd = b.AddSystem(AdaptiveForceTrajectory(fd, K_EST[:n], AfimConfig(), DT) if law == "afim"
+                     else ImpedanceSetpoint(np.zeros(n)))
+    filt = b.AddSystem(ImpedanceFilter(imp.mass, imp.damping, imp.stiffness, fd, DT, 0.0))
+    spring = b.AddSystem(MatrixGain(np.diag(k)))
+    b.Connect(xd.GetOutputPort("desired_position"), filt.get_input_port_desired_position())
+    b.Connect(filt.GetOutputPort("regulated_position"), spring.get_input_port())
+    b.Connect(spring.get_output_port(), filt.get_input_port_normal_forces())
+    b.Connect(spring.get_output_port(), xd.GetInputPort("normal_forces"))
+    log = LogVectorOutput(spring.get_output_port(), b, publish_period=DT)
+    diagram = b.Build()
+    sim = Simulator(diagram)
+    sim.AdvanceTo(t_end)
+    return log.FindLog(sim.get_context()).data().T
+
+
+@pytest.mark.parametrize("n", [1, 2, 4])
+def test_afim_takes_every_contact_to_its_desired_force(n):
+    f = _force_loop("afim", n)
+    np.testing.assert_allclose(f[-1], F_D[:n], rtol=1e-3)
+
+
+def test_imc_at_the_surface_settles_where_the_hand_calculation_says():
+    f = _force_loop("imc_surface", 4)
+    K_I = ImpedanceConfig().stiffness
+    np.testing.assert_allclose(f[-1], K_TRUE * F_D / (K_I + K_TRUE), rtol=1e-3)
+
+
+@pytest.mark.parametrize("law", ["afim", "imc_surface"])
+def test_a_fourth_contact_leaves_the_other_three_bit_for_bit(law):
+    four, three = _force_loop(law, 4, 1.0), _force_loop(law, 3, 1.0)
+    np.testing.assert_array_equal(four[:, :3], three)
