@@ -71,7 +71,8 @@ def warm_up() -> float:
     ok.quaternion_to_rotation(np.array([1.0, 0.0, 0.0, 0.0]))
     for shape in (0, 1, 2):
         contact_summary(np.array([0, 1, 2, -1]), np.ones(2), np.ones((2, 6)), np.ones((2, 3)),
-                        np.ones((2, 12)), np.r_[1.0, np.zeros(12)], shape, np.full(3, 0.02))
+                        np.ones((2, 12)), np.r_[1.0, np.zeros(12)], shape, np.full(3, 0.02),
+                        3)
     kin.grasp_matrix(p, np.zeros(3))
     _joint_laws()
     _object_law(p)

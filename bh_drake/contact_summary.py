@@ -11,8 +11,18 @@ from numba import njit
 
 from .object_kinematics import _quaternion_to_rotation
 
-# forces (9), points (9), normals (9), normal forces (3), moments (9), external wrench (6)
-SUMMARY_SIZE = 45
+# The summary's parts for n fingers, in its order: (name, size).
+def summary_parts(n: int) -> tuple:
+    """Forces, points, normals (3n each), normal forces (n), moments (3n), the
+    external wrench (6): ContactForceSensor's ports."""
+    return (("contact_forces", 3 * n), ("contact_points", 3 * n), ("contact_normals", 3 * n),
+            ("normal_forces", n), ("contact_moments", 3 * n), ("external_wrench", 6))
+
+
+def summary_size(n: int) -> int:
+    return 13 * n + 6
+
+
 # The object shapes the inward normal knows (ContactForceSensor's ``shape``).
 SHAPE_CODES = {"box": 0, "sphere": 1, "cylinder": 2}
 
@@ -63,18 +73,20 @@ def _cross(a, b):
 
 
 @njit(cache=True)
-def _finger_summary(out, i, f, pw, nw, m_O, wsum, p_o):
-    """Finger i's force, force-weighted centroid, unit normal, normal force and
-    moment about the centroid (from m_O, about p_o) into its summary slots."""
+def _finger_summary(out, i, n_fingers, f, pw, nw, m_O, wsum, p_o):
+    """Finger i's (of n_fingers) force, force-weighted centroid, unit normal,
+    normal force and moment about the centroid (from m_O, about p_o) into its
+    summary slots."""
     pt = pw / wsum
     norm = math.sqrt(nw[0] * nw[0] + nw[1] * nw[1] + nw[2] * nw[2])
     n = nw / norm if norm > 0 else np.zeros(3)
     m = m_O - _cross(pt - p_o, f)
+    k = 3 * n_fingers
     out[3 * i:3 * i + 3] = f
-    out[9 + 3 * i:12 + 3 * i] = pt
-    out[18 + 3 * i:21 + 3 * i] = n
-    out[27 + i] = f[0] * n[0] + f[1] * n[1] + f[2] * n[2]
-    out[30 + 3 * i:33 + 3 * i] = m
+    out[k + 3 * i:k + 3 * i + 3] = pt
+    out[2 * k + 3 * i:2 * k + 3 * i + 3] = n
+    out[3 * k + i] = f[0] * n[0] + f[1] * n[1] + f[2] * n[2]
+    out[3 * k + n_fingers + 3 * i:3 * k + n_fingers + 3 * i + 3] = m
 
 
 @njit(cache=True)
@@ -94,37 +106,42 @@ def hydroelastic_rows(signs, wrenches, points):
 
 
 @njit(cache=True)
-def summarize_contacts(fingers, rows, q_WO, p_o, shape, half):
-    """The 45-vector of ContactForceSensor from its contacts: ``fingers`` (k,
-    the finger index or -1), ``rows`` (k, 12: force on the object, point,
-    moment about the point, fallback normal), the object's quaternion q_WO
-    (wxyz) and origin p_o. Per finger (and, in row 3, the rest): force,
-    w p, w n, moment about p_o, with w = |force|."""
+def summarize_contacts(fingers, rows, q_WO, p_o, shape, half, n_fingers):
+    """ContactForceSensor's summary (summary_size(n_fingers), summary_parts'
+    layout) from its contacts: ``fingers`` (k, the finger index or -1),
+    ``rows`` (k, 12: force on the object, point, moment about the point,
+    fallback normal), the object's quaternion q_WO (wxyz) and origin p_o. Per
+    finger (and, in row n_fingers, the rest): force, w p, w n, moment about
+    p_o, with w = |force|."""
     R = _quaternion_to_rotation(q_WO)
-    f, pw, nw, mom = np.zeros((4, 3)), np.zeros((4, 3)), np.zeros((4, 3)), np.zeros((4, 3))
-    wsum = np.zeros(3)
+    rest = n_fingers
+    f, pw = np.zeros((rest + 1, 3)), np.zeros((rest + 1, 3))
+    nw, mom = np.zeros((rest + 1, 3)), np.zeros((rest + 1, 3))
+    wsum = np.zeros(rest)
     for c in range(fingers.shape[0]):
-        i = fingers[c] if fingers[c] >= 0 else 3
+        i = fingers[c] if fingers[c] >= 0 else rest
         F, P, M = rows[c, 0:3], rows[c, 3:6], rows[c, 6:9]
         f[i] += F
         mom[i] += _cross(P - p_o, F) + M
-        if i == 3:
+        if i == rest:
             continue
         w = math.sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2])
         wsum[i] += w
         pw[i] += w * P
         nw[i] += w * inward_normal(R, p_o, P, rows[c, 9:12], shape, half)
-    out = np.zeros(SUMMARY_SIZE)
-    out[39:42], out[42:45] = f[3], mom[3]             # every contact not a finger's
-    for i in range(3):
+    out = np.zeros(13 * rest + 6)
+    end = 13 * rest                                   # every contact not a finger's
+    out[end:end + 3], out[end + 3:end + 6] = f[rest], mom[rest]
+    for i in range(rest):
         if wsum[i] > 0:
-            _finger_summary(out, i, f[i], pw[i], nw[i], mom[i], wsum[i], p_o)
+            _finger_summary(out, i, rest, f[i], pw[i], nw[i], mom[i], wsum[i], p_o)
     return out
 
 
 @njit(cache=True)
-def contact_summary(fingers, signs, wrenches, points, point_rows, x_obj, shape, half):
-    """The 45-vector of ContactForceSensor in one call: the hydroelastic
+def contact_summary(fingers, signs, wrenches, points, point_rows, x_obj, shape, half,
+                    n_fingers):
+    """ContactForceSensor's summary for ``n_fingers`` in one call: the hydroelastic
     contacts (``signs``, ``wrenches``, ``points`` as hydroelastic_rows takes
     them), then the point pairs' ``point_rows`` (m, 12), ``fingers`` the finger
     of each in that order, ``x_obj`` the object's free-body state (13). One
@@ -133,4 +150,5 @@ def contact_summary(fingers, signs, wrenches, points, point_rows, x_obj, shape, 
     rows = np.empty((k + point_rows.shape[0], 12))
     rows[:k] = hydroelastic_rows(signs, wrenches, points)
     rows[k:] = point_rows
-    return summarize_contacts(fingers, rows, x_obj[:4].copy(), x_obj[4:7].copy(), shape, half)
+    return summarize_contacts(fingers, rows, x_obj[:4].copy(), x_obj[4:7].copy(), shape, half,
+                              n_fingers)

@@ -32,7 +32,6 @@ from .hands import hand_of
 from .hands.base import Hand
 from .plant import add_plant
 from .split import AddSplit
-from .systems.contact_force_sensor import PARTS as SENSOR_PARTS
 from .systems.contact_force_sensor import ContactForceSensor
 from .visualization import add_visualizers
 
@@ -154,6 +153,6 @@ def _add_sensor(b, cfg: Config, model: Hand, plant, body, size) -> None:
     # The named parts of the summary split in C++ (the sensor's own slicing
     # ports are Python calls, one a port a step).
     parts = AddSplit(b, "contact_summary_split", sensor.GetOutputPort("contact_summary"),
-                     SENSOR_PARTS)
+                     sensor.parts)
     for name, port in parts.items():
         b.ExportOutput(port, name)

@@ -57,3 +57,41 @@ def test_imc_at_the_surface_settles_where_the_hand_calculation_says():
 def test_a_fourth_contact_leaves_the_other_three_bit_for_bit(law):
     four, three = _force_loop(law, 4, 1.0), _force_loop(law, 3, 1.0)
     np.testing.assert_array_equal(four[:, :3], three)
+
+
+def _rows(force, point):
+    """One contact row of summarize_contacts: force on the object, point, no moment,
+    the force's direction as the fallback normal."""
+    return np.r_[force, point, np.zeros(3), force]
+
+
+def test_the_contact_summary_has_a_slot_per_finger_and_a_fourth_leaves_three_alone():
+    """A sphere of radius 0.03 m at the origin, pushed radially by each finger
+    (and the rest, a pedestal from below): each finger's force, centroid,
+    inward normal, normal force |f| and zero moment about the centroid."""
+    from bh_drake.contact_summary import SHAPE_CODES, summarize_contacts, summary_parts
+    r = 0.03
+    dirs = np.array([[1.0, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0]])
+    rows = [_rows(-2.0 * (k + 1) * d, r * d) for k, d in enumerate(dirs)]
+    rows.append(_rows(np.array([0, 0, 4.0]), np.array([0, 0, -r])))       # the pedestal
+    q, half, sphere = np.array([1.0, 0, 0, 0]), np.full(3, r), SHAPE_CODES["sphere"]
+    four = summarize_contacts(np.array([0, 1, 2, 3, -1]), np.array(rows), q, np.zeros(3),
+                              sphere, half, 4)
+    parts, at = {}, 0
+    for name, size in summary_parts(4):
+        parts[name], at = four[at:at + size], at + size
+    assert at == four.size
+    np.testing.assert_allclose(parts["normal_forces"], [2.0, 4.0, 6.0, 8.0])
+    np.testing.assert_allclose(parts["contact_normals"].reshape(4, 3), -dirs)
+    np.testing.assert_allclose(parts["contact_points"].reshape(4, 3), r * dirs)
+    np.testing.assert_allclose(parts["contact_moments"], 0.0, atol=1e-15)
+    np.testing.assert_allclose(parts["external_wrench"], [0, 0, 4.0, 0, 0, 0], atol=1e-15)
+    # Three fingers, the fourth's contact left out: the same numbers in their slots.
+    three = summarize_contacts(np.array([0, 1, 2, -1]), np.array(rows[:3] + rows[4:]), q,
+                               np.zeros(3), sphere, half, 3)
+    at3 = 0
+    for name, size in summary_parts(3):
+        k = size // 3 if name != "external_wrench" else None
+        got = parts[name] if k is None else parts[name][:size]
+        np.testing.assert_array_equal(three[at3:at3 + size], got, err_msg=name)
+        at3 += size

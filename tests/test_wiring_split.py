@@ -13,7 +13,7 @@ from bh_drake.grasp_setup import make_grasp_setup
 from bh_drake.load import load_config
 from bh_drake.simulation import _Run, simulate
 from bh_drake.split import AddJoinedLogger, AddSplit
-from bh_drake.systems.contact_force_sensor import PARTS
+
 
 
 def test_a_split_whose_parts_do_not_cover_the_port_is_refused():
@@ -55,7 +55,7 @@ def test_the_stations_sensor_ports_are_the_sensors_own(gripping):
     station = gd.station.system
     sensor = station.GetSubsystemByName("contact_force_sensor")
     assert np.all(gd.station.port("normal_forces").Eval(_ctx(station, root)) > 0.5)
-    for name, size in PARTS:
+    for name, size in sensor.parts:
         exported = gd.station.port(name).Eval(_ctx(station, root))
         own = sensor.GetOutputPort(name).Eval(_ctx(sensor, root))
         assert exported.shape == (size,) and np.array_equal(exported, own), name

@@ -4,16 +4,12 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from ..contact_summary import SHAPE_CODES, SUMMARY_SIZE, contact_summary
+from ..contact_summary import SHAPE_CODES, contact_summary, summary_parts, summary_size
 
 _OBJECT = -2            # the role of the object's geometries (fingers: 0-2, others: -1)
 # No hydroelastic contact, no point pair, no contact at all (made once).
 _NO_HYDRO = (np.zeros(0), np.zeros((0, 6)), np.zeros((0, 3)))
 _NO_POINT_ROWS = np.zeros((0, 12))
-_NO_CONTACT = np.zeros(SUMMARY_SIZE)
-# The summary's parts, in its order (contact_summary's layout): (port, size).
-PARTS = (("contact_forces", 9), ("contact_points", 9), ("contact_normals", 9),
-         ("normal_forces", 3), ("contact_moments", 9), ("external_wrench", 6))
 
 
 class ContactForceSensor(LeafSystem):
@@ -25,13 +21,14 @@ class ContactForceSensor(LeafSystem):
     - contact_results   (the plant's ContactResults)
     - object_state      the object's free-body state [q_wxyz, p_WO, w_WO, v_WO], 13
     output_ports:
-    - contact_summary   the six below in one (45, PARTS' order; the station
-                        splits it in C++)
-    - contact_forces    f_i (N), force finger i applies on the object, world frame, 3 x 3
-    - contact_points    p_WC_i (m): force-weighted centroid of finger i's contacts
-    - contact_normals   n_i: unit push direction of finger i into the object (0 if no contact)
-    - normal_forces     f_i . n_i (N), 3
-    - contact_moments   m_i (N m), W frame, 3 x 3: the moment about p_WC_i of
+    - contact_summary   the six below in one (13 n + 6, ``parts``' order; the
+                        station splits it in C++)
+    - contact_forces    f_i (N), force finger i applies on the object, world frame, n x 3
+    - contact_points    p_WC_i (m): force-weighted centroid of finger i's contacts, n x 3
+    - contact_normals   n_i: unit push direction of finger i into the object (0 if no
+                        contact), n x 3
+    - normal_forces     f_i . n_i (N), n
+    - contact_moments   m_i (N m), W frame, n x 3: the moment about p_WC_i of
                         everything finger i applies to the object
     - external_wrench   [f; M] (N; N m), W frame, 6: the net wrench on the object
                         of every contact that is not a finger's (the pedestal),
@@ -59,7 +56,7 @@ class ContactForceSensor(LeafSystem):
     still presses the object onto it at the hand-over) is ``external_wrench``.
 
     Geometries map to fingers by their body (``finger_bodies``: per finger,
-    its links' names, Hand.finger_bodies). The normal is the
+    its links' names, Hand.finger_bodies; n fingers). The normal is the
     object's inward surface normal at the contact centroid, from its known
     shape and measured pose (box: the face the centroid lies on; sphere and
     cylinder: radial, or a cylinder's cap), so friction does not tilt it and a
@@ -84,14 +81,17 @@ class ContactForceSensor(LeafSystem):
             for link in links:
                 for g in plant.GetCollisionGeometriesForBody(plant.GetBodyByName(link)):
                     self._role[g.get_value()] = i
+        self._n = len(finger_bodies)
+        self.parts = summary_parts(self._n)       # the summary's (port, size), in its order
+        self._no_contact = np.zeros(summary_size(self._n))
         self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
         self.DeclareVectorInputPort("object_state", 13)
         summary = self.DeclareVectorOutputPort(
-            "contact_summary", SUMMARY_SIZE, self._calc_summary,
+            "contact_summary", self._no_contact.size, self._calc_summary,
             prerequisites_of_calc={self.all_input_ports_ticket()})
         self._summary = summary
-        ends = np.cumsum([size for _, size in PARTS]).tolist()
-        for (name, size), hi in zip(PARTS, ends):
+        ends = np.cumsum([size for _, size in self.parts]).tolist()
+        for (name, size), hi in zip(self.parts, ends):
             self.DeclareVectorOutputPort(
                 name, size, self._slicer(hi - size, hi),
                 prerequisites_of_calc={summary.cache_entry().ticket()})
@@ -150,8 +150,8 @@ class ContactForceSensor(LeafSystem):
     def _calc_summary(self, context, output: BasicVector):
         fingers, hydro, point_rows = self._contacts(self.get_input_port(0).Eval(context))
         if not fingers:
-            output.SetFromVector(_NO_CONTACT)
+            output.SetFromVector(self._no_contact)
             return
         output.SetFromVector(contact_summary(
             np.array(fingers, dtype=np.int64), *hydro, point_rows,
-            self.get_input_port(1).Eval(context), self._shape_code, self._half))
+            self.get_input_port(1).Eval(context), self._shape_code, self._half, self._n))
