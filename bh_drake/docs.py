@@ -580,6 +580,38 @@ def bh8_claims_block(doc: dict) -> str:
         f"{_refusal_cell(p['manipulate'])} |"])
 
 
+ALLEGRO_CLAIMS = Path("docs/hands/allegro_claims.json")   # benchmarks/allegro_claims.py's
+
+
+def allegro_claims_block(doc: dict) -> str:
+    """docs/hands.md's table of the paper's claims on the Allegro hand
+    (benchmarks/allegro_claims.py)."""
+    j, lcm = doc["joints"], doc["lcm"]
+    return "\n".join([
+        f"`python benchmarks/allegro_claims.py` (presets `{doc['preset']}` and "
+        f"`{lcm['preset']}`; every law at the shared preset's gains, tuned for the Barrett "
+        "hands, not for the Allegro):", "",
+        "| claim | the Allegro hand |", "|---|---|",
+        "| joint HOSM beats SMC and CTC (`final_error_rad`, `joints`, 16 joints) | "
+        + ", ".join(f"{k.upper()} {v(j[k]['final_error_rad'])}" for k in j) + " |",
+        f"| HOSM does not chatter (`torque_tv`, N m/s) | {v(j['hosm']['torque_tv'])} against "
+        f"SMC's {v(j['smc']['torque_tv'])}; SMC at its effort limit in "
+        f"{v(100 * j['smc']['saturated_fraction'])}% of steps |",
+        f"| HOSM over LCM (`final_error_rad`, in lockstep at {v(lcm['hosm']['control_rate_hz'])}"
+        f" Hz) | {v(lcm['hosm']['final_error_rad'])} |",
+        f"| AFIM holds F_d, IMC does not (`grasp`) | {_refusal_cell(doc['grasp'])} |",
+        f"| object-space lift and roll (Figs 6-7) | {_refusal_cell(doc['manipulate'])} |"])
+
+
+def _hands_blocks() -> dict:
+    out = {}
+    if BH8_CLAIMS.exists():
+        out["bh8_280_claims"] = bh8_claims_block(json.loads(BH8_CLAIMS.read_text()))
+    if ALLEGRO_CLAIMS.exists():
+        out["allegro_claims"] = allegro_claims_block(json.loads(ALLEGRO_CLAIMS.read_text()))
+    return out
+
+
 def rendered(results: dict) -> dict:
     """{path: the text it must have}: README.md, docs/config.md,
     docs/performance.md, docs/tuning.md, and docs/hardware.md's,
@@ -590,8 +622,7 @@ def rendered(results: dict) -> dict:
             TUNING_MD: tuning_md(tuning),
             HARDWARE_MD: apply_blocks(HARDWARE_MD.read_text(), hardware_blocks()),
             SWEEPS_MD: apply_blocks(SWEEPS_MD.read_text(), sweep_blocks()),
-            HANDS_MD: apply_blocks(HANDS_MD.read_text(), {"bh8_280_claims": bh8_claims_block(
-                json.loads(BH8_CLAIMS.read_text()))} if BH8_CLAIMS.exists() else {})}
+            HANDS_MD: apply_blocks(HANDS_MD.read_text(), _hands_blocks())}
 
 
 def results_text(results: dict) -> str:

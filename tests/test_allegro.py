@@ -87,3 +87,23 @@ def test_grasping_is_refused_in_one_line_before_anything_runs(tmp_path):
                        timeout=300)
     assert p.returncode == 2 and "hand.model" in p.stderr
     assert len(p.stderr.strip().splitlines()) == 1
+
+
+def test_the_allegros_table_in_hands_md_is_what_the_code_measures_today():
+    """docs/hands/allegro_claims.json (docs/hands.md's Allegro table) against a
+    fresh run of its joints and LCM rows (a few seconds of simulated time each)."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("allegro_claims",
+                                                  ROOT / "benchmarks/allegro_claims.py")
+    claims = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(claims)
+    stored = json.loads((ROOT / "docs/hands/allegro_claims.json").read_text())
+    fresh = {"joints": claims.joints(stored["preset"]),
+             "lcm": {"preset": stored["lcm"]["preset"],
+                     "hosm": claims.over_lcm(stored["lcm"]["preset"])}}
+    for part in ("joints", "lcm"):
+        np.testing.assert_allclose(
+            [x for law in fresh[part].values() if isinstance(law, dict) for x in law.values()],
+            [x for law in stored[part].values() if isinstance(law, dict) for x in law.values()],
+            rtol=1e-9)
+    assert stored["grasp"] == claims.refusal("allegro", "grasp")

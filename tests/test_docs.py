@@ -219,3 +219,11 @@ def test_the_docs_check_takes_a_hosts_last_bits_and_nothing_more():
     other = json.loads(json.dumps(stored))
     del other["grasp"]["afim"]["status"]
     assert "missing" in docs.differences(stored, other)[0]
+
+
+def test_the_allegros_table_is_what_its_json_renders(in_repo):
+    doc = json.loads(docs.ALLEGRO_CLAIMS.read_text())
+    text = docs.HANDS_MD.read_text()
+    assert text == docs.apply_blocks(text, {"allegro_claims": docs.allegro_claims_block(doc)})
+    doc["joints"]["smc"]["final_error_rad"] *= 2
+    assert docs.allegro_claims_block(doc) not in text

@@ -1,0 +1,62 @@
+"""What of the paper runs on the Allegro hand: the Allegro's table of
+docs/hands.md, measured.
+
+    python benchmarks/allegro_claims.py [OUT_DIR]
+
+Runs the joints experiment (HOSM, SMC, CTC on its 16 joints) on the
+`allegro` preset, HOSM over LCM in lockstep with its driver on the
+`allegro_lcm` preset, and asks the hand for the grasp and manipulate
+experiments, keeping each refusal's line. Writes OUT_DIR/allegro_claims.json
+(default docs/hands); `python -m bh_drake.docs render` writes docs/hands.md's
+block from docs/hands/. Every law runs at the shared preset's gains, tuned
+for the Barrett hands, not for the Allegro.
+"""
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+from bh_drake.config import ConfigError
+from bh_drake.experiments.joints import simulate_joint_controller
+from bh_drake.hands import hand_of
+from bh_drake.hardware.control import run_joints_lcm
+from bh_drake.load import load_config
+
+JOINT_LAWS = ("hosm", "smc", "ctc")
+KEYS = ("final_error_rad", "torque_tv", "saturated_fraction")
+
+
+def joints(preset: str) -> dict:
+    cfg = load_config(preset)
+    return {law: {k: simulate_joint_controller(cfg, law).metrics[k] for k in KEYS}
+            for law in JOINT_LAWS}
+
+
+def over_lcm(preset: str) -> dict:
+    cfg = load_config(preset)
+    with tempfile.TemporaryDirectory() as tmp:
+        m = run_joints_lcm(cfg, "memq://", Path(tmp))["hosm"]
+    return {"final_error_rad": m["final_error_rad"], "control_rate_hz": cfg.lcm.control_rate}
+
+
+def refusal(preset: str, experiment: str) -> str | None:
+    """The one line the experiment is refused with on the hand (None: it runs)."""
+    cfg = load_config(preset)
+    try:
+        hand_of(cfg).check_runs(cfg, experiment)
+    except ConfigError as e:
+        return str(e)
+    return None
+
+
+def main(out: Path) -> dict:
+    doc = {"preset": "allegro", "joints": joints("allegro"),
+           "lcm": {"preset": "allegro_lcm", "hosm": over_lcm("allegro_lcm")},
+           "grasp": refusal("allegro", "grasp"), "manipulate": refusal("allegro", "manipulate")}
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "allegro_claims.json").write_text(json.dumps(doc, indent=1) + "\n")
+    return doc
+
+
+if __name__ == "__main__":
+    print(json.dumps(main(Path(sys.argv[1] if len(sys.argv) > 1 else "docs/hands")), indent=1))
