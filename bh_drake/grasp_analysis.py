@@ -102,8 +102,15 @@ def in_subspace_residual(analysis: GraspAnalysis, twist) -> float:
     return float(np.linalg.norm(V - B @ (B.T @ V)) / max(np.linalg.norm(V), 1e-15))
 
 
+def null_rank(sv, tol: float = 1e-9) -> int:
+    """The rank of a grasp matrix (6 x 3n) from its singular values ``sv``:
+    6 unless some are below tol x the largest (two contacts, or three in a
+    line, leave the twist about their line free)."""
+    return int(min(6, np.sum(np.asarray(sv) > tol * max(float(np.max(sv)), 1.0))))
+
+
 def internal_forces(G, normals, magnitudes) -> np.ndarray:
-    """Contact forces (9,) that exert no net wrench (G f = 0 exactly) and whose
+    """Contact forces (3n,) of n contacts that exert no net wrench (G f = 0 exactly) and whose
     normal components are as close as they can be to ``magnitudes`` (N): eq.
     35's F_I, keeping each finger at its desired normal force. f = Z c with Z
     a basis of null(G) and c the least-squares (minimum-norm) fit of the
@@ -117,10 +124,11 @@ def internal_forces(G, normals, magnitudes) -> np.ndarray:
     # difference in them moved the paper's IMC grasp (imc_surface, a stick-slip
     # case) by 6% in drift; numpy's LAPACK keeps the plan's bits.
     G = np.asarray(G, float)
-    _, _, Vt = np.linalg.svd(G)
-    Z = Vt[6:].T                                       # (9, 3): null(G), rank G = 6
-    N = np.zeros((3, 9))
-    for i in range(3):
+    _, sv, Vt = np.linalg.svd(G)
+    Z = Vt[null_rank(sv):].T                           # (3n, 3n - rank G): null(G)
+    n = G.shape[1] // 3
+    N = np.zeros((n, 3 * n))
+    for i in range(n):
         N[i, 3 * i:3 * i + 3] = normals[i]
     c = np.linalg.lstsq(N @ Z, np.asarray(magnitudes, float), rcond=1e-3)[0]
     return Z @ c
@@ -129,10 +137,15 @@ def internal_forces(G, normals, magnitudes) -> np.ndarray:
 @njit(cache=True)
 def _internal_forces(G, normals, magnitudes):
     """internal_forces, compiled (the object law's, every step)."""
-    _, _, Vt = np.linalg.svd(G)
-    Z = np.ascontiguousarray(Vt[6:].T)                 # (9, 3): null(G), rank G = 6
-    N = np.zeros((3, 9))
-    for i in range(3):
+    _, sv, Vt = np.linalg.svd(G)
+    rank = 0
+    for s in sv:
+        if s > 1e-9 * max(sv[0], 1.0):
+            rank += 1
+    Z = np.ascontiguousarray(Vt[min(rank, 6):].T)      # (3n, 3n - rank G): null(G)
+    n = G.shape[1] // 3
+    N = np.zeros((n, 3 * n))
+    for i in range(n):
         N[i, 3 * i:3 * i + 3] = normals[i]
     # A squeeze along a line tangential to both its contacts' normals (F1-F2 in
     # two_against_one) has no normal component: its singular value is rounding

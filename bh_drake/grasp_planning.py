@@ -296,18 +296,19 @@ def _contact_heights(shape, size, z_o):
 
 
 def balanced_force_ratio(p_WC, p_WO, n_W, tol: float = 1e-9):
-    """(ratio (3,), friction needed): normal-force magnitudes m (smallest 1)
+    """(ratio (n,), friction needed): normal-force magnitudes m (smallest 1)
     with G N m = 0, pushes only, if the contacts admit them; otherwise equal
     magnitudes and the friction the internal-force solve then needs."""
     G = kin.grasp_matrix(p_WC, p_WO)
-    GN = np.column_stack([G[:, 3 * i:3 * i + 3] @ n_W[i] for i in range(3)])
+    n = len(n_W)
+    GN = np.column_stack([G[:, 3 * i:3 * i + 3] @ n_W[i] for i in range(n)])
     _, sv, Vt = np.linalg.svd(GN)
     m = Vt[-1] * np.sign(Vt[-1].sum())
     if sv[-1] < tol * max(sv[0], 1.0) and np.all(m > tol):
         ratio = m / m.min()
     else:
-        ratio = np.ones(3)
-    f = internal_forces(G, n_W, ratio).reshape(3, 3)
+        ratio = np.ones(n)
+    f = internal_forces(G, n_W, ratio).reshape(n, 3)
     t = f - (np.sum(f * n_W, axis=1) / 1.0)[:, None] * n_W
     return ratio, float(np.max(np.linalg.norm(t, axis=1) / ratio))
 

@@ -42,16 +42,16 @@ class GraspSetup:
     object_size: tuple            # m, as configured or the shape's default
     pedestal_height: float        # m above the palm top, as configured or the automatic one
     plan: GraspPlan
-    force_targets: np.ndarray     # (3,) N, each finger's normal-force target
+    force_targets: np.ndarray     # (n,) N, each finger's normal-force target
     friction_margin: float        # N, min over fingers of mu F_i - |f_t,i| of the planned grip
     press_depth: float            # m, how deep the tips may go (the fingertip reference's clamp)
-    stiffness_true: np.ndarray    # (3,) N/m, effective normal stiffness at each target
-    stiffness_estimate: np.ndarray  # (3,) N/m, the controller's (true x grasp.stiffness_scale)
+    stiffness_true: np.ndarray    # (n,) N/m, effective normal stiffness at each target
+    stiffness_estimate: np.ndarray  # (n,) N/m, the controller's (true x grasp.stiffness_scale)
     force_coefficient_estimate: float   # N/m^2, c of the controller's F = c delta^2
-    force_basis: np.ndarray       # (9, 3) internal forces per unit normal force, G B = 0
-    imc_setpoint: np.ndarray      # (3,) m, the model's penetration at each target
-    grip_projection: np.ndarray   # (3, 3) what of a normal-force error the grip law sees
-    carried_load: np.ndarray      # (9,) N, contact forces carrying the estimated weight
+    force_basis: np.ndarray       # (3n, n) internal forces per unit normal force, G B = 0
+    imc_setpoint: np.ndarray      # (n,) m, the model's penetration at each target
+    grip_projection: np.ndarray   # (n, n) what of a normal-force error the grip law sees
+    carried_load: np.ndarray      # (3n,) N, contact forces carrying the estimated weight
     manipulable: np.ndarray       # (6, k) orthonormal basis of the object twists it can make
     t_grasp: float                # s, start of force control
     t_withdraw: float             # s, the pedestal starts down (grasp experiment)
@@ -183,7 +183,7 @@ def make_grasp_setup(cfg: Config) -> GraspSetup:
     c_est = contact_force_coefficient(o.hydroelastic_modulus, plan.pressure_depth) \
         * g.stiffness_scale ** 2
     G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
-    basis = np.column_stack([internal_forces(G, plan.n_W, e) for e in np.eye(3)])
+    basis = np.column_stack([internal_forces(G, plan.n_W, e) for e in np.eye(len(targets))])
     return GraspSetup(
         object_size=size, pedestal_height=height, plan=plan, force_targets=targets,
         friction_margin=friction_margin(cfg, plan),
@@ -197,21 +197,22 @@ def make_grasp_setup(cfg: Config) -> GraspSetup:
 
 
 def grip_projection(plan: GraspPlan, rigid_gain: float) -> np.ndarray:
-    """D = P + rigid_gain (I - P), P (3 x 3) the projector onto the normal-force
+    """D = P + rigid_gain (I - P), P (n x n) the projector onto the normal-force
     pattern that exerts no wrench (G N m = 0, the squeeze m = force_ratio).
     Errors in the rest of the space move the object rather than the grip; the
     grip law sees them at ``rigid_gain`` (grasp.rigid_mode_gain), so they are
     corrected slowly enough for the support's friction to hold the object.
     D = I when the normals alone cannot balance (the pinch leans on friction)."""
+    eye = np.eye(len(plan.force_ratio))
     if plan.friction_needed > 1e-9:
-        return np.eye(3)
+        return eye
     m = plan.force_ratio / np.linalg.norm(plan.force_ratio)
     P = np.outer(m, m)
-    return P + rigid_gain * (np.eye(3) - P)
+    return P + rigid_gain * (eye - P)
 
 
 def _carried_load(cfg: Config, G) -> np.ndarray:
-    """Contact forces (9, N, W) that hold the object, as the controller
+    """Contact forces (3n, N, W) that hold the object, as the controller
     estimates its mass (manipulation.object_mass_scale), against gravity:
     G f = [m g z; 0], minimum norm."""
     return load_forces(G, cfg.manipulation.object_mass_scale * cfg.object.mass)

@@ -36,20 +36,20 @@ def friction_margin(cfg: Config, plan: GraspPlan) -> float:
     """mu F_i - |f_t,i| (N, min over fingers) of the planned grip at its targets."""
     targets = cfg.grasp.desired_force * plan.force_ratio
     G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
-    f = internal_forces(G, plan.n_W, targets).reshape(3, 3)
+    f = internal_forces(G, plan.n_W, targets).reshape(-1, 3)
     tangential = f - np.sum(f * plan.n_W, axis=1)[:, None] * plan.n_W
     return float(np.min(cfg.object.friction * targets - np.linalg.norm(tangential, axis=1)))
 
 
 def load_forces(G, mass: float) -> np.ndarray:
-    """Contact forces (9, N) that hold ``mass`` (kg) against gravity: G f =
+    """Contact forces (3n, N) that hold ``mass`` (kg) against gravity: G f =
     [m g z; 0], minimum norm."""
     wrench = np.array([0.0, 0.0, mass * GRAVITY, 0.0, 0.0, 0.0])
     return np.linalg.lstsq(G, wrench, rcond=None)[0]
 
 
 def grip_per_newton(plan: GraspPlan) -> np.ndarray:
-    """The planned internal contact forces (9, N) at F_d = 1 N (targets force_ratio)."""
+    """The planned internal contact forces (3n, N) at F_d = 1 N (targets force_ratio)."""
     G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
     return internal_forces(G, plan.n_W, plan.force_ratio)
 
@@ -61,7 +61,7 @@ def max_desired_force(hand, cfg: Config, plan: GraspPlan) -> float:
 
 
 def carried_forces(plan: GraspPlan, forces, mass: float) -> np.ndarray:
-    """(len(forces), 9) N: the grip at F_d = each of ``forces`` (N), its planned
+    """(len(forces), 3n) N: the grip at F_d = each of ``forces`` (N), its planned
     internal forces at their targets F_d x force_ratio, plus the minimum-norm
     contact forces that hold the weight of ``mass`` (kg, load_forces)."""
     G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
@@ -69,10 +69,10 @@ def carried_forces(plan: GraspPlan, forces, mass: float) -> np.ndarray:
 
 
 def carry_margins(plan: GraspPlan, forces, mu: float) -> np.ndarray:
-    """mu f_n - |f_t| (N, (k, 3) per finger) of contact forces ``forces`` (k x
-    9, e.g. carried_forces) along the planned normals. A negative margin is a
+    """mu f_n - |f_t| (N, (k, n) per finger) of contact forces ``forces`` (k x
+    3n, e.g. carried_forces) along the planned normals. A negative margin is a
     finger that slips: its share of the load is outside its friction cone."""
-    f = np.asarray(forces, float).reshape(-1, 3, 3)
+    f = np.asarray(forces, float).reshape(-1, len(plan.n_W), 3)
     fn = np.sum(f * plan.n_W, axis=2)
     ft = np.linalg.norm(f - fn[..., None] * plan.n_W, axis=2)
     return mu * fn - ft

@@ -95,3 +95,29 @@ def test_the_contact_summary_has_a_slot_per_finger_and_a_fourth_leaves_three_alo
         got = parts[name] if k is None else parts[name][:size]
         np.testing.assert_array_equal(three[at3:at3 + size], got, err_msg=name)
         at3 += size
+
+
+@pytest.mark.parametrize("n", [2, 4])
+def test_internal_forces_and_the_balanced_ratio_for_n_contacts(n):
+    """Two antipodal contacts on a 4 cm box, or four (two a side, 1 cm either
+    side of the centre line): the squeeze exerts no wrench, meets every
+    normal's magnitude, needs no friction; two contacts leave G rank 5 (the
+    twist about their line)."""
+    from bh_drake import kinematics as kin
+    from bh_drake.grasp_analysis import _internal_forces, internal_forces, null_rank
+    from bh_drake.grasp_planning import balanced_force_ratio
+    side = np.array([[0.02, 0.0, 0.0], [-0.02, 0.0, 0.0]]) if n == 2 else \
+        np.array([[0.02, 0.01, 0], [0.02, -0.01, 0], [-0.02, 0.01, 0], [-0.02, -0.01, 0.0]])
+    normals = -np.sign(side[:, :1]) * np.array([1.0, 0, 0])
+    p_o = np.zeros(3)
+    G = kin.grasp_matrix(side, p_o)
+    assert null_rank(np.linalg.svd(G)[1]) == (5 if n == 2 else 6)
+    ratio, friction = balanced_force_ratio(side, p_o, normals)
+    np.testing.assert_allclose(ratio, np.ones(n))
+    assert friction < 1e-9
+    m = np.linspace(1.0, 2.0, n) if n == 4 else np.ones(2)
+    m[-1] = m[:n // 2].sum() - m[n // 2:-1].sum()    # the sides balance along x (friction
+    # carries the couple their offsets leave)
+    for f in (internal_forces(G, normals, m), _internal_forces(G, normals, m)):
+        np.testing.assert_allclose(G @ f, 0.0, atol=1e-12)
+        np.testing.assert_allclose(np.sum(f.reshape(n, 3) * normals, axis=1), m, atol=1e-12)
