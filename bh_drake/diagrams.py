@@ -231,9 +231,10 @@ def AddInternalForceProjection(builder, setup: GraspSetup, normal_forces):
     squeeze in full and the rest damped (D = setup.grip_projection; I for a
     pinch). A static AffineSystem."""
     P = setup.grip_projection
+    n = P.shape[0]
     proj = builder.AddNamedSystem("internal_force_projection", AffineSystem(
-        A=np.zeros((0, 0)), B=np.zeros((0, 3)), f0=np.zeros(0), C=np.zeros((3, 0)), D=P,
-        y0=(np.eye(3) - P) @ setup.force_targets))
+        A=np.zeros((0, 0)), B=np.zeros((0, n)), f0=np.zeros(0), C=np.zeros((n, 0)), D=P,
+        y0=(np.eye(n) - P) @ setup.force_targets))
     builder.Connect(normal_forces, proj.get_input_port())
     return proj.get_output_port()
 

@@ -191,7 +191,8 @@ def fig8(runs, setup, out: Path):
     panel's legend (right of it) gives each law's |F_n - F_d| of that finger in
     force_ss_error_n (bh_drake.metrics.finger_force_errors, over the grip law's
     window: the metric's max is over these)."""
-    fig, axes = _panels(3, 8.0, width=10.0)
+    n = len(setup.force_targets)                   # one panel per finger
+    fig, axes = _panels(n, 8.0 * n / 3, width=10.0)
     for i, ax in enumerate(axes):
         for name, run in runs.items():
             style = _style("grasp", name)

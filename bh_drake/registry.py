@@ -10,13 +10,14 @@ Three spaces, each with its own ports (checked on every factory's system):
   map its motors (bh_drake.hands), with an optional ``actuator_map_state``
   input when the map has a state (ActuatorMap.state_size).
 - ``grasp`` (``grasp.controllers``): the X_d generator in front of the
-  impedance filter (eq. 32): input ``normal_forces`` (3, N) -> output
-  ``desired_position`` (3, m along each push direction, 0 = the surface).
-- ``object`` (``manipulation.controllers``): inputs ``hand_state`` (16),
+  impedance filter (eq. 32): input ``normal_forces`` (n, N, one per finger)
+  -> output ``desired_position`` (n, m along each push direction, 0 = the
+  surface).
+- ``object`` (``manipulation.controllers``): inputs ``hand_state`` (2 nq),
   ``object_state`` (13) and ``desired_motion`` (18), optionally
-  ``contact_points``, ``contact_normals``, ``contact_moments`` (9),
-  ``internal_force`` (3), ``previous_torque`` (8) and ``phase`` (1: it
-  drives from phase 2 on) -> output ``generalized_force`` (8, N m).
+  ``contact_points``, ``contact_normals``, ``contact_moments`` (3n),
+  ``internal_force`` (n), ``previous_torque`` (m) and ``phase`` (1: it
+  drives from phase 2 on) -> output ``generalized_force`` (m, N m).
 
 Every factory is called as ``factory(controller_plant, cfg, setup)``: the
 controllers' own hand plant (masses scaled by uncertainty.mass_scale), the
@@ -57,7 +58,7 @@ def ports(space: str, hand: Hand):
     """(required inputs, optional inputs, output) of ``space`` with their sizes,
     on ``hand``: nq joints, m actuators (a joint controller's references and
     torque are in the actuator space)."""
-    nq, m = hand.num_joints(), hand.num_actuators()
+    nq, m, n = hand.num_joints(), hand.num_actuators(), hand.num_fingers()
     if space == "joint":
         coordinates = hand.actuator_map()
         optional = {MAP_STATE_INPUT: coordinates.state_size} \
@@ -65,10 +66,10 @@ def ports(space: str, hand: Hand):
         return ({"estimated_state": 2 * nq, "desired_state": 2 * m,
                  "desired_acceleration": m}, optional, ("generalized_force", m))
     if space == "grasp":
-        return ({}, {"normal_forces": 3}, ("desired_position", 3))
+        return ({}, {"normal_forces": n}, ("desired_position", n))
     return ({"hand_state": 2 * nq, "object_state": 13, "desired_motion": 18},
-            {"contact_points": 9, "contact_normals": 9, "contact_moments": 9,
-             "internal_force": 3, "previous_torque": m, "phase": 1},
+            {"contact_points": 3 * n, "contact_normals": 3 * n, "contact_moments": 3 * n,
+             "internal_force": n, "previous_torque": m, "phase": 1},
             ("generalized_force", m))
 
 

@@ -13,6 +13,11 @@ import numpy as np
 
 from bh_drake.hands.base import Finger, Hand
 
+try:                        # as tests.NAME (a dotted hand.model) or from tests/
+    from tests.sdf_parts import inertial
+except ImportError:
+    from sdf_parts import inertial
+
 PALM_HEIGHT = 0.04               # m
 LINKS = (0.05, 0.04)             # m, proximal and distal lengths
 LINK_MASS = (0.06, 0.04)         # kg
@@ -22,13 +27,6 @@ EFFORT = 2.0                     # N m
 FINGERS = (("index", -0.03, 0.03, 0.0), ("middle", 0.0, 0.03, 0.0),
            ("ring", 0.03, 0.03, 0.0), ("thumb", 0.0, -0.03, np.pi))
 LIMITS = {"spread": (-0.8, 0.8), "proximal": (0.0, 1.6), "distal": (0.0, 1.6)}
-
-
-def _inertial(mass: float, length: float) -> str:
-    i = mass * length ** 2 / 12 + 1e-6
-    return (f"<inertial><pose>0 0 {length / 2} 0 0 0</pose><mass>{mass}</mass>"
-            f"<inertia><ixx>{i}</ixx><iyy>{i}</iyy><izz>1e-6</izz><ixy>0</ixy><ixz>0</ixz>"
-            f"<iyz>0</iyz></inertia></inertial>")
 
 
 def _capsule(name: str, length: float) -> str:
@@ -53,20 +51,20 @@ def _joint(name: str, parent: str, child: str, axis: str, role: str) -> str:
 def _finger(name: str, x: float, y: float, yaw: float) -> str:
     z = PALM_HEIGHT
     out = [f"<link name='{name}_base_link'><pose>{x} {y} {z} 0 0 {yaw}</pose>"
-           f"{_inertial(0.02, 0.01)}</link>",
+           f"{inertial(0.02, 0.01)}</link>",
            _joint(f"{name}_spread", "palm", f"{name}_base_link", "0 1 0", "spread")]
     parent, height = f"{name}_base_link", z
     for part, length, mass in zip(("proximal", "distal"), LINKS, LINK_MASS):
         link = f"{name}_{part}_link"
         out += [f"<link name='{link}'><pose>{x} {y} {height} 0 0 {yaw}</pose>"
-                f"{_inertial(mass, length)}{_capsule(link, length)}</link>",
+                f"{inertial(mass, length)}{_capsule(link, length)}</link>",
                 _joint(f"{name}_{part}", parent, link, "1 0 0", part)]
         parent, height = link, height + length
     return "".join(out)
 
 
 def sdf_text() -> str:
-    palm = (f"<link name='palm'>{_inertial(0.4, PALM_HEIGHT)}"
+    palm = (f"<link name='palm'>{inertial(0.4, PALM_HEIGHT)}"
             f"<visual name='palm_visual'><pose>0 0 {PALM_HEIGHT / 2} 0 0 0</pose><geometry>"
             f"<box><size>0.1 0.1 {PALM_HEIGHT}</size></box></geometry></visual></link>")
     fingers = "".join(_finger(*f) for f in FINGERS)

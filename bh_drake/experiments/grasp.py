@@ -37,12 +37,12 @@ class GraspRun:
     status: RunStatus
     dropped: bool                  # the run stopped because the object left its place
     t: np.ndarray
-    normal_forces: np.ndarray      # (N, 3)
-    contact_forces: np.ndarray     # (N, 3, 3), finger on object
-    contact_normals: np.ndarray    # (N, 3, 3), push directions
-    tangential_forces: np.ndarray  # (N, 3), |f_t|
-    desired_position: np.ndarray   # (N, 3), X_d
-    regulated_position: np.ndarray  # (N, 3), X_r
+    normal_forces: np.ndarray      # (N, n), n fingers
+    contact_forces: np.ndarray     # (N, n, 3), finger on object
+    contact_normals: np.ndarray    # (N, n, 3), push directions
+    tangential_forces: np.ndarray  # (N, n), |f_t|
+    desired_position: np.ndarray   # (N, n), X_d
+    regulated_position: np.ndarray  # (N, n), X_r
     hand_state: np.ndarray         # (N, 16)
     object_state: np.ndarray       # (N, 13)
     torque: np.ndarray             # (N, 8), applied (disturbance included)
@@ -120,7 +120,8 @@ def grasp_run(cfg: Config, gd, mode: str, res) -> GraspRun:
     data = {name: log.data().T[keep] for name, log in logs.items()}
     t = t[keep]
     fn = data["normal_forces"]
-    f, n = data["contact_forces"].reshape(-1, 3, 3), data["contact_normals"].reshape(-1, 3, 3)
+    k = data["normal_forces"].shape[1]
+    f, n = data["contact_forces"].reshape(-1, k, 3), data["contact_normals"].reshape(-1, k, 3)
     ft = np.linalg.norm(f - fn[:, :, None] * n, axis=2)
     dropped = (not res.ok) and "object dropped" in res.message
     limits = effort_limits(gd.station.plant, gd.station.hand)

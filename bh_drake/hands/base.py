@@ -38,8 +38,11 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.lcm import LcmPublisherSystem, LcmSubscriberSystem
 from pydrake.systems.primitives import MatrixGain
 
+from .. import kinematics as kin
 from ..config import Config, ConfigError
+from ..grasp_analysis import coupled_manipulable_subspace, internal_forces
 from ..grasp_planning import GraspPlan
+from ..systems.plant_fingertip_reference import PlantFingertipReference
 
 SDF_NS = "{http://drake.mit.edu}"
 # Of the effort limit, the share the grip's feed-forward may take; the rest is
@@ -47,10 +50,12 @@ SDF_NS = "{http://drake.mit.edu}"
 EFFORT_SHARE = 0.8
 EXPERIMENTS = ("joints", "grasp", "manipulate")
 # What each experiment asks of a hand beyond its model and fingers: the members
-# a hand that lists the experiment must define (the base's raise NotImplementedError).
-REQUIRED_BY = {"grasp": ("plan_grasp", "check_grip", "grip_effort", "AddFingertipReference"),
-               "manipulate": ("plan_grasp", "check_grip", "grip_effort",
-                              "AddFingertipReference", "manipulable")}
+# a hand that lists the experiment must define (the base's raise NotImplementedError);
+# and, on a hand with an actuator map, the members whose defaults (from the plant,
+# one actuator per joint) do not apply.
+REQUIRED_BY = {"grasp": ("plan_grasp",), "manipulate": ("plan_grasp",)}
+REQUIRED_ON_A_MAP = {"grasp": ("grip_effort", "AddFingertipReference"),
+                     "manipulate": ("grip_effort", "AddFingertipReference", "manipulable")}
 # joints.target's entries: what a joint of each role is sent to (Hand.joint_roles).
 TARGET_ROLES = ("spread", "proximal", "distal")
 
@@ -275,8 +280,10 @@ class Hand(abc.ABC):
         or a size that does not fit; bh_drake.hands turns it into one line."""
         if not self.name:
             raise ValueError("a name (the class attribute name)")
+        mapped = self.actuator_map() is not None
         for experiment in self.experiments:
-            for member in REQUIRED_BY.get(experiment, ()):
+            for member in REQUIRED_BY.get(experiment, ()) + \
+                    (REQUIRED_ON_A_MAP.get(experiment, ()) if mapped else ()):
                 if getattr(type(self), member) is getattr(Hand, member):
                     raise ValueError(f"{member}() (its experiments list {experiment})")
         roles = self.joint_roles()
@@ -464,22 +471,50 @@ class Hand(abc.ABC):
 
     def check_grip(self, cfg: Config, plan: GraspPlan, targets) -> None:
         """ConfigError if the grip at ``targets`` (n_fingers, N) exceeds what
-        the hand's actuators (and driver) carry."""
-        raise NotImplementedError
+        the hand's actuators (and driver) carry. By default: grip_effort of the
+        planned internal forces at the targets, naming the largest F_d within."""
+        G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
+        effort = float(self.grip_effort(cfg, plan, internal_forces(G, plan.n_W, targets))[0])
+        if effort > 1.0:
+            raise ConfigError("grasp.desired_force", cfg.grasp.desired_force,
+                              f"at most {cfg.grasp.desired_force / effort:.3g} N for this "
+                              f"grasp (its joint torques at the touch pose reach "
+                              f"{effort:.2f} x {EFFORT_SHARE:.0%} of the effort limits)")
 
     def grip_effort(self, cfg: Config, plan: GraspPlan, forces) -> np.ndarray:
         """(k,) per row of contact forces ``forces`` (k x 3 n_fingers, N, W) at
         the touch pose: the largest of the actuators' torques as a share of
-        what the grip may take of them (check_grip refuses above 1)."""
-        raise NotImplementedError
+        what the grip may take of them (check_grip refuses above 1). By
+        default J^T f on the tip Jacobians at q_touch, one actuator per joint."""
+        self._direct("grip_effort")
+        J = self.tip_jacobians(plan.q_touch).reshape(-1, self.num_joints())
+        torques = np.atleast_2d(np.asarray(forces, float)) @ J
+        return np.max(np.abs(torques) / (EFFORT_SHARE * self.effort_limits()), axis=1)
 
     def manipulable(self, plan: GraspPlan) -> np.ndarray:
-        """(6, k) orthonormal basis of the object twists the grasp can produce."""
-        raise NotImplementedError
+        """(6, k) orthonormal basis of the object twists the grasp can produce.
+        By default those its joints can make on the tip Jacobians at q_touch
+        without breaking contact (grasp_analysis.coupled_manipulable_subspace)."""
+        self._direct("manipulable")
+        J = self.tip_jacobians(plan.q_touch).reshape(-1, self.num_joints())
+        return coupled_manipulable_subspace(kin.grasp_matrix(plan.p_WC, plan.p_WO), J)[0]
+
+    def _direct(self, member: str) -> None:
+        """NotImplementedError unless the actuators are the joints: a default
+        below needs no actuator map."""
+        if self.actuator_map() is not None:
+            raise NotImplementedError(f"{member}() on a hand with an actuator map")
 
     def check_experiment(self, cfg: Config, experiment: str, setup) -> None:
-        """ConfigError if this hand cannot run ``experiment`` with cfg."""
+        """ConfigError if this hand cannot run ``experiment`` with cfg: one it
+        does not list, or an object-space hold on a hand without object-space
+        control."""
         self.check_runs(cfg, experiment)
+        if experiment == "grasp" and not self.object_space and \
+                cfg.grasp.hold_controller != "none":
+            raise ConfigError("grasp.hold_controller", cfg.grasp.hold_controller,
+                              f"none on hand.model={cfg.hand.model}: it has no "
+                              "object-space controller")
 
     def check_runs(self, cfg: Config, experiment: str) -> None:
         """ConfigError naming hand.model if ``experiment`` is not one it lists
@@ -494,8 +529,14 @@ class Hand(abc.ABC):
         joint controller's references in actuator space; returns it (its
         inputs regulated_position, regulated_rate, regulated_acceleration; its
         outputs desired_state [w; w'] and desired_acceleration w'', and, as
-        output 0, their concatenation, which the diagram splits in C++)."""
-        raise NotImplementedError
+        output 0, their concatenation, which the diagram splits in C++). By
+        default the tip IK on the hand's plant (PlantFingertipReference), one
+        actuator per joint."""
+        self._direct("AddFingertipReference")
+        g, plan = cfg.grasp, setup.plan
+        return builder.AddNamedSystem("fingertip_reference", PlantFingertipReference(
+            self.tip_centers, self.tip_jacobians, plan.q_touch, plan.p_WT_touch, plan.n_W,
+            (-2 * g.pregrasp_gap, setup.press_depth), self.joint_limits()))
 
     def own_experiments(self) -> dict:
         """{name: run(cfg, out, meshcat)} of the experiments only this hand runs
