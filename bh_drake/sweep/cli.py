@@ -118,23 +118,32 @@ def _argument_problem(args) -> str:
     return ""
 
 
+def cluster_job(run, interrupted: str):
+    """(run(), None), or (None, the exit code) when it raised: a bad spec (2),
+    an unreachable cluster (1) or Ctrl-C (130, ``interrupted`` printed: where
+    the work so far is and how --resume goes on). sweep's and tune's."""
+    try:
+        return run(), None
+    except SpecError as e:
+        return None, _error(str(e))
+    except parallel.ClusterUnreachable as e:
+        return None, _error(f"cannot reach the cluster {e}", 1)
+    except KeyboardInterrupt:
+        print(f"bh-drake: {interrupted}", file=sys.stderr)
+        return None, 130
+
+
 def sweep_main(args) -> int:
     problem = _argument_problem(args)
     if problem:
         return _error(problem)
-    try:
-        outcome = run_sweep(args.spec, args.out, SweepOptions(
-            samples=args.samples, workers=args.workers, scheduler=args.scheduler,
-            resume=args.resume, dashboard=args.dashboard, quiet=args.quiet,
-            config=args.config))
-    except SpecError as e:
-        return _error(str(e))
-    except parallel.ClusterUnreachable as e:
-        return _error(f"cannot reach the cluster {e}", 1)
-    except KeyboardInterrupt:
-        print(f"bh-drake: sweep interrupted; the rows that arrived are in {args.out} "
-              "(bh-drake sweep --resume --out DIR finishes it)", file=sys.stderr)
-        return 130
+    outcome, code = cluster_job(lambda: run_sweep(args.spec, args.out, SweepOptions(
+        samples=args.samples, workers=args.workers, scheduler=args.scheduler,
+        resume=args.resume, dashboard=args.dashboard, quiet=args.quiet,
+        config=args.config)), f"sweep interrupted; the rows that arrived are in {args.out} "
+        "(bh-drake sweep --resume --out DIR finishes it)")
+    if code is not None:
+        return code
     doc = json.loads((Path(args.out) / "summary.json").read_text())
     print(format_summary(doc))
     if outcome.unfinished:

@@ -136,8 +136,9 @@ def load_spec(path) -> Spec:
     return parse_spec(read_spec_yaml(path), str(path))
 
 
-def dump_spec(spec: Spec, path) -> None:
-    """Writes ``spec`` as YAML (the spec as run), atomically."""
+def dump_spec(spec, path) -> None:
+    """Writes ``spec`` (a Spec, or any spec with ``to_yaml()``: a tune's) as
+    YAML (the spec as run), atomically."""
     import yaml                           # PyYAML's line numbers; only for specs
     path = Path(path)
     tmp = path.with_name(f".{path.name}.tmp")

@@ -12,8 +12,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .. import parallel
-from ..sweep.cli import SCHEMES, count_arg
+from ..sweep.cli import SCHEMES, cluster_job, count_arg
 from ..sweep.spec import SpecError
 from .report import build_tune_report, format_tune_summary
 from .study import TuneOptions, run_tune
@@ -55,18 +54,13 @@ def tune_main(args) -> int:
     if args.scheduler and not args.scheduler.startswith(SCHEMES):
         return _error(f"--scheduler {args.scheduler!r} (allowed: an address "
                       f"{' or '.join(s + 'HOST:PORT' for s in SCHEMES[:2])})")
-    try:
-        doc = run_tune(args.spec, args.out, TuneOptions(
-            trials=args.trials, workers=args.workers, scheduler=args.scheduler,
-            resume=args.resume, quiet=args.quiet, heldout=args.heldout))
-    except SpecError as e:
-        return _error(str(e))
-    except parallel.ClusterUnreachable as e:
-        return _error(f"cannot reach the cluster {e}", 1)
-    except KeyboardInterrupt:
-        print(f"bh-drake: tune interrupted; the study is in {args.out} (bh-drake tune "
-              "--resume --out DIR goes on)", file=sys.stderr)
-        return 130
+    doc, code = cluster_job(lambda: run_tune(args.spec, args.out, TuneOptions(
+        trials=args.trials, workers=args.workers, scheduler=args.scheduler,
+        resume=args.resume, quiet=args.quiet, heldout=args.heldout)),
+        f"tune interrupted; the study is in {args.out} (bh-drake tune --resume --out DIR "
+        "goes on)")
+    if code is not None:
+        return code
     print(format_tune_summary(doc))
     if doc.get("unfinished_trials"):
         return _error(f"{doc['unfinished_trials']} trials got no result from the cluster; "

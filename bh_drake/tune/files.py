@@ -31,14 +31,6 @@ def load_tune_spec(path) -> TuneSpec:
     return parse_tune_spec(read_spec_yaml(path), str(path))
 
 
-def dump_tune_spec(spec: TuneSpec, path) -> None:
-    import yaml                           # only for specs
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(yaml.safe_dump(spec.to_yaml(), sort_keys=False))
-    tmp.replace(path)
-
-
 def row_schema(spec: TuneSpec):
     """A sweep row's schema (bh_drake.sweep.results) with ``trial`` first."""
     import pyarrow as pa                  # heavy: only when rows are read or written

@@ -29,9 +29,9 @@ from ..sweep.results import PartWriter, crashed_outcome, make_row
 from ..sweep.run import SweepOptions, run_sweep
 from ..sweep.sampling import (check_controllers, check_spec_config, draw_samples, format_value,
                               sample_configs, sample_overrides)
-from ..sweep.spec import SpecError
+from ..sweep.spec import SpecError, dump_spec
 from ..sweep.task import run_task, versions
-from .files import (BEST, HELDOUT, JOURNAL, SPEC_FILE, STUDY_NAME, dump_tune_spec,
+from .files import (BEST, HELDOUT, JOURNAL, SPEC_FILE, STUDY_NAME,
                     load_tune_spec, open_storage, read_rows, row_schema)
 from .objective import trial_scores
 from .report import build_tune_report, default_gains, is_default
@@ -314,7 +314,7 @@ def run_tune(spec, out, options: TuneOptions = TuneOptions()) -> dict:
     o = options
     plan = plan_tune(spec, out, o)
     plan.out.mkdir(parents=True, exist_ok=True)
-    dump_tune_spec(plan.spec, plan.out / SPEC_FILE)
+    dump_spec(plan.spec, plan.out / SPEC_FILE)
     study = open_study(plan)
     if not study.trials:
         _enqueue_defaults(plan, study)
