@@ -3,10 +3,10 @@ docs/hands.md, measured.
 
     python benchmarks/allegro_claims.py [OUT_DIR]
 
-Runs the joints experiment (HOSM, SMC, CTC on its 16 joints) on the
-`allegro` preset, HOSM over LCM in lockstep with its driver on the
-`allegro_lcm` preset, and asks the hand for the grasp and manipulate
-experiments, keeping each refusal's line. Writes OUT_DIR/allegro_claims.json
+Runs the joints experiment (HOSM, SMC, CTC on its 16 joints) and the grasp
+(AFIM, IMC, imc_surface: the four tips on a sphere) on the `allegro` preset,
+HOSM over LCM in lockstep with its driver on the `allegro_lcm` preset, and
+asks the hand for the manipulate experiment, keeping its refusal's line. Writes OUT_DIR/allegro_claims.json
 (default docs/hands); `python -m bh_drake.docs render` writes docs/hands.md's
 block from docs/hands/. Every law runs at the shared preset's gains, tuned
 for the Barrett hands, not for the Allegro.
@@ -17,19 +17,30 @@ import tempfile
 from pathlib import Path
 
 from bh_drake.config import ConfigError
+from bh_drake.experiments.grasp import simulate_grasp
 from bh_drake.experiments.joints import simulate_joint_controller
 from bh_drake.hands import hand_of
 from bh_drake.hardware.control import run_joints_lcm
 from bh_drake.load import load_config
 
-JOINT_LAWS = ("hosm", "smc", "ctc")
+JOINT_LAWS, GRASP_LAWS = ("hosm", "smc", "ctc"), ("afim", "imc", "imc_surface")
 KEYS = ("final_error_rad", "torque_tv", "saturated_fraction")
+GRASP_KEYS = ("force_ss_error_n", "force_overshoot_n", "support_removed_drift_mm")
 
 
 def joints(preset: str) -> dict:
     cfg = load_config(preset)
     return {law: {k: simulate_joint_controller(cfg, law).metrics[k] for k in KEYS}
             for law in JOINT_LAWS}
+
+
+def grasp(preset: str) -> dict:
+    cfg = load_config(preset)
+    out = {"desired_force_n": cfg.grasp.desired_force, "object": cfg.object.shape}
+    for law in GRASP_LAWS:
+        m = simulate_grasp(cfg, law).metrics
+        out[law] = {**{k: m[k] for k in GRASP_KEYS}, "object_dropped": m["object_dropped"]}
+    return out
 
 
 def over_lcm(preset: str) -> dict:
@@ -52,7 +63,7 @@ def refusal(preset: str, experiment: str) -> str | None:
 def main(out: Path) -> dict:
     doc = {"preset": "allegro", "joints": joints("allegro"),
            "lcm": {"preset": "allegro_lcm", "hosm": over_lcm("allegro_lcm")},
-           "grasp": refusal("allegro", "grasp"), "manipulate": refusal("allegro", "manipulate")}
+           "grasp": grasp("allegro"), "manipulate": refusal("allegro", "manipulate")}
     out.mkdir(parents=True, exist_ok=True)
     (out / "allegro_claims.json").write_text(json.dumps(doc, indent=1) + "\n")
     return doc

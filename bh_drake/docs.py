@@ -599,8 +599,28 @@ def allegro_claims_block(doc: dict) -> str:
         f"{v(100 * j['smc']['saturated_fraction'])}% of steps |",
         f"| HOSM over LCM (`final_error_rad`, in lockstep at {v(lcm['hosm']['control_rate_hz'])}"
         f" Hz) | {v(lcm['hosm']['final_error_rad'])} |",
-        f"| AFIM holds F_d, IMC does not (`grasp`) | {_refusal_cell(doc['grasp'])} |",
+        _allegro_grasp_row(doc["grasp"]),
+        "| AFIM reduces the overshoot (`force_overshoot_n`, N) | "
+        + ", ".join(f"{LAW_LABELS.get(k, k)} {v(g['force_overshoot_n'])}"
+                    for k, g in _laws(doc["grasp"])) + " |",
         f"| object-space lift and roll (Figs 6-7) | {_refusal_cell(doc['manipulate'])} |"])
+
+
+LAW_LABELS = {"afim": "AFIM", "imc": "IMC", "imc_surface": "IMC at the surface"}
+
+
+def _laws(g: dict):
+    return [(k, x) for k, x in g.items() if isinstance(x, dict)]
+
+
+def _allegro_grasp_row(g: dict) -> str:
+    held = all(not x["object_dropped"] for _, x in _laws(g))
+    return (f"| AFIM holds F_d, IMC does not (`force_ss_error_n`, N; four tips on a "
+            f"{g['object']} at F_d {v(g['desired_force_n'])} N) | "
+            + ", ".join(f"{LAW_LABELS.get(k, k)} {v(x['force_ss_error_n'])}" for k, x in _laws(g))
+            + ("; every law held it after the pedestal went" if held else
+               "; dropped by " + ", ".join(k for k, x in _laws(g) if x["object_dropped"]))
+            + " |")
 
 
 def _hands_blocks() -> dict:

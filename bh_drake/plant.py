@@ -70,7 +70,8 @@ def add_plant(builder, cfg: Config, object_pose=None, fixture=None):
         size, p_WO, pedestal = object_pose
         body = add_object(plant, cfg.object, size, p_WO, k_object)
         if pedestal is not None:
-            add_pedestal(plant, scene_graph, p_WO, pedestal)
+            add_pedestal(plant, scene_graph, p_WO, pedestal,
+                         plant.GetBodyByName(model.base_link, hand))
     if fixture is not None:
         add_fixture(plant, cfg.object, *fixture)
     plant.Finalize()
@@ -163,13 +164,13 @@ PEDESTAL_GAINS = (2e4, 300.0)   # N/m, N s/m
 PEDESTAL_FORCE_LIMIT = 50.0     # N
 
 
-def add_pedestal(plant: MultibodyPlant, scene_graph, p_WO, height: float):
+def add_pedestal(plant: MultibodyPlant, scene_graph, p_WO, height: float, palm):
     """A thin rigid post from the palm top up to ``height`` under the object at
     p_WO, on a vertical prismatic joint (``pedestal_lift``: 0 raised, negative
     lowered, m) whose PD-controlled actuator follows the plant's desired-state
     input of model instance ``pedestal``: the support can be withdrawn. Its
-    collisions with the palm are filtered (it sinks into the palm when lowered).
-    Returns the model instance."""
+    collisions with ``palm`` (the hand's base body) are filtered (it sinks
+    into the palm when lowered). Returns the model instance."""
     model = plant.AddModelInstance("pedestal")
     body = plant.AddRigidBody("pedestal", model, SpatialInertia.SolidBoxWithMass(
         PEDESTAL_MASS, 0.02, 0.02, height))
@@ -188,7 +189,6 @@ def add_pedestal(plant: MultibodyPlant, scene_graph, p_WO, height: float):
                                                "pedestal_collision", props)
     plant.RegisterVisualGeometry(body, RigidTransform(), shape, "pedestal_visual",
                                  np.array([0.5, 0.5, 0.5, 1.0]))
-    palm = plant.GetCollisionGeometriesForBody(plant.GetBodyByName("palm"))
     scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration().ExcludeBetween(
-        GeometrySet(palm), GeometrySet([geometry])))
+        GeometrySet(plant.GetCollisionGeometriesForBody(palm)), GeometrySet([geometry])))
     return model

@@ -3,9 +3,14 @@
 # joint of that role (docs/hands.md): the spread to each finger's abduction
 # [-0.47, 0.47] rad and to the thumb's rotation [0.263, 1.396] rad, the proximal
 # to the two middle joints of each finger, the distal to the last. It runs the
-# joints experiment for now. Units in bh_drake/config.py.
+# joints and grasp experiments. Units in bh_drake/config.py.
 preset: allegro
 hand:
   model: allegro
 joints:
   target: [0.3, 0.6, 0.4]
+# The grasp: a sphere the four tips reach around (hands/allegro/grasp.py), light
+# enough for its 0.7 N m motors, a grip of 1 N a tip; no object-space hold (the
+# object laws are three-contact).
+object: {shape: sphere, size: [0.025], mass: 0.05}
+grasp: {desired_force: 1.0, hold_controller: none}

@@ -38,12 +38,13 @@ def test_its_model_has_the_published_limits_masses_and_efforts():
 
 def test_a_finger_s_tip_matches_a_hand_calculation():
     """The middle finger (no base roll) flexed at its proximal joint by theta:
-    its tip turns about y through the joint at 0.0007 + 0.0164 m."""
+    its tip turns about y through the joint at 0.0007 + 0.0164 m above the
+    palm link's origin (mounted at base_position)."""
     allegro = hand("allegro")
     theta = 0.7
     q = np.zeros(16)
     q[5] = theta
-    base = g.JOINTS[4].xyz[2] + g.JOINTS[5].xyz[2]
+    base = allegro.base_position[2] + g.JOINTS[4].xyz[2] + g.JOINTS[5].xyz[2]
     reach = g.JOINTS[6].xyz[2] + g.JOINTS[7].xyz[2] + g.FINGER_TIP
     got = allegro.tip_centers(q)[1]
     assert np.allclose(got, [reach * np.sin(theta), 0.0, base + reach * np.cos(theta)],
@@ -81,12 +82,12 @@ def test_the_allegro_runs_joints_with_hosm_on_its_16_joints(tmp_path):
     assert log["hosm_q"].shape[1] == 16
 
 
-def test_grasping_is_refused_in_one_line_before_anything_runs(tmp_path):
-    p = subprocess.run([sys.executable, "-m", "bh_drake", "grasp", "--config", "allegro",
+def test_manipulating_is_refused_in_one_line_before_anything_runs(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "bh_drake", "manipulate", "--config", "allegro",
                         "--out", str(tmp_path)], cwd=ROOT, capture_output=True, text=True,
                        timeout=300)
     assert p.returncode == 2 and "hand.model" in p.stderr
-    assert len(p.stderr.strip().splitlines()) == 1
+    assert len(p.stderr.strip().splitlines()) == 1 and not tmp_path.joinpath("x").exists()
 
 
 def test_the_allegros_table_in_hands_md_is_what_the_code_measures_today():
@@ -106,4 +107,32 @@ def test_the_allegros_table_in_hands_md_is_what_the_code_measures_today():
             [x for law in fresh[part].values() if isinstance(law, dict) for x in law.values()],
             [x for law in stored[part].values() if isinstance(law, dict) for x in law.values()],
             rtol=1e-9)
-    assert stored["grasp"] == claims.refusal("allegro", "grasp")
+    assert stored["manipulate"] == claims.refusal("allegro", "manipulate")
+
+
+def test_its_grasp_plan_puts_four_balanced_tips_on_the_sphere():
+    from bh_drake.grasp_setup import make_grasp_setup
+    from bh_drake.load import load_config
+    cfg = load_config("allegro")
+    setup = make_grasp_setup(cfg)
+    plan, radius = setup.plan, cfg.object.size[0]
+    tips = hand("allegro").tip_centers(plan.q_touch)
+    np.testing.assert_allclose(tips, plan.p_WT_touch, atol=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(plan.p_WC - plan.p_WO, axis=1), radius,
+                               atol=1e-9)
+    np.testing.assert_allclose(plan.n_W.sum(axis=0), 0.0, atol=1e-7)   # balanced pushes
+    np.testing.assert_allclose(plan.force_ratio, 1.0, rtol=1e-7)
+    assert plan.friction_needed < 1e-7
+    # The pedestal's top is the sphere's bottom (its base at the station's palm top).
+    assert setup.pedestal_height > 0.0
+
+
+def test_the_allegro_grasps_a_sphere_with_afim_to_the_end(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "bh_drake", "grasp", "--config", "allegro",
+                        "--set", "grasp.controllers=[afim]", "--out", str(tmp_path),
+                        "--quiet"], cwd=ROOT, capture_output=True, text=True, timeout=1800)
+    assert p.returncode == 0, p.stderr[-2000:]
+    doc = json.loads((tmp_path / "metrics.json").read_text())
+    m, f_d = doc["controllers"]["afim"], doc["config"]["grasp"]["desired_force"]
+    assert doc["status"]["afim"] == "ok" and not m["object_dropped"], m
+    assert m["force_ss_error_n"] < 0.05 * f_d and m["support_removed_drift_mm"] < 5.0, m

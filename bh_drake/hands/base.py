@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
+from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
@@ -103,6 +104,9 @@ class HandLcm(abc.ABC):
     command_type: type
     status_type: type
     channels: tuple = ("", "")      # (command, status): lcm's when it names none
+    # The experiments that run over it, and why the others do not.
+    experiments: tuple = ("joints", "grasp")
+    why_not: str = ""
 
     def command_channel(self, cfg: Config) -> str:
         return cfg.lcm.command_channel or self.channels[0]
@@ -301,6 +305,9 @@ class Hand(abc.ABC):
         return edit_sdf(self.model_text(), mass_scale, friction, resolution_hint,
                         point_stiffness, self.base_link)
 
+    # p_W of the base link's origin (m): where its frame is welded, unrotated.
+    base_position = (0.0, 0.0, 0.0)
+
     def add_to_plant(self, plant, mass_scale: float = 1.0, friction: float | None = None,
                      resolution_hint: float | None = None,
                      point_stiffness: float | None = None):
@@ -309,7 +316,8 @@ class Hand(abc.ABC):
         home posture (home_positions); returns its model instance."""
         (hand,) = Parser(plant).AddModelsFromString(self.sdf_text(
             mass_scale, friction, resolution_hint, point_stiffness), "sdf")
-        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(self.base_link, hand))
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(self.base_link, hand),
+                         RigidTransform(self.base_position))
         for j in map(plant.get_joint, plant.GetJointIndices(hand)):
             if j.num_positions() == 1:
                 j.set_default_positions(np.clip(np.zeros(1), j.position_lower_limits(),

@@ -111,8 +111,12 @@ def lcm_config(args, rate_key: str, experiment: str):
         if getattr(cfg.loop, key) != 0.0:
             raise ConfigError(f"loop.{key}", getattr(cfg.loop, key),
                               "0 with --lcm (the loop over LCM is the real one: lcm.control_rate)")
-    hand_lcm(cfg)
+    wiring = hand_lcm(cfg)
     hand_of(cfg).check_runs(cfg, experiment)
+    if experiment not in wiring.experiments:
+        raise ConfigError("hand.model", cfg.hand.model,
+                          f"a hand whose driver over LCM runs {experiment} (this one's runs "
+                          f"{', '.join(wiring.experiments)}: {wiring.why_not})")
     return cfg
 
 

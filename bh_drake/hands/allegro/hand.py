@@ -2,15 +2,18 @@
 16 joints (four fingers of four, the thumb opposed), one torque-controlled
 motor each (no transmission: B = I), its model models/allegro.sdf. Its tip
 kinematics, joint names, limits and figure panels come from its plant (the
-base's defaults). It runs ``joints`` for now; the grasp chain is still
-three-contact."""
+base's defaults). It runs ``joints`` and ``grasp`` (its four tips on a
+sphere, grasp.plan_sphere; the grip chain's plant-based defaults); the
+object-space laws are three-contact, so not ``manipulate``."""
 from __future__ import annotations
 
 import numpy as np
 
+from ...kinematics import H_BASE
 from ...resources import model_text
 from ..base import Finger, Hand
 from . import geometry
+from .grasp import plan_sphere
 from .lcm_wiring import AllegroLcm
 
 
@@ -18,8 +21,14 @@ class AllegroHand(Hand):
     """The Allegro hand (v4, right), welded at its palm link with the fingers up (+z)."""
 
     name = "allegro"
-    experiments = ("joints",)
+    experiments = ("joints", "grasp")
+    object_space = False              # the object-space laws are three-contact
     base_link = "palm_link"
+    # m: the palm link this high above the world's origin, so that the station's
+    # pedestal (its base at the paper hand's palm top, bh_drake.plant) brings the
+    # object to where the thumb and the fingers meet, in front of the palm at
+    # about the knuckles' height (the thumb's tip never reaches above them).
+    base_position = (0.0, 0.0, 0.1)
 
     def model_text(self) -> str:
         return model_text("allegro.sdf")
@@ -28,6 +37,10 @@ class AllegroHand(Hand):
         """Each fingertip sphere, on its own link welded to the distal one."""
         return tuple(Finger(name, f"link_{chain[-1]}_tip", np.zeros(3), geometry.TIP_RADIUS)
                      for name, chain in geometry.FINGERS.items())
+
+    def plan_grasp(self, cfg, size):
+        """A fingertip grasp of a sphere by the four tips (grasp.plan_sphere)."""
+        return plan_sphere(self, cfg, size, H_BASE)
 
     def lcm(self) -> AllegroLcm:
         return AllegroLcm()
