@@ -3,6 +3,8 @@ push direction, by the hand's own tip kinematics (any hand, no closed form)."""
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from ..tip_ik import tip_ik
+
 # Gauss-Newton steps of the tip IK from the touch pose each evaluation, and the
 # tip residual (m) it stops at.
 IK_STEPS, IK_TOL = 8, 1e-9
@@ -61,15 +63,8 @@ class PlantFingertipReference(LeafSystem):
     def solve(self, x_r) -> np.ndarray:
         """q_d (nq, rad) for X_r (n, m)."""
         x = np.clip(np.asarray(x_r, float), self._lo, self._hi)
-        target = (self._p + x[:, None] * self._n).ravel()
-        q = self._q0.copy()
-        for _ in range(IK_STEPS):
-            r = target - self._tips(q).ravel()
-            if np.max(np.abs(r)) < IK_TOL:
-                break
-            J = self._jac(q).reshape(-1, self._nq)
-            q = np.clip(q + np.linalg.lstsq(J, r, rcond=None)[0], *self._limits.T)
-        return q
+        return tip_ik(self._tips, self._jac, self._q0, self._p + x[:, None] * self._n,
+                      self._limits, steps=IK_STEPS, tol=IK_TOL)[0]
 
     def _calc(self, context, output: BasicVector):
         q = self.solve(self._x.Eval(context))

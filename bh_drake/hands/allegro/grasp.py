@@ -12,6 +12,7 @@ import numpy as np
 
 from ...config import Config, ConfigError
 from ...grasp_planning import GraspPlan, balanced_force_ratio, pressure_depth
+from ...tip_ik import tip_ik
 
 FINGERS = ("index", "middle", "ring", "thumb")      # every tip grasps
 # Seeds of the planner (rad, the grasping fingers' joints in order) and its
@@ -78,20 +79,8 @@ def plan_sphere(hand, cfg: Config, size, palm_top: float) -> tuple[GraspPlan, fl
     if height <= 0:
         raise ConfigError("object.size", list(size), "a sphere held above the pedestal's base")
     pre = touch - g.pregrasp_gap * n_W
-    q_pre = q_touch.copy()
-    q_pre[joints] = _tip_ik(hand, q_touch, pre, rows, joints, limits)
+    q_pre = tip_ik(hand.tip_centers, hand.tip_jacobians, q_touch, pre, limits, rows, joints,
+                   STEPS, TOL)[0]
     ratio, friction = balanced_force_ratio(p_WC, c, n_W)
     return GraspPlan(c, p_WC, n_W, touch, pre, q_pre, q_touch, pressure_depth("sphere", size),
                      "fingertip", ratio, friction), float(height)
-
-
-def _tip_ik(hand, q0, targets, rows, joints, limits) -> np.ndarray:
-    q = q0.copy()
-    for _ in range(STEPS):
-        r = (targets - hand.tip_centers(q)[rows]).ravel()
-        if np.max(np.abs(r)) < TOL:
-            break
-        J = hand.tip_jacobians(q)[rows][:, :, joints].reshape(-1, len(joints))
-        q[joints] = np.clip(q[joints] + np.linalg.lstsq(J, r, rcond=None)[0],
-                            limits[joints, 0], limits[joints, 1])
-    return q[joints]
