@@ -4,9 +4,11 @@ docs/hands.md, measured.
     python benchmarks/allegro_claims.py [OUT_DIR]
 
 Runs the joints experiment (HOSM, SMC, CTC on its 16 joints) and the grasp
-(AFIM, IMC, imc_surface: the four tips on a sphere) on the `allegro` preset,
-HOSM over LCM in lockstep with its driver on the `allegro_lcm` preset, and
-asks the hand for the manipulate experiment, keeping its refusal's line. Writes OUT_DIR/allegro_claims.json
+(AFIM, IMC, imc_surface: the four tips on a sphere) and the manipulate
+experiment (object-space HOSM and CTC lifting and rolling it) on the
+`allegro` preset, HOSM over LCM in lockstep with its driver on the
+`allegro_lcm` preset, and keeps the line a lift beyond its reach is refused
+with (manipulation.lift=LIFT_TOO_FAR). Writes OUT_DIR/allegro_claims.json
 (default docs/hands); `python -m bh_drake.docs render` writes docs/hands.md's
 block from docs/hands/. Every law runs at the shared preset's gains, tuned
 for the Barrett hands, not for the Allegro.
@@ -18,6 +20,8 @@ from pathlib import Path
 
 from bh_drake.config import ConfigError
 from bh_drake.experiments.grasp import simulate_grasp
+from bh_drake.experiments.manipulate import simulate_manipulations
+from bh_drake.grasp_setup import make_grasp_setup
 from bh_drake.experiments.joints import simulate_joint_controller
 from bh_drake.hands import hand_of
 from bh_drake.hardware.control import run_joints_lcm
@@ -26,6 +30,9 @@ from bh_drake.load import load_config
 JOINT_LAWS, GRASP_LAWS = ("hosm", "smc", "ctc"), ("afim", "imc", "imc_surface")
 KEYS = ("final_error_rad", "torque_tv", "saturated_fraction")
 GRASP_KEYS = ("force_ss_error_n", "force_overshoot_n", "support_removed_drift_mm")
+OBJECT_LAWS = ("hosm", "ctc")
+OBJECT_KEYS = ("pos_final_mm", "ori_final_rad", "pos_rms_mm", "ori_rms_rad", "object_dropped")
+LIFT_TOO_FAR = 0.05         # m, beyond the thumb's reach
 
 
 def joints(preset: str) -> dict:
@@ -50,11 +57,19 @@ def over_lcm(preset: str) -> dict:
     return {"final_error_rad": m["final_error_rad"], "control_rate_hz": cfg.lcm.control_rate}
 
 
-def refusal(preset: str, experiment: str) -> str | None:
-    """The one line the experiment is refused with on the hand (None: it runs)."""
+def manipulate(preset: str) -> dict:
     cfg = load_config(preset)
+    runs = simulate_manipulations(cfg, OBJECT_LAWS)
+    m = cfg.manipulation
+    return {"lift_m": m.lift, "roll_rad": m.roll, "roll_axis": list(m.roll_axis),
+            **{law: {k: runs[law].metrics[k] for k in OBJECT_KEYS} for law in OBJECT_LAWS}}
+
+
+def refusal(preset: str, lift: float) -> str | None:
+    """The one line manipulate is refused with at ``lift`` (m; None: it runs)."""
+    cfg = load_config(preset, [f"manipulation.lift={lift}"])
     try:
-        hand_of(cfg).check_runs(cfg, experiment)
+        hand_of(cfg).check_experiment(cfg, "manipulate", make_grasp_setup(cfg))
     except ConfigError as e:
         return str(e)
     return None
@@ -63,7 +78,8 @@ def refusal(preset: str, experiment: str) -> str | None:
 def main(out: Path) -> dict:
     doc = {"preset": "allegro", "joints": joints("allegro"),
            "lcm": {"preset": "allegro_lcm", "hosm": over_lcm("allegro_lcm")},
-           "grasp": grasp("allegro"), "manipulate": refusal("allegro", "manipulate")}
+           "grasp": grasp("allegro"), "manipulate": manipulate("allegro"),
+           "lift_too_far": {"lift_m": LIFT_TOO_FAR, "refusal": refusal("allegro", LIFT_TOO_FAR)}}
     out.mkdir(parents=True, exist_ok=True)
     (out / "allegro_claims.json").write_text(json.dumps(doc, indent=1) + "\n")
     return doc

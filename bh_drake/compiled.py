@@ -17,8 +17,8 @@ from .object_law import integral_step, law_parameters, object_law
 # Every compiled function a simulation calls from Python (the ones they call
 # are compiled with them).
 KERNELS = (kin._tip_kinematics, kin._tip_rates_along, kin._grasp_matrix, kin._hand_ik,
-           kin._finger_ik, kin.tip_targets, kin.joint_reference,
-           ga._contact_jacobian, ga._distal_angular_jacobians, ok._rotation_log,
+           kin._finger_ik, kin.tip_targets, kin.joint_reference, ga._contact_jacobian,
+           ga.paper_object_contacts, ga._distal_angular_jacobians, ok._rotation_log,
            ok._rotation_exp, ok._quaternion_to_rotation, contact_summary, commanded_acceleration,
            integral_update, object_law, integral_step, afim_update)
 
@@ -41,17 +41,22 @@ def _joint_laws():
 
 
 def _object_law(p_tips):
-    x = np.zeros(28)
+    x = np.zeros(20 + kin.NUM_JOINTS)
     x[4:13] = np.eye(3).ravel()
     obj = np.zeros(13)
     obj[0] = 1.0
-    contacts = np.concatenate([p_tips.ravel(), np.eye(3).ravel(), np.zeros(9)])
+    # The sensor's ports as the controller reads them; one finger out of contact.
+    normals = np.eye(3)
+    normals[2] = 0.0
+    p_c, n_c, m_c, J, J_w = ga.paper_object_contacts(
+        np.full(kin.NUM_JOINTS, 0.5), p_tips.ravel(), normals.ravel(), np.zeros(9), np.eye(3))
     for super_twisting in (False, True):
-        params = law_parameters(0.1, 10.0, 20.0, np.ones(6), np.eye(6), np.eye(3),
-                                1e-4 * np.eye(3), super_twisting)
+        params = law_parameters(0.1, 10.0, 20.0, np.ones(6), np.eye(6), 1e-4 * np.eye(3),
+                                super_twisting)
         integral_step(obj, np.zeros(18), x.copy(), 10.0, np.ones(6), np.eye(6), 1e-3)
         # The output and the update (at activation) read the state read-only.
-        object_law(obj, np.zeros(18), read_only(x), np.zeros(16), contacts, np.ones(3), params)
+        object_law(obj, np.zeros(18), read_only(x), np.zeros(kin.NUM_JOINTS), p_c, n_c, m_c,
+                   J, J_w, np.ones(3), params)
 
 
 def warm_up() -> float:

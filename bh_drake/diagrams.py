@@ -283,7 +283,9 @@ def AddGripServo(builder, w: GraspWiring, grip: GripChain):
     cfg, setup, station, supervisor = w.cfg, w.setup, w.station, w.supervisor
     n = station.torque_input().size()
     hand_state = station.port("hand_state")
-    traj = quintic_rise(np.zeros(n), station.model.actuator_positions(setup.plan.q_pregrasp),
+    model = station.model
+    traj = quintic_rise(model.actuator_positions(model.home_positions()),
+                        model.actuator_positions(setup.plan.q_pregrasp),
                         cfg.grasp.approach_time, setup.t_end(w.moving) + 1.0)
     approach, approach_acc = AddJointReference(builder, "approach_reference", traj)
     states, accelerations = [approach, grip.desired_state], \

@@ -603,7 +603,7 @@ def allegro_claims_block(doc: dict) -> str:
         "| AFIM reduces the overshoot (`force_overshoot_n`, N) | "
         + ", ".join(f"{LAW_LABELS.get(k, k)} {v(g['force_overshoot_n'])}"
                     for k, g in _laws(doc["grasp"])) + " |",
-        f"| object-space lift and roll (Figs 6-7) | {_refusal_cell(doc['manipulate'])} |"])
+        *_allegro_manipulate_rows(doc["manipulate"], doc["lift_too_far"])])
 
 
 LAW_LABELS = {"afim": "AFIM", "imc": "IMC", "imc_surface": "IMC at the surface"}
@@ -611,6 +611,19 @@ LAW_LABELS = {"afim": "AFIM", "imc": "IMC", "imc_surface": "IMC at the surface"}
 
 def _laws(g: dict):
     return [(k, x) for k, x in g.items() if isinstance(x, dict)]
+
+
+def _allegro_manipulate_rows(m: dict, too_far: dict) -> list:
+    laws = [(k, x) for k, x in m.items() if isinstance(x, dict)]
+    motion = (f"lift {v(1000 * m['lift_m'])} mm, roll {v(m['roll_rad'])} rad about "
+              f"{m['roll_axis']}")
+    return [f"| object-space HOSM tracks, CTC does not (Figs 6-7; `pos_final_mm`, "
+            f"`ori_final_rad`; {motion}) | "
+            + ", ".join(f"{k.upper()} {v(x['pos_final_mm'])} mm, {v(x['ori_final_rad'])} rad"
+                        + (" (dropped)" if x["object_dropped"] else "") for k, x in laws)
+            + " |",
+            f"| a lift beyond its reach (`manipulation.lift={too_far['lift_m']}`) | "
+            f"{_refusal_cell(too_far['refusal'])} |"]
 
 
 def _allegro_grasp_row(g: dict) -> str:

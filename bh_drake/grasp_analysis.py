@@ -50,6 +50,27 @@ def _contact_jacobian(q, p_WC):
     return J.reshape(9, kin.NUM_JOINTS), J_w
 
 
+@njit(cache=True)
+def paper_object_contacts(q, p_WC, n_W, m_W, n_plan):
+    """The paper's hand's object contacts (Hand.object_contacts), its closed
+    forms: p_WC, n, m (3 x 3 each) from the sensor's (9 each), a finger with no
+    contact this step at its planned push n_plan (3 x 3) on its tip sphere
+    with no moment; then _contact_jacobian of those points: J (9, 8) and the
+    distal links' angular-velocity Jacobians J_w (9, 8)."""
+    p_c, n_c, m_c = p_WC.copy().reshape(3, 3), n_W.copy().reshape(3, 3), \
+        m_W.copy().reshape(3, 3)
+    tips = np.empty((0, 3))
+    for i in range(3):
+        if n_c[i, 0] == 0.0 and n_c[i, 1] == 0.0 and n_c[i, 2] == 0.0:
+            if tips.shape[0] == 0:
+                tips = kin._tip_kinematics(q, kin.L_TIP_CENTER)[0]
+            n_c[i] = n_plan[i]
+            p_c[i] = tips[i] + kin.TIP_RADIUS * n_c[i]
+            m_c[i] = 0.0
+    J, J_w = _contact_jacobian(q, p_c)
+    return p_c, n_c, m_c, J, np.ascontiguousarray(J_w).reshape(9, kin.NUM_JOINTS)
+
+
 def distal_angular_jacobians(q) -> np.ndarray:
     """(3, 3, 8): distal_angular_jacobian of f1, f2, f3 at once."""
     return _distal_angular_jacobians(kin._check_q(q))

@@ -13,18 +13,18 @@ import numpy as np
 from numba import njit
 
 from . import kinematics as kin
-from .grasp_analysis import _contact_jacobian, _internal_forces
+from .grasp_analysis import _internal_forces
 from .object_kinematics import _quaternion_to_rotation, _rotation_exp, _rotation_log
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 
 # Layout of the parameter vector (law_parameters): m_o, lam, k, 1.0 for the
-# super-twisting term (0.0: none), alpha (6), k1 (6), P (6 x 6), the planned
-# push directions (3 x 3), I_O in body axes (3 x 3).
-_SIZE = 4 + 6 + 6 + 36 + 9 + 9
+# super-twisting term (0.0: none), alpha (6), k1 (6), P (6 x 6), I_O in body
+# axes (3 x 3).
+_SIZE = 4 + 6 + 6 + 36 + 9
 
 
-def law_parameters(object_mass, lam, k, alpha, projection, n_plan, inertia_B,
+def law_parameters(object_mass, lam, k, alpha, projection, inertia_B,
                    super_twisting: bool) -> np.ndarray:
     """The constants of ``object_law`` as one vector: masses kg, inertia kg m^2,
     poles lam, k (1/s), alpha (6, m/s^2 and rad/s^2: the robust term's
@@ -32,7 +32,6 @@ def law_parameters(object_mass, lam, k, alpha, projection, n_plan, inertia_B,
     alpha = np.asarray(alpha, float).reshape(6)
     out = np.concatenate([[object_mass, lam, k, 1.0 if super_twisting else 0.0], alpha,
                           1.5 * np.sqrt(alpha), np.asarray(projection, float).ravel(),
-                          np.asarray(n_plan, float).ravel(),
                           np.asarray(inertia_B, float).ravel()])
     assert out.shape == (_SIZE,)
     return out
@@ -65,7 +64,7 @@ def integral_step(obj, des, x, lam, alpha, P, dt):
 @njit(cache=True)
 def _object_wrench(params, R, w, a):
     """F_o = [m_o (a_lin - g); I_W a_ang + w x I_W w] (eq. 9-11)."""
-    I_B = np.ascontiguousarray(params[61:70]).reshape(3, 3)
+    I_B = np.ascontiguousarray(params[52:61]).reshape(3, 3)
     I_W = R @ I_B @ R.T
     Iw = I_W @ w
     F_o = np.empty(6)
@@ -75,53 +74,45 @@ def _object_wrench(params, R, w, a):
 
 
 @njit(cache=True)
-def _contacts(q, contacts, n_plan):
-    """p_WC, n, m_i (3 x 3 each) of the sensor's 27 values; a finger with no
-    contact this step gets its planned normal at its tip and no moment."""
-    p_c = contacts[0:9].copy().reshape(3, 3)
-    n_c = contacts[9:18].copy().reshape(3, 3)
-    m_c = contacts[18:27].copy().reshape(3, 3)
-    tips = np.empty((0, 3))
-    for i in range(3):
-        if n_c[i, 0] == 0.0 and n_c[i, 1] == 0.0 and n_c[i, 2] == 0.0:
-            if tips.shape[0] == 0:
-                tips = kin._tip_kinematics(q, kin.L_TIP_CENTER)[0]
-            n_c[i] = n_plan[i]
-            p_c[i] = tips[i] + kin.TIP_RADIUS * n_c[i]
-            m_c[i] = 0.0
-    return p_c, n_c, m_c
-
-
-@njit(cache=True)
-def object_law(obj, des, x, hand, contacts, internal_force, params):
-    """(q_r'' (8, rad/s^2), tau_c (8, N m)): the joint accelerations whose
+def object_law(obj, des, x, v, p_c, n_c, m_c, J, J_w, internal_force, params):
+    """(q_r'' (nq, rad/s^2), tau_c (nq, N m)): the joint accelerations whose
     inverse dynamics the controller adds, and J_h^T F_c + sum_i J_wi^T m_i.
-    ``contacts``: the sensor's p_WC, n, m (27); ``internal_force``: the grip's
-    normal-force magnitudes (3, N); ``params``: law_parameters."""
+    ``v``: the hand's joint rates (nq, rad/s); ``p_c``, ``n_c``, ``m_c`` (n x 3):
+    each contact's point (m), push direction and moment (N m), W frame;
+    ``J``, ``J_w`` (3n x nq): the points' Jacobian, each fixed on its tip
+    body, and those bodies' angular-velocity Jacobians (the hand's
+    object_contacts); ``internal_force``: the grip's normal-force magnitudes
+    (n, N); ``params``: law_parameters."""
     lam, k = params[1], params[2]
     P = np.ascontiguousarray(params[16:52]).reshape(6, 6)
     R, _e, de, s = object_errors(obj, des, x, lam)
-    w, q = obj[7:10].copy(), hand[:8].copy()
+    w = obj[7:10].copy()
     feedback = -lam * de - k * s
     if params[3] != 0.0:
         s_m = P @ s
         feedback = feedback - params[10:16] * np.sqrt(np.abs(s_m)) * np.sign(s_m) + x[13:19]
     a = des[12:18] + P @ feedback
     F_o = _object_wrench(params, R, w, a)
-    p_c, n_c, m_c = _contacts(q, contacts, np.ascontiguousarray(params[52:61]).reshape(3, 3))
     G = kin._grasp_matrix(p_c, obj[4:7].copy())
     # The measured wrench the commanded forces do not produce: the contacts'
     # moments about their points; minimum-norm G^+ = G^T (G G^T)^-1.
-    F_o[3:] -= m_c[0] + m_c[1] + m_c[2]
+    moment = m_c[0].copy()
+    for i in range(1, m_c.shape[0]):
+        moment += m_c[i]
+    F_o[3:] -= moment
     F_c = G.T @ np.linalg.solve(G @ G.T, F_o) + _internal_forces(G, n_c, internal_force)
-    J, J_w = _contact_jacobian(q, p_c)
     # J_h^+ G^T of the commanded acceleration and of the measured twist (the
     # joint rates that roll with the object); sliding away from them is
-    # damped at rate k.
+    # damped at rate k. J_h^+: least squares with no more joints than contact
+    # rows (the paper's 9 x 8), else the minimum-norm joint motion (the
+    # Allegro's 12 x 16), whose null-space rates the same term damps to rest.
     twists = np.empty((6, 2))
     twists[:, 0] = a
     twists[:3, 1], twists[3:, 1] = obj[10:13], w
-    both = np.linalg.solve(J.T @ J, J.T @ (G.T @ twists))
-    qdd = both[:, 0] - k * (hand[8:] - both[:, 1])
-    tau_c = J.T @ F_c + np.ascontiguousarray(J_w).reshape(9, 8).T @ m_c.ravel()
+    if J.shape[0] >= J.shape[1]:
+        both = np.linalg.solve(J.T @ J, J.T @ (G.T @ twists))
+    else:
+        both = J.T @ np.linalg.solve(J @ J.T, G.T @ twists)
+    qdd = both[:, 0] - k * (v - both[:, 1])
+    tau_c = J.T @ F_c + J_w.T @ m_c.ravel()
     return qdd, tau_c

@@ -147,7 +147,8 @@ def _object_law(law: str | None):
         inertia = object_inertia(cfg.object, setup.object_size).CalcRotationalInertia()
         model = (scale * cfg.object.mass, scale * inertia.CopyToFullMatrix3())
         return ObjectSlidingModeController(controller_plant, model, cfg.manipulation, law,
-                                           cfg.plant.time_step, setup)
+                                           cfg.plant.time_step, setup,
+                                           hand_of(cfg).object_contacts)
     return factory
 
 

@@ -79,7 +79,8 @@ class GripperHand(Hand):
 
     name = "gripper"
     experiments = ("joints", "grasp")
-    object_space = False              # the object laws are three-contact
+    # Four joints move its two contacts' six rows: no 6-D object motion to control.
+    object_space = False
     base_link = "palm"
 
     def model_text(self) -> str:

@@ -82,12 +82,37 @@ def test_the_allegro_runs_joints_with_hosm_on_its_16_joints(tmp_path):
     assert log["hosm_q"].shape[1] == 16
 
 
-def test_manipulating_is_refused_in_one_line_before_anything_runs(tmp_path):
+def test_a_lift_beyond_the_thumbs_reach_is_refused_in_one_line_naming_the_lift(tmp_path):
     p = subprocess.run([sys.executable, "-m", "bh_drake", "manipulate", "--config", "allegro",
-                        "--out", str(tmp_path)], cwd=ROOT, capture_output=True, text=True,
-                       timeout=300)
-    assert p.returncode == 2 and "hand.model" in p.stderr
-    assert len(p.stderr.strip().splitlines()) == 1 and not tmp_path.joinpath("x").exists()
+                        "--set", "manipulation.lift=0.05", "--out", str(tmp_path)], cwd=ROOT,
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 2, p.stderr[-2000:]
+    line = p.stderr.strip()
+    assert len(line.splitlines()) == 1 and "manipulation.lift=0.05" in line
+    assert "at most about" in line and not (tmp_path / "metrics.json").exists()
+
+
+def test_object_space_hosm_lifts_and_rolls_the_sphere_in_its_four_tips(tmp_path):
+    """To the end on the preset: the sphere tracked within the manipulation
+    study's bounds, and really lifted and rolled (its pose at the motion's end
+    against its pose when the motion began)."""
+    from bh_drake.object_kinematics import quaternion_to_rotation, rotation_log
+    p = subprocess.run([sys.executable, "-m", "bh_drake", "manipulate", "--config", "allegro",
+                        "--set", "manipulation.controllers=[hosm]", "--out", str(tmp_path),
+                        "--quiet"], cwd=ROOT, capture_output=True, text=True, timeout=1800)
+    assert p.returncode == 0, p.stderr[-2000:]
+    doc = json.loads((tmp_path / "metrics.json").read_text())
+    m, c = doc["controllers"]["hosm"], doc["config"]["manipulation"]
+    assert doc["status"]["hosm"] == "ok" and not m["object_dropped"], m
+    assert m["pos_final_mm"] < 1.0 and m["ori_final_rad"] < 0.01, m
+    log = np.load(tmp_path / "log.npz")
+    t, x = log["hosm_t"], log["hosm_object_state"]
+    start = np.searchsorted(t, doc["t_manipulate_s"])
+    lift = x[-1, 6] - x[start, 6]
+    roll = rotation_log(quaternion_to_rotation(x[-1, :4])
+                        @ quaternion_to_rotation(x[start, :4]).T)
+    assert abs(lift - c["lift"]) < 1e-3, lift
+    np.testing.assert_allclose(roll, c["roll"] * np.array(c["roll_axis"]), atol=0.01)
 
 
 def test_the_allegros_table_in_hands_md_is_what_the_code_measures_today():
@@ -107,7 +132,6 @@ def test_the_allegros_table_in_hands_md_is_what_the_code_measures_today():
             [x for law in fresh[part].values() if isinstance(law, dict) for x in law.values()],
             [x for law in stored[part].values() if isinstance(law, dict) for x in law.values()],
             rtol=1e-9)
-    assert stored["manipulate"] == claims.refusal("allegro", "manipulate")
 
 
 def test_its_grasp_plan_puts_four_balanced_tips_on_the_sphere():

@@ -99,6 +99,7 @@ def test_the_bumpless_transfer_decays_with_time_alone():
 
     from bh_drake.config import ManipulationConfig
     from bh_drake.grasp_setup import make_grasp_setup
+    from bh_drake.hands import hand_of
     from bh_drake.plant import make_controller_plant
     from bh_drake.systems.object_sliding_mode_controller import ObjectSlidingModeController
     cfg = load_config()
@@ -106,7 +107,8 @@ def test_the_bumpless_transfer_decays_with_time_alone():
     gains = ManipulationConfig(lam=10.0, k=10.0, alpha=1.0, alpha_rotation=1.0)
     ctrl = ObjectSlidingModeController(
         make_controller_plant(cfg), (cfg.object.mass, 1e-4 * np.eye(3)), gains, None,
-        cfg.plant.time_step, dataclasses.replace(s, manipulable=np.eye(6)), blend_time=0.1)
+        cfg.plant.time_step, dataclasses.replace(s, manipulable=np.eye(6)),
+        hand_of(cfg).object_contacts, blend_time=0.1)
     ctx = ctrl.CreateDefaultContext()
     inputs = {"hand_state": np.concatenate([s.plan.q_touch, np.zeros(8)]),
               "object_state": np.concatenate([[1, 0, 0, 0], s.plan.p_WO, np.zeros(6)]),

@@ -15,11 +15,13 @@ from .manipulate import ManipulationRun, simulate_manipulation
 def pipeline_metrics(run: ManipulationRun, cfg: Config) -> dict:
     """Per phase: the approach's joint tracking (to the pre-grasp pose) and its
     torques, the grasp phase's force metrics, the manipulate phase's tracking metrics."""
-    g = run.grasp
+    g, hand = run.grasp, hand_of(cfg)
     approach = g.t < g.setup.t_grasp
-    q = g.hand_state[approach, :8]
+    q = g.hand_state[approach, :hand.num_joints()]
     plan = g.setup.plan
-    traj = quintic_rise(np.zeros(8), plan.q_pregrasp, cfg.grasp.approach_time, g.setup.t_grasp)
+    # From the hand's home posture, where the approach starts (the plant's default).
+    traj = quintic_rise(hand.home_positions(), plan.q_pregrasp, cfg.grasp.approach_time,
+                        g.setup.t_grasp)
     q_des = np.array([traj.value(ti).ravel() for ti in g.t[approach]])
     metrics = joint_metrics(g.t[approach], q, plan.q_pregrasp, q_des, g.torque[approach])
     metrics.update(torque_metrics(g.torque[approach], g.effort_limits))

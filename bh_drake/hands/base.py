@@ -43,6 +43,7 @@ from .. import kinematics as kin
 from ..config import Config, ConfigError
 from ..grasp_analysis import coupled_manipulable_subspace, internal_forces
 from ..grasp_planning import GraspPlan
+from ..grip import describe_twists, motion_outside, reach_error
 from ..systems.plant_fingertip_reference import PlantFingertipReference
 
 SDF_NS = "{http://drake.mit.edu}"
@@ -467,6 +468,26 @@ class Hand(abc.ABC):
         """Their Jacobians (n_fingers x 3 x nq, m/rad) in q."""
         return self._model.tip_jacobians(q)
 
+    def object_contacts(self, q, p_WC, n_W, m_W, n_plan):
+        """The object law's contacts (eq. 12, 17-20) at joint angles q: p_WC,
+        n, m (n_fingers x 3: m, unit, N m, W) from the contact sensor's
+        (3 n_fingers each), a finger touching nothing this step at its planned
+        push n_plan (n_fingers x 3) on its tip sphere, with no moment; then J
+        (3 n_fingers x nq), each point's Jacobian taken fixed on its tip body,
+        and J_w (3 n_fingers x nq), those bodies' angular-velocity Jacobians.
+        By default from the hand's plant."""
+        n = self.num_fingers()
+        p_c, n_c = np.array(p_WC, float).reshape(n, 3), np.array(n_W, float).reshape(n, 3)
+        m_c = np.array(m_W, float).reshape(n, 3)
+        idle = ~n_c.any(axis=1)
+        if idle.any():
+            radii = np.array([f.tip_radius for f in self.fingers()])
+            n_c[idle] = np.asarray(n_plan, float)[idle]
+            p_c[idle] = self.tip_centers(q)[idle] + radii[idle, None] * n_c[idle]
+            m_c[idle] = 0.0
+        J, J_w = self._model.contact_jacobians(q, p_c)
+        return p_c, n_c, m_c, J, J_w
+
     def check_span(self, shape: str, size) -> None:
         """ConfigError at once if the object cannot be grasped for its size
         (none here: the planner refuses what it cannot plan)."""
@@ -518,11 +539,27 @@ class Hand(abc.ABC):
         does not list, or an object-space hold on a hand without object-space
         control."""
         self.check_runs(cfg, experiment)
+        if experiment == "manipulate":
+            self.check_motion(cfg, setup)
         if experiment == "grasp" and not self.object_space and \
                 cfg.grasp.hold_controller != "none":
             raise ConfigError("grasp.hold_controller", cfg.grasp.hold_controller,
                               f"none on hand.model={cfg.hand.model}: it has no "
                               "object-space controller")
+
+    def check_motion(self, cfg: Config, setup) -> None:
+        """ConfigError naming manipulation.lift or .roll if the manipulate
+        motion leaves the grasp's manipulable twists, or carries its tips out of
+        the hand's joints (grip.reach_error: the largest part it reaches)."""
+        missing = motion_outside(cfg, setup.manipulable)
+        if missing:
+            key, value, name = missing[0]
+            raise ConfigError(key, value, f"0 for this {setup.plan.geometry} grasp: its "
+                              f"manipulable twists {describe_twists(setup.manipulable)} "
+                              f"(m/s, rad/s at the object's centre) leave out the {name}")
+        error = reach_error(self, cfg, setup.plan)
+        if error is not None:
+            raise error
 
     def check_runs(self, cfg: Config, experiment: str) -> None:
         """ConfigError naming hand.model if ``experiment`` is not one it lists
@@ -617,6 +654,23 @@ class PlantKinematics:
         world = self._plant.world_frame()
         return np.array([self._plant.CalcPointsPositions(self._ctx, f, p, world)[:, 0]
                          for f, p in zip(self._frames, self._p)])
+
+    def contact_jacobians(self, q, p_WC):
+        """(J, J_w), each (3n x nq): the points p_WC (n x 3, m, W), each taken
+        fixed on its finger's tip body, and those bodies' angular velocities."""
+        nq = len(q)
+        if not self._set(q):
+            return np.full((3 * len(self._frames), nq), np.nan), \
+                np.full((3 * len(self._frames), nq), np.nan)
+        plant, world, ctx = self._plant, self._plant.world_frame(), self._ctx
+        J, J_w = [], []
+        for f, p in zip(self._frames, np.asarray(p_WC, float)):
+            p_B = f.CalcPoseInWorld(ctx).inverse().multiply(p)
+            J.append(plant.CalcJacobianTranslationalVelocity(
+                ctx, JacobianWrtVariable.kV, f, p_B, world, world))
+            J_w.append(plant.CalcJacobianAngularVelocity(
+                ctx, JacobianWrtVariable.kV, f, world, world))
+        return np.vstack(J), np.vstack(J_w)
 
     def tip_jacobians(self, q) -> np.ndarray:
         if not self._set(q):

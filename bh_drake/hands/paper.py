@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import kinematics as kin
 from ..config import Config, ConfigError
-from ..grasp_analysis import analyze_grasp, internal_forces
+from ..grasp_analysis import analyze_grasp, internal_forces, paper_object_contacts
 from ..grasp_planning import GEOMETRIES, PEDESTAL_HEIGHTS, GraspPlan, MotionOutOfReach, \
     penetration_at, plan_grasp, pressure_depth
 from ..grip import MIN_FRICTION_MARGIN, friction_margin, max_desired_force, object_motion, \
@@ -37,6 +37,13 @@ class PaperHand(BarrettFamilyHand):
 
     def tip_jacobians(self, q) -> np.ndarray:
         return np.asarray(kin.tip_kinematics(q, offset=kin.L_TIP_CENTER)[1])
+
+    def check_motion(self, cfg: Config, setup) -> None:
+        """Nothing more: its planner keeps only grasps that reach the moved
+        object (grasp_planning; plan_grasp names manipulation.lift or .roll)."""
+
+    def object_contacts(self, q, p_WC, n_W, m_W, n_plan):
+        return paper_object_contacts(q, p_WC, n_W, m_W, n_plan)
 
     def plan_grasp(self, cfg: Config, size) -> tuple[GraspPlan, float]:
         """With ``grasp.geometry`` auto, the shape's geometry with the largest

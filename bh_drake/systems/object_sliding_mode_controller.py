@@ -14,21 +14,22 @@ class ObjectSlidingModeController(LeafSystem):
     @system
     name: ObjectSlidingModeController
     input_ports:
-    - hand_state            [q; v] (rad, rad/s), 16
+    - hand_state            [q; v] (rad, rad/s), 2 nq
     - object_state          the object's free-body state [q_wxyz, p_WO, w_WO, v_WO], 13
     - desired_motion        [dp, dr, v_d, w_d, a_d, alpha_d], 18: the desired object
                             motion relative to its pose when it took over (dp m,
                             dr rotation vector rad, W frame) and its rates
-    - contact_points        p_WC (m), 9, from the ContactForceSensor
-    - contact_normals       push directions, 9
-    - contact_moments       m_i (N m), 9: each finger's contact moment about its
+    - contact_points        p_WC (m), 3n (n contacts, one a finger), from the
+                            ContactForceSensor
+    - contact_normals       push directions, 3n
+    - contact_moments       m_i (N m), 3n: each finger's contact moment about its
                             p_WC_i (W frame), from the ContactForceSensor
-    - internal_force        normal-force magnitudes for F_I (N), 3 (AFIM's grip)
-    - previous_torque       the torque the hand receives until this law takes over (N m), 8
+    - internal_force        normal-force magnitudes for F_I (N), n (AFIM's grip)
+    - previous_torque       the torque the hand receives until this law takes over (N m), nq
     - phase                 the PhaseSupervisor's phase: this law drives from phase
                             ``active_phase`` on
     output_ports:
-    - generalized_force     tau (N m), 8
+    - generalized_force     tau (N m), nq
     @endsystem
 
     Errors (W frame; orientation on SO(3), see below): e = [p - p_d;
@@ -70,7 +71,7 @@ class ObjectSlidingModeController(LeafSystem):
     ``internal_force`` input, so AFIM keeps the grip at F_d while the object
     moves. m_o, I_O are the controller's estimates; M_f, C_f, N_f come from the
     controller's hand plant (mass_scale). The pseudo-inverses are least
-    squares: J_h is 9 x 8 (eq. 12 has no inverse) and X_do must lie in the
+    squares: J_h is 3n x nq (9 x 8 on the paper's hand: eq. 12 has no inverse) and X_do must lie in the
     manipulable subspace (grasp_analysis). Orientation is tracked on SO(3)
     rather than with Z-Y-Z angles because the object's upright rest
     orientation is the Z-Y-Z singularity (theta = 0, det Pi = 0).
@@ -85,12 +86,13 @@ class ObjectSlidingModeController(LeafSystem):
     """
 
     def __init__(self, hand_plant, object_model, gains, law, time_step, grasp,
-                 blend_time: float = 0.1, active_phase: int = 2):
+                 object_contacts, blend_time: float = 0.1, active_phase: int = 2):
         """``object_model``: (m_o kg, I_O 3 x 3 kg m^2 about its COM, body
         axes), the controller's estimates; ``gains``: a
         bh_drake.config.ManipulationConfig (lam, k, alpha, alpha_rotation);
         ``grasp``: the grasp setup (its plan's push directions ``plan.n_W`` and
-        the ``manipulable`` twists, bh_drake.grasp_setup)."""
+        the ``manipulable`` twists, bh_drake.grasp_setup); ``object_contacts``:
+        the hand's (Hand.object_contacts: the contacts and their Jacobians)."""
         super().__init__()
         object_mass, object_inertia_B = object_model
         lam, k, alpha, alpha_rotation = gains.lam, gains.k, gains.alpha, gains.alpha_rotation
@@ -99,35 +101,38 @@ class ObjectSlidingModeController(LeafSystem):
         # wind the robust term up against the grip's friction.
         B = np.asarray(grasp.manipulable, float)
         self._P = B @ B.T
-        self._n_plan = np.asarray(grasp.plan.n_W, float).reshape(3, 3)
+        self._n_plan = np.array(grasp.plan.n_W, float).reshape(-1, 3)
         if law not in (None, "super_twisting"):
             raise ValueError(f"law={law!r}: allowed None (CTC) or 'super_twisting'")
-        self._plant = hand_plant
+        self._plant, self._contacts = hand_plant, object_contacts
         self._ctx = hand_plant.CreateDefaultContext()
         self._forces = MultibodyForces(hand_plant)
         self._lam = float(lam)
         self._alpha = np.array([alpha] * 3 + [alpha_rotation] * 3, float)
         self._law = law
         self._params = law_parameters(float(object_mass), self._lam, float(k), self._alpha,
-                                      self._P, self._n_plan, object_inertia_B,
-                                      law == "super_twisting")
+                                      self._P, object_inertia_B, law == "super_twisting")
         self._dt, self._active = float(time_step), float(active_phase)
-        self._hand = self.DeclareVectorInputPort("hand_state", 16)
+        nq, n = hand_plant.num_positions(), len(self._n_plan)
+        self._nq = nq
+        self._hand = self.DeclareVectorInputPort("hand_state", 2 * nq)
         self._obj = self.DeclareVectorInputPort("object_state", 13)
         self._des = self.DeclareVectorInputPort("desired_motion", 18)
-        self._pc = self.DeclareVectorInputPort("contact_points", 9)
-        self._nc = self.DeclareVectorInputPort("contact_normals", 9)
-        self._mc = self.DeclareVectorInputPort("contact_moments", 9)
-        self._fi = self.DeclareVectorInputPort("internal_force", 3)
-        self._prev = self.DeclareVectorInputPort("previous_torque", 8)
+        self._pc = self.DeclareVectorInputPort("contact_points", 3 * n)
+        self._nc = self.DeclareVectorInputPort("contact_normals", 3 * n)
+        self._mc = self.DeclareVectorInputPort("contact_moments", 3 * n)
+        self._fi = self.DeclareVectorInputPort("internal_force", n)
+        self._prev = self.DeclareVectorInputPort("previous_torque", nq)
         self._phase = self.DeclareVectorInputPort("phase", 1)
         self._blend = float(blend_time)
-        # State: [latched (1), p0 (3), R0 (9), z (6), torque jump at the switch (8),
+        # State: [latched (1), p0 (3), R0 (9), z (6), torque jump at the switch (nq),
         # the latch time (1, s)]
-        self.DeclareDiscreteState(np.zeros(28))
+        self._jump = slice(19, 19 + nq)
+        self._t_latch = 19 + nq
+        self.DeclareDiscreteState(np.zeros(20 + nq))
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
         # Time too: the bumpless transfer's decay reads it.
-        self.DeclareVectorOutputPort("generalized_force", 8, self._calc,
+        self.DeclareVectorOutputPort("generalized_force", nq, self._calc,
                                      prerequisites_of_calc={self.all_input_ports_ticket(),
                                                             self.xd_ticket(),
                                                             self.time_ticket()})
@@ -142,11 +147,11 @@ class ObjectSlidingModeController(LeafSystem):
         x = x.copy()
         if x[0] == 0.0:
             obj = self._obj.Eval(context)
-            x[0], x[1:4], x[27] = 1.0, obj[4:7], context.get_time()
+            x[0], x[1:4], x[self._t_latch] = 1.0, obj[4:7], context.get_time()
             x[4:13] = quaternion_to_rotation(obj[:4]).ravel()
             # The law read-only, as the output reads the state: numba compiles a
             # kernel apart for each array type (bh_drake.compiled).
-            x[19:27] = self._prev.Eval(context) - self._law_torque(context, read_only(x))
+            x[self._jump] = self._prev.Eval(context) - self._law_torque(context, read_only(x))
         elif self._law == "super_twisting":
             x[13:19] = integral_step(self._obj.Eval(context), self._des.Eval(context), x,
                                      self._lam, self._alpha, self._P, self._dt)
@@ -159,15 +164,16 @@ class ObjectSlidingModeController(LeafSystem):
         if x[0] == 0.0:
             output.SetFromVector(self._prev.Eval(context))
             return
-        decay = np.exp(-max(context.get_time() - x[27], 0.0) / self._blend)
-        output.SetFromVector(self._law_torque(context, x) + decay * x[19:27])
+        decay = np.exp(-max(context.get_time() - x[self._t_latch], 0.0) / self._blend)
+        output.SetFromVector(self._law_torque(context, x) + decay * x[self._jump])
 
     def _law_torque(self, context, x):
         hand = self._hand.Eval(context)
-        contacts = np.concatenate([self._pc.Eval(context), self._nc.Eval(context),
-                                   self._mc.Eval(context)])
-        qdd, tau_c = object_law(self._obj.Eval(context), self._des.Eval(context), x, hand,
-                                contacts, self._fi.Eval(context), self._params)
+        q, v = hand[:self._nq], hand[self._nq:]
+        p_c, n_c, m_c, J, J_w = self._contacts(q, self._pc.Eval(context), self._nc.Eval(context),
+                                               self._mc.Eval(context), self._n_plan)
+        qdd, tau_c = object_law(self._obj.Eval(context), self._des.Eval(context), x, v,
+                                p_c, n_c, m_c, J, J_w, self._fi.Eval(context), self._params)
         self._plant.SetPositionsAndVelocities(self._ctx, hand)
         self._plant.CalcForceElementsContribution(self._ctx, self._forces)
         return self._plant.CalcInverseDynamics(self._ctx, qdd, self._forces) + tau_c

@@ -1,10 +1,11 @@
 """The Wonik Allegro hand as a ``Hand``, written from the interface alone:
 16 joints (four fingers of four, the thumb opposed), one torque-controlled
 motor each (no transmission: B = I), its model models/allegro.sdf. Its tip
-kinematics, joint names, limits and figure panels come from its plant (the
-base's defaults). It runs ``joints`` and ``grasp`` (its four tips on a
-sphere, grasp.plan_sphere; the grip chain's plant-based defaults); the
-object-space laws are three-contact, so not ``manipulate``."""
+kinematics, contact Jacobians, joint names, limits and figure panels come
+from its plant (the base's defaults). It runs ``joints``, ``grasp`` (its four
+tips on a sphere, grasp.plan_sphere; the grip chain's plant-based defaults)
+and ``manipulate`` (the object-space laws on its plant's contact Jacobians,
+the motion checked against its joints' reach by the base's check_motion)."""
 from __future__ import annotations
 
 import numpy as np
@@ -21,8 +22,7 @@ class AllegroHand(Hand):
     """The Allegro hand (v4, right), welded at its palm link with the fingers up (+z)."""
 
     name = "allegro"
-    experiments = ("joints", "grasp")
-    object_space = False              # the object-space laws are three-contact
+    experiments = ("joints", "grasp", "manipulate")
     base_link = "palm_link"
     # m: the palm link this high above the world's origin, so that the station's
     # pedestal (its base at the paper hand's palm top, bh_drake.plant) brings the

@@ -23,7 +23,7 @@ from ...config import Config, ConfigError
 from ...grasp_analysis import coupled_manipulable_subspace, internal_forces
 from ...grasp_planning import GraspPlan, balanced_force_ratio, object_half_height, \
     pressure_depth
-from ...grip import object_motion
+from ...grip import describe_twists, motion_outside
 from ..base import EFFORT_SHARE
 from . import transmission as bh8
 
@@ -177,7 +177,6 @@ def check_effort(hand, cfg: Config, plan: GraspPlan, forces) -> None:
 # rest is the controllers' while the force rises. Measured: at 0.8 of the limit the
 # sphere's F3 clutch broke away in the rise; at 0.6 no clutch did (box, sphere).
 CLUTCH_SHARE = 0.6
-TWIST_NAMES = ("vx", "vy", "vz", "wx", "wy", "wz")
 
 
 def clutch_force_limit(hand, cfg: Config, plan: GraspPlan) -> float:
@@ -215,17 +214,6 @@ def check_clutch(hand, cfg: Config, plan: GraspPlan) -> None:
             "fingers' clutches break away")
 
 
-def describe_twists(basis) -> str:
-    """'[wx -1, vy -0.029]; ...': each basis twist's components above 0.01."""
-    out = []
-    for b in np.asarray(basis).T:
-        b = b * np.sign(b[np.argmax(np.abs(b))])
-        terms = [f"{TWIST_NAMES[i]} {b[i]:.3g}" for i in np.argsort(-np.abs(b))
-                 if abs(b[i]) > 0.01]
-        out.append("[" + ", ".join(terms) + "]")
-    return "; ".join(out) or "none"
-
-
 def check_motion(cfg: Config, setup) -> None:
     """The manipulate experiment on the BH8-280: ConfigError naming the desired
     motion's parts (manipulation.lift, .roll) outside the manipulable subspace of
@@ -235,15 +223,7 @@ def check_motion(cfg: Config, setup) -> None:
     where = (f"its 4 motors leave this {setup.plan.geometry} grasp a "
              f"{basis.shape[1]}-D manipulable subspace {describe_twists(basis)} "
              "(m/s, rad/s at the object's centre)")
-    dp, dr = object_motion(cfg)
-    missing = []
-    for key, value, twist, name in (
-            ("manipulation.lift", cfg.manipulation.lift, np.r_[dp, 0, 0, 0], "lift along z"),
-            ("manipulation.roll", cfg.manipulation.roll, np.r_[0, 0, 0, dr],
-             f"roll about {list(cfg.manipulation.roll_axis)}")):
-        v = twist / max(np.linalg.norm(twist), 1e-15)
-        if np.linalg.norm(v - basis @ (basis.T @ v)) > 1e-6:
-            missing.append((key, value, name))
+    missing = motion_outside(cfg, basis)
     if missing:
         key, value, _ = missing[0]
         names = " and ".join(m[2] for m in missing)
