@@ -9,7 +9,6 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import report
 from .bench import run_bench
 from .checks import check_out
 from .config import ConfigError
@@ -18,7 +17,7 @@ from .experiments.joint_studies import run_with_studies
 from .experiments.run_all import run_all
 from .experiments.table import EXPERIMENTS
 from .grasp_setup import make_grasp_setup
-from .hands import hand_names, hand_of
+from .hands import hand_names, hand_of, own_experiments
 from .hardware.cli import HELP as HARDWARE_HELP
 from .hardware.cli import LCM_EXPERIMENTS, add_hardware_commands, add_lcm_flags, run_over_lcm
 from .load import load_config
@@ -29,15 +28,17 @@ from .tune.cli import HELP as TUNE_HELP
 from .tune.cli import add_tune_commands
 from .visualization import start_meshcat
 
+# The experiments only some hands run (Hand.own_experiments), by name: each its
+# first hand in the table's order, and its HandExperiment.
+HAND_EXPERIMENTS = own_experiments()
 HELP = {"joints": "free-space joint tracking, HOSM vs SMC vs CTC (Figs 3-5)",
         "grasp": "grasp force control, AFIM vs IMC (Fig 8)",
         "manipulate": "object manipulation, object-space HOSM vs CTC (Figs 6-7)",
         "run": "all experiments and the approach-grasp-manipulate pipeline",
         "bench": "real-time factors of the experiments (JSON)",
-        "breakaway": "the real hand closing on a cylinder: breakaway clutches and their reset"}
+        **{name: exp.help for name, (_, exp) in HAND_EXPERIMENTS.items()}}
 SUBCOMMANDS = tuple(HELP)
 NEEDS_GRASP = ("grasp", "manipulate", "run")
-HAND_EXPERIMENTS = ("breakaway",)     # experiments of a hand of its own (bh_drake.hands)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -79,16 +80,16 @@ def _parser() -> argparse.ArgumentParser:
 def _load(args):
     """The checked config (and, for the grasp experiments, a grasp plan); for
     ``run`` also the paper preset with the same overrides (None if it is the config)."""
-    # An experiment only some hands run (breakaway) selects the first of them
-    # first, so a user's --set can only change it to another that runs it.
-    needs = hand_names(lambda h: args.command in h.experiments) \
+    # An experiment only some hands run selects the first of them first, so a
+    # user's --set can only change it to another that runs it.
+    needs = hand_names(lambda h: args.command in h.own_experiments()) \
         if args.command in HAND_EXPERIMENTS else []
     overrides = ([f"hand.model={needs[0]}"] if needs else []) + args.overrides
     cfg = load_config(args.config, overrides)
     hand = hand_of(cfg)
-    if needs and args.command not in hand.experiments:
+    if needs and args.command not in hand.own_experiments():
         raise ConfigError("hand.model", cfg.hand.model,
-                          f"one of {', '.join(needs)} ({args.command} needs its clutches)")
+                          f"one of {', '.join(needs)} (the hands that run {args.command})")
     if args.command == "bench" and hand.actuator_map() is not None:
         direct = hand_names(lambda h: h.actuator_map() is None)
         raise ConfigError("hand.model", cfg.hand.model,
@@ -118,8 +119,8 @@ def _run(command: str, cfg, out: Path, meshcat, paper=None) -> None:
     elif command == "bench":
         run_bench(cfg, out)
     elif command in HAND_EXPERIMENTS:
-        run = hand_of(cfg).own_experiments()[command]
-        report.print_breakaway_table(run(cfg, out, meshcat).metrics)
+        exp = hand_of(cfg).own_experiments()[command]
+        exp.report(exp.run(cfg, out, meshcat).metrics)
 
 
 def main(argv=None) -> int:

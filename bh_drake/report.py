@@ -123,19 +123,3 @@ def print_side_by_side(experiment: str, tuned: dict, paper: dict | None,
     if paper:
         columns.update({f"{PRESET_PREFIX}{k}": v for k, v in paper.items()})
     print_table(experiment, columns, effort_limit)
-
-
-BREAKAWAY_CLAIMS = {
-    "breakaway_time_s": "(the proximal is stopped by the cylinder: the clutch breaks)",
-    "breakaway_proximal_rad": "(where the proximal stopped)",
-    "proximal_motion_broken_rad": "(0: the worm holds the proximal while broken)",
-    "distal_closing_broken_rad": "(> 0: the distal keeps closing, wrapping the cylinder)",
-    "coupling_error": "(distal / proximal vs 1/3 while engaged, relative)",
-    "engaged_at_end": "(reopening past the breakaway resets the clutch)",
-}
-
-
-def print_breakaway_table(metrics: dict) -> None:
-    """The breakaway demonstration: a column per finger. The paper has no
-    breakaway: the last column is what the clutch design should show."""
-    print(format_table(metrics, BREAKAWAY_CLAIMS, "expected of the clutches"))

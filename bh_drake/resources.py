@@ -14,7 +14,7 @@ CONFIGS = "bh_drake.configs"
 SWEEP_SPECS = "bh_drake.sweeps"
 
 
-def model_text(name: str = "barrett.sdf") -> str:
+def model_text(name: str) -> str:
     """The text of a model file of ``bh_drake.models``."""
     return files(MODELS).joinpath(name).read_text()
 

@@ -94,11 +94,6 @@ def _check_hand(cfg: Config) -> None:
     hand = hand_of(cfg)           # ConfigError naming hand.model if there is none
     positive("hand.finger_resolution_hint", h.finger_resolution_hint)
     hand.check_config(cfg)
-    b = cfg.breakaway
-    for name in ("radius", "length", "target", "close_time", "max_torque", "kp", "time_step"):
-        positive(f"breakaway.{name}", getattr(b, name))
-    for name in ("gap", "spread", "kd"):
-        positive(f"breakaway.{name}", getattr(b, name), True)
 
 
 def _check_object(cfg: Config) -> None:

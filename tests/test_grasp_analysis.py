@@ -24,7 +24,7 @@ from bh_drake.resources import model_text
 @pytest.fixture(scope="module")
 def plant():
     p = MultibodyPlant(0.0)
-    Parser(p).AddModelsFromString(model_text(), "sdf")
+    Parser(p).AddModelsFromString(model_text("barrett.sdf"), "sdf")
     p.WeldFrames(p.world_frame(), p.GetFrameByName("palm"))
     p.Finalize()
     return p

@@ -20,7 +20,7 @@ def _strict_plant(text=None):
     parser = Parser(plant)
     parser.SetStrictParsing()      # any parser warning becomes an error
     if text is None:
-        parser.AddModelsFromString(model_text(), "sdf")
+        parser.AddModelsFromString(model_text("barrett.sdf"), "sdf")
     else:
         parser.AddModelsFromString(text, "sdf")
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("palm"))

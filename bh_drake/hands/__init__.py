@@ -15,6 +15,33 @@ HANDS = {"paper": "bh_drake.hands.paper:PaperHand",
          "allegro": "bh_drake.hands.allegro.hand:AllegroHand"}
 
 
+def _unchecked():
+    """(hand.model, an instance) of each of HANDS, unchecked (checking a hand
+    builds its plant; what the command line reads of them before a run does not
+    need it)."""
+    for model, path in HANDS.items():
+        module_name, _, attr = path.partition(":")
+        yield model, getattr(importlib.import_module(module_name), attr)()
+
+
+def lcm_preset() -> str:
+    """The preset of driver-sim and loop-study: the first hand of HANDS with a
+    driver over LCM (Hand.lcm) gives its HandLcm.preset."""
+    return next(made.lcm().preset for _, made in _unchecked() if made.lcm() is not None)
+
+
+def own_experiments() -> dict:
+    """{name: (hand.model, HandExperiment)} of the experiments only some hands
+    of HANDS run (Hand.own_experiments), each its first hand in the table's
+    order. Read from the classes' instances unchecked: the command line builds
+    its subcommands from it, and checking a hand builds its plant."""
+    out = {}
+    for model, made in _unchecked():
+        for name, exp in made.own_experiments().items():
+            out.setdefault(name, (model, exp))
+    return out
+
+
 @functools.lru_cache(maxsize=None)
 def hand(model: str) -> Hand:
     """The Hand of a ``hand.model`` value (one instance per value: hands cache

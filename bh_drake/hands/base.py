@@ -108,6 +108,10 @@ class HandLcm(abc.ABC):
     # The experiments that run over it, and why the others do not.
     experiments: tuple = ("joints", "grasp")
     why_not: str = ""
+    # The presets of driver-sim and loop-study (the first hand of the table with
+    # an LCM driver is their default), and the one loop-study compares retuned.
+    preset: str = ""
+    retuned_preset: str | None = None
 
     def command_channel(self, cfg: Config) -> str:
         return cfg.lcm.command_channel or self.channels[0]
@@ -192,6 +196,16 @@ class Driver:
 
 
 @dataclass(frozen=True)
+class HandExperiment:
+    """An experiment only some hands run (Hand.own_experiments): its command
+    line's ``help``, ``run(cfg, out, meshcat)`` returning a run with
+    ``metrics``, and ``report(metrics)``, which prints its table."""
+    help: str
+    run: Callable
+    report: Callable
+
+
+@dataclass
 class Finger:
     """One finger: its ``name``, the body its tip is on (``tip_body``, a link
     name of the hand's model), the tip-sphere centre in that body's frame
@@ -584,8 +598,9 @@ class Hand(abc.ABC):
             (-2 * g.pregrasp_gap, setup.press_depth), self.joint_limits()))
 
     def own_experiments(self) -> dict:
-        """{name: run(cfg, out, meshcat)} of the experiments only this hand runs
-        (its ``experiments`` beyond EXPERIMENTS)."""
+        """{name: HandExperiment} of the experiments only this hand runs (its
+        ``experiments`` beyond EXPERIMENTS); the command line gives each a
+        subcommand, run on the first hand of the table that has it."""
         return {}
 
     def lcm(self) -> HandLcm | None:

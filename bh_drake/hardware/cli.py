@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ..checks import check_out
 from ..config import ConfigError
-from ..hands import hand_of
+from ..hands import hand_of, lcm_preset
 from ..load import load_config
 from .control import run_grasp_lcm, run_joints_lcm
 from .driver_sim import WORLDS, run_driver_sim
@@ -71,14 +71,14 @@ def add_hardware_commands(sub) -> None:
     d.add_argument("--world", type=_world, default="grasp",
                    help="grasp: the grasp experiment's box on its pedestal (default); "
                         "free: the hand alone (joints)")
-    _common(d, "bh8_280")
+    _common(d, lcm_preset())
     d.set_defaults(handler=driver_main)
     s = sub.add_parser("loop-study", help=HELP["loop-study"])
     s.add_argument("--periods", type=_positive, nargs="+", metavar="MS",
                    default=[1.0, 2.0, 3.3, 5.0], help="control periods (ms)")
     s.add_argument("--delays", type=float, nargs="+", metavar="MS",
                    default=[0.0, 1.0, 3.0, 5.0], help="delays (ms, whole plant steps)")
-    _common(s, "bh8_280")
+    _common(s, lcm_preset())
     s.set_defaults(handler=study_main)
 
 
@@ -164,7 +164,8 @@ def study_main(args) -> int:
                 raise ConfigError("--delays", d, "delays >= 0 ms")
     except ConfigError as e:
         return _error(e)
+    lcm = hand_of(cfg).lcm()
     run_study(cfg, [p * 1e-3 for p in args.periods], [d * 1e-3 for d in args.delays],
-              args.out)
+              args.out, lcm.retuned_preset if lcm is not None else None)
     print(f"outputs in {args.out}")
     return 0

@@ -75,7 +75,7 @@ def breaks_at(rows, experiment: str, controller: str) -> list:
                   and not r["holds"])
 
 
-def run_study(cfg: Config, periods, delays, out, retuned: str | None = "bh8_280_lcm") -> dict:
+def run_study(cfg: Config, periods, delays, out, retuned: str | None = None) -> dict:
     """Every grasp law and joint controller at each (period, delay), on ``cfg``
     and on the ``retuned`` preset (the baselines too: its F_d and impedance
     filter are theirs as well); writes DIR/loop_study.json and

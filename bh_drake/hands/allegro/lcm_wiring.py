@@ -26,6 +26,7 @@ class AllegroLcm(HandLcm):
     command_type = lcmt_allegro_command
     status_type = lcmt_allegro_status
     channels = ("ALLEGRO_COMMAND", "ALLEGRO_STATUS")
+    preset = "allegro_lcm"
     experiments = ("joints",)
     why_not = "Drake's lcmt_allegro_status carries no fingertip forces for the grip to read"
     max_torque = EFFORT_LIMIT

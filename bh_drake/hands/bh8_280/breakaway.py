@@ -19,10 +19,12 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain, Saturation
 
 from ... import plots
+from ...checks import positive
 from ...config import Config, ConfigError
 from ...diagrams import AddJointReference
 from ...experiments.common import RunStatus, raise_if_failed, write_metrics
 from ...kinematics import H_BASE
+from ...report import format_table
 from ...simulation import simulate
 from ...station import AddHandStation
 from ...trajectories import quintic_there_and_back
@@ -128,6 +130,31 @@ def breakaway_metrics(t, q, engaged) -> dict:
             if first is not None else 0.0,
             "coupling_error": float(ratio), "engaged_at_end": bool(engaged[-1, k] > 0.5)}
     return out
+
+
+CLAIMS = {
+    "breakaway_time_s": "(the proximal is stopped by the cylinder: the clutch breaks)",
+    "breakaway_proximal_rad": "(where the proximal stopped)",
+    "proximal_motion_broken_rad": "(0: the worm holds the proximal while broken)",
+    "distal_closing_broken_rad": "(> 0: the distal keeps closing, wrapping the cylinder)",
+    "coupling_error": "(distal / proximal vs 1/3 while engaged, relative)",
+    "engaged_at_end": "(reopening past the breakaway resets the clutch)",
+}
+
+
+def print_breakaway_table(metrics: dict) -> None:
+    """The breakaway demonstration: a column per finger. The paper has no
+    breakaway: the last column is what the clutch design should show."""
+    print(format_table(metrics, CLAIMS, "expected of the clutches"))
+
+
+def check_breakaway(cfg: Config) -> None:
+    """ConfigError naming the breakaway.* key out of its range."""
+    b = cfg.breakaway
+    for name in ("radius", "length", "target", "close_time", "max_torque", "kp", "time_step"):
+        positive(f"breakaway.{name}", getattr(b, name))
+    for name in ("gap", "spread", "kd"):
+        positive(f"breakaway.{name}", getattr(b, name), True)
 
 
 def run_breakaway(cfg: Config, out: Path | str | None = None, meshcat=None) -> BreakawayRun:

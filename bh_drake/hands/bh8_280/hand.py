@@ -8,10 +8,10 @@ import numpy as np
 from ...checks import positive
 from ...config import ClutchDriver, Config, ConfigError
 from ..barrett import BarrettFamilyHand
-from ..base import ActuatorMap, Driver, check_targets
+from ..base import ActuatorMap, Driver, HandExperiment, check_targets
 from . import grasp
 from . import transmission as bh8
-from .breakaway import run_breakaway
+from .breakaway import check_breakaway, print_breakaway_table, run_breakaway
 from .clutch_transmission import Bh8Transmission
 from .coupled_fingertip_reference import CoupledFingertipReference
 from .geometry import BH8_280
@@ -44,6 +44,7 @@ class Bh8Hand(BarrettFamilyHand):
         d = self.driver_config(cfg)
         for name in ("breakaway_torque", "stall_speed", "stall_time", "idle_torque"):
             positive(f"hand.driver.{name}", getattr(d, name))
+        check_breakaway(cfg)
         if cfg.plant.discrete_contact_approximation != "sap":
             # Its couplings are SAP coupler constraints and its worm gears joint locks.
             raise ConfigError("plant.discrete_contact_approximation",
@@ -127,7 +128,9 @@ class Bh8Hand(BarrettFamilyHand):
         return tip
 
     def own_experiments(self) -> dict:
-        return {"breakaway": run_breakaway}
+        return {"breakaway": HandExperiment(
+            "the BH8-280 model closing on a cylinder: breakaway clutches and their reset",
+            run_breakaway, print_breakaway_table)}
 
     def lcm(self) -> Bh8Lcm:
         return Bh8Lcm()

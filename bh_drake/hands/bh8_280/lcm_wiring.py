@@ -27,6 +27,7 @@ class Bh8Lcm(HandLcm):
     command_type = bh8_command
     status_type = bh8_status
     channels = ("BH8_COMMAND", "BH8_STATUS")
+    preset, retuned_preset = "bh8_280", "bh8_280_lcm"
     max_torque = BH8_280.effort_limit        # N m per motor, proximal-joint-equivalent
     malformed = staticmethod(malformed)
 
