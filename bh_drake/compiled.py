@@ -41,7 +41,7 @@ def _joint_laws():
 
 
 def _object_law(p_tips):
-    x = np.zeros(20 + kin.NUM_JOINTS)
+    x = np.zeros(20 + 2 * kin.NUM_JOINTS)
     x[4:13] = np.eye(3).ravel()
     obj = np.zeros(13)
     obj[0] = 1.0
@@ -55,8 +55,8 @@ def _object_law(p_tips):
                                 super_twisting)
         integral_step(obj, np.zeros(18), x.copy(), 10.0, np.ones(6), np.eye(6), 1e-3)
         # The output and the update (at activation) read the state read-only.
-        object_law(obj, np.zeros(18), read_only(x), np.zeros(kin.NUM_JOINTS), p_c, n_c, m_c,
-                   J, J_w, np.ones(3), params)
+        object_law(obj, np.zeros(18), read_only(x), np.zeros(kin.NUM_JOINTS),
+                   np.zeros(kin.NUM_JOINTS), p_c, n_c, m_c, J, J_w, np.ones(3), params)
 
 
 def warm_up() -> float:

@@ -233,6 +233,13 @@ class ManipulationConfig:
     alpha: float = 2000.0                   # m/s^2, robust term of the position rows
     alpha_rotation: float = 5000.0          # rad/s^2, robust term of the orientation rows
     object_mass_scale: float = 1.2          # controller's object mass & inertia = true x this
+    # 1/s, the poles of the joints' posture in the null space of the contact
+    # Jacobian, on a hand with more joints than contact rows (the Allegro's 16 to
+    # 12; the paper's hand has none): q'' = -posture_k (q' + posture_lam q) there.
+    # Stiffer than the object's poles: the joints' disturbance on the Allegro's
+    # light distal links (docs/hands.md) swung them through their range at those.
+    posture_lam: float = 30.0
+    posture_k: float = 100.0
     controllers: list[str] = dc.field(default_factory=lambda: ["hosm", "ctc"])
 
 

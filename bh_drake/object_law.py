@@ -20,19 +20,20 @@ GRAVITY = np.array([0.0, 0.0, -9.81])
 
 # Layout of the parameter vector (law_parameters): m_o, lam, k, 1.0 for the
 # super-twisting term (0.0: none), alpha (6), k1 (6), P (6 x 6), I_O in body
-# axes (3 x 3).
-_SIZE = 4 + 6 + 6 + 36 + 9
+# axes (3 x 3), the null-space posture's poles lam, k.
+_SIZE = 4 + 6 + 6 + 36 + 9 + 2
 
 
 def law_parameters(object_mass, lam, k, alpha, projection, inertia_B,
-                   super_twisting: bool) -> np.ndarray:
+                   super_twisting: bool, posture=(0.0, 0.0)) -> np.ndarray:
     """The constants of ``object_law`` as one vector: masses kg, inertia kg m^2,
     poles lam, k (1/s), alpha (6, m/s^2 and rad/s^2: the robust term's
-    amplitudes), the projection P (6 x 6) on the manipulable twists."""
+    amplitudes), the projection P (6 x 6) on the manipulable twists, the
+    posture's poles (lam, k, 1/s) in the contact Jacobian's null space."""
     alpha = np.asarray(alpha, float).reshape(6)
     out = np.concatenate([[object_mass, lam, k, 1.0 if super_twisting else 0.0], alpha,
                           1.5 * np.sqrt(alpha), np.asarray(projection, float).ravel(),
-                          np.asarray(inertia_B, float).ravel()])
+                          np.asarray(inertia_B, float).ravel(), np.asarray(posture, float)])
     assert out.shape == (_SIZE,)
     return out
 
@@ -74,10 +75,12 @@ def _object_wrench(params, R, w, a):
 
 
 @njit(cache=True)
-def object_law(obj, des, x, v, p_c, n_c, m_c, J, J_w, internal_force, params):
+def object_law(obj, des, x, v, posture, p_c, n_c, m_c, J, J_w, internal_force, params):
     """(q_r'' (nq, rad/s^2), tau_c (nq, N m)): the joint accelerations whose
     inverse dynamics the controller adds, and J_h^T F_c + sum_i J_wi^T m_i.
-    ``v``: the hand's joint rates (nq, rad/s); ``p_c``, ``n_c``, ``m_c`` (n x 3):
+    ``v``: the hand's joint rates (nq, rad/s); ``posture``: q less its value
+    when the law took over (nq, rad), which a hand with more joints than
+    contact rows holds in its null space; ``p_c``, ``n_c``, ``m_c`` (n x 3):
     each contact's point (m), push direction and moment (N m), W frame;
     ``J``, ``J_w`` (3n x nq): the points' Jacobian, each fixed on its tip
     body, and those bodies' angular-velocity Jacobians (the hand's
@@ -105,14 +108,24 @@ def object_law(obj, des, x, v, p_c, n_c, m_c, J, J_w, internal_force, params):
     # joint rates that roll with the object); sliding away from them is
     # damped at rate k. J_h^+: least squares with no more joints than contact
     # rows (the paper's 9 x 8), else the minimum-norm joint motion (the
-    # Allegro's 12 x 16), whose null-space rates the same term damps to rest.
+    # Allegro's 12 x 16). There the joints also move in J_h's null space
+    # without moving a contact, and only damped they drift (the model's mass
+    # error, the disturbance) into their limits: the posture they had when the
+    # law took over is held there by q'' = -k_N (q' + lam_N q) beside the
+    # damping at k, on poles of its own (manipulation.posture_k, posture_lam):
+    # the object's are too soft for the disturbance on light links.
     twists = np.empty((6, 2))
     twists[:, 0] = a
     twists[:3, 1], twists[3:, 1] = obj[10:13], w
     if J.shape[0] >= J.shape[1]:
         both = np.linalg.solve(J.T @ J, J.T @ (G.T @ twists))
+        qdd = both[:, 0] - k * (v - both[:, 1])
     else:
-        both = J.T @ np.linalg.solve(J @ J.T, G.T @ twists)
-    qdd = both[:, 0] - k * (v - both[:, 1])
+        JJt = J @ J.T
+        both = J.T @ np.linalg.solve(JJt, G.T @ twists)
+        lam_n, k_n = params[61], params[62]
+        held = -k_n * (lam_n * posture + v)
+        qdd = both[:, 0] - k * (v - both[:, 1])
+        qdd += held - J.T @ np.linalg.solve(JJt, J @ held)
     tau_c = J.T @ F_c + J_w.T @ m_c.ravel()
     return qdd, tau_c

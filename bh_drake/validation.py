@@ -171,7 +171,7 @@ def _check_manipulation(cfg: Config) -> None:
     for name in ("grasp_time", "move_time", "hold_time", "lam", "object_mass_scale"):
         positive(f"manipulation.{name}", getattr(m, name))
     positive("manipulation.settle_time", m.settle_time, True)
-    for name in ("k", "alpha", "alpha_rotation"):
+    for name in ("k", "alpha", "alpha_rotation", "posture_lam", "posture_k"):
         positive(f"manipulation.{name}", getattr(m, name), True)
     for name in ("lift", "roll"):
         if not math.isfinite(getattr(m, name)):

@@ -119,7 +119,7 @@ def test_the_bumpless_transfer_decays_with_time_alone():
     for name, value in inputs.items():
         ctrl.GetInputPort(name).FixValue(ctx, value)
     jump = np.linspace(-0.5, 0.5, 8)
-    x = np.zeros(28)
+    x = np.zeros(36)
     x[0], x[1:4], x[4:13], x[19:27] = 1.0, s.plan.p_WO, np.eye(3).ravel(), jump
     ctx.SetDiscreteState(x)
     port = ctrl.get_output_port_generalized_force()

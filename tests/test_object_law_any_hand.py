@@ -52,14 +52,23 @@ def test_on_a_redundant_hand_the_joints_move_every_contact_with_the_object():
                                               np.zeros(12), plan.n_W)
     assert J.shape == (12, nq) and J_w.shape == (12, nq)
     obj = np.r_[1.0, 0, 0, 0, plan.p_WO, np.zeros(6)]
-    x = np.zeros(20 + nq)
+    x = np.zeros(20 + 2 * nq)
     x[1:4], x[4:13] = plan.p_WO, np.eye(3).ravel()
     des = np.zeros(18)
     des[12:18] = [0.1, -0.2, 0.3, 1.0, -0.5, 0.2]          # a_d: m/s^2, rad/s^2
     params = law_parameters(0.05, 10.0, 20.0, np.zeros(6), np.eye(6), 1e-6 * np.eye(3),
-                            False)
-    qdd, tau = object_law(obj, des, read_only(x), np.zeros(nq), p_c, n_c, m_c, J, J_w,
-                          np.ones(4), params)
+                            False, (30.0, 100.0))
+    qdd, tau = object_law(obj, des, read_only(x), np.zeros(nq), np.zeros(nq), p_c, n_c, m_c,
+                          J, J_w, np.ones(4), params)
     assert qdd.shape == (nq,) and tau.shape == (nq,)
-    np.testing.assert_allclose(J @ qdd, kin.grasp_matrix(p_c, plan.p_WO).T @ des[12:18],
-                               atol=1e-9)
+    contacts = kin.grasp_matrix(p_c, plan.p_WO).T @ des[12:18]
+    np.testing.assert_allclose(J @ qdd, contacts, atol=1e-9)
+    # A posture away from the latched one is pulled back in J's null space only:
+    # the contacts' accelerations are the same, the joints' are not.
+    posture = np.linspace(-0.1, 0.1, nq)
+    qdd_back, tau_back = object_law(obj, des, read_only(x), np.zeros(nq), posture, p_c, n_c,
+                                    m_c, J, J_w, np.ones(4), params)
+    np.testing.assert_allclose(J @ qdd_back, contacts, atol=1e-9)
+    null = qdd_back - qdd
+    assert null @ posture < 0 and np.linalg.norm(null) > 1.0
+    np.testing.assert_array_equal(tau_back, tau)

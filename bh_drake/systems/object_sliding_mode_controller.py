@@ -111,7 +111,8 @@ class ObjectSlidingModeController(LeafSystem):
         self._alpha = np.array([alpha] * 3 + [alpha_rotation] * 3, float)
         self._law = law
         self._params = law_parameters(float(object_mass), self._lam, float(k), self._alpha,
-                                      self._P, object_inertia_B, law == "super_twisting")
+                                      self._P, object_inertia_B, law == "super_twisting",
+                                      (gains.posture_lam, gains.posture_k))
         self._dt, self._active = float(time_step), float(active_phase)
         nq, n = hand_plant.num_positions(), len(self._n_plan)
         self._nq = nq
@@ -126,10 +127,11 @@ class ObjectSlidingModeController(LeafSystem):
         self._phase = self.DeclareVectorInputPort("phase", 1)
         self._blend = float(blend_time)
         # State: [latched (1), p0 (3), R0 (9), z (6), torque jump at the switch (nq),
-        # the latch time (1, s)]
+        # the latch time (1, s), q at the latch (nq, rad)]
         self._jump = slice(19, 19 + nq)
         self._t_latch = 19 + nq
-        self.DeclareDiscreteState(np.zeros(20 + nq))
+        self._q0 = slice(20 + nq, 20 + 2 * nq)
+        self.DeclareDiscreteState(np.zeros(20 + 2 * nq))
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
         # Time too: the bumpless transfer's decay reads it.
         self.DeclareVectorOutputPort("generalized_force", nq, self._calc,
@@ -148,6 +150,7 @@ class ObjectSlidingModeController(LeafSystem):
         if x[0] == 0.0:
             obj = self._obj.Eval(context)
             x[0], x[1:4], x[self._t_latch] = 1.0, obj[4:7], context.get_time()
+            x[self._q0] = self._hand.Eval(context)[:self._nq]
             x[4:13] = quaternion_to_rotation(obj[:4]).ravel()
             # The law read-only, as the output reads the state: numba compiles a
             # kernel apart for each array type (bh_drake.compiled).
@@ -173,7 +176,8 @@ class ObjectSlidingModeController(LeafSystem):
         p_c, n_c, m_c, J, J_w = self._contacts(q, self._pc.Eval(context), self._nc.Eval(context),
                                                self._mc.Eval(context), self._n_plan)
         qdd, tau_c = object_law(self._obj.Eval(context), self._des.Eval(context), x, v,
-                                p_c, n_c, m_c, J, J_w, self._fi.Eval(context), self._params)
+                                q - x[self._q0], p_c, n_c, m_c, J, J_w,
+                                self._fi.Eval(context), self._params)
         self._plant.SetPositionsAndVelocities(self._ctx, hand)
         self._plant.CalcForceElementsContribution(self._ctx, self._forces)
         return self._plant.CalcInverseDynamics(self._ctx, qdd, self._forces) + tau_c
