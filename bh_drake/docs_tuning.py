@@ -15,6 +15,7 @@ import shutil
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import yaml
 
 from . import report
@@ -53,6 +54,15 @@ def study_entry(summary: dict) -> dict:
                         "default": h.get("default"), "tuned": h.get("tuned")}}
 
 
+def _tied(trials: Path, summary: dict) -> int | None:
+    """How many complete feasible trials scored the best trial's objective."""
+    best = (summary.get("best") or {}).get("objective")
+    if best is None or not trials.exists():
+        return None
+    t = pd.read_parquet(trials)
+    return int(((t["state"] == "COMPLETE") & t["feasible"] & (t["objective"] == best)).sum())
+
+
 def collect_tuning(dirs, docs: Path = Path("docs")) -> dict:
     """{experiment/controller: entry} from each study folder's summary.json; the
     history and Pareto figures copied into docs/tuning/."""
@@ -62,7 +72,11 @@ def collect_tuning(dirs, docs: Path = Path("docs")) -> dict:
     for d in map(Path, dirs):
         summary = json.loads((d / "summary.json").read_text())
         name = f"{summary['experiment']}_{summary['controller']}"
-        out[f"{summary['experiment']}/{summary['controller']}"] = study_entry(summary)
+        entry = study_entry(summary)
+        if (d / "spec.yaml").exists():      # the criterion it was judged by
+            entry["success"] = yaml.safe_load((d / "spec.yaml").read_text()).get("success")
+        entry["tied_trials"] = _tied(d / "trials.parquet", summary)
+        out[f"{summary['experiment']}/{summary['controller']}"] = entry
         for fig in ("history", "pareto"):
             src = d / "figures" / f"{fig}.png"
             if src.exists():
@@ -197,6 +211,12 @@ def ranges_note(entries: dict, experiment: str, specs: Path = Path("sweeps/tune"
             f"on the new ranges)")
 
 
+def _ties_text(e: dict) -> str:
+    n = e.get("tied_trials")
+    return (f" ({n} trials tie at the best score on the study's draws, and the tuned gains "
+            "are one of them)") if n and n > 1 else ""
+
+
 def tuning_md(tuning: dict) -> str:
     out = ["# Tuning studies", "",
            "Generated from `docs/tuning.json` by `python -m bh_drake.docs render`; the file is "
@@ -221,7 +241,7 @@ def tuning_md(tuning: dict) -> str:
             out.append(f"| `{law}` | {b['trials']} x {b['samples']} | "
                        f"{rate(e['heldout']['default'])} | {rate(e['heldout']['tuned'])} | "
                        f"{v(e['trials_to_95'])} | {gains_text(e['tuned_gains'])} | "
-                       f"{at_edge(e) or 'none'} |")
+                       f"{at_edge(e) or 'none'}{_ties_text(e)} |")
         verdict = separation(entries, experiment)
         out += ["", f"Held out on {next(iter(entries.values()))['heldout']['samples']} draws "
                 f"(seed {next(iter(entries.values()))['heldout']['seed']})"

@@ -190,6 +190,22 @@ def test_collecting_a_rerun_study_replaces_its_entry_and_keeps_the_others(tmp_pa
     assert written["joints/hosm"] == {"kept": True}
     assert written["manipulate/ctc"]["tuned_gains"] == {"manipulation.k": 199.0}
     assert written["manipulate/ctc"]["search"] == {"manipulation.k": {"uniform": [5.0, 200.0]}}
+    assert "success" not in written["manipulate/ctc"]
+
+
+def test_a_collected_study_records_its_criterion_and_its_ties(tmp_path):
+    import pandas as pd
+    study = tmp_path / "study"
+    study.mkdir()
+    summary = _summary("manipulate", "ctc", 199.0)
+    (study / "summary.json").write_text(json.dumps(summary))
+    (study / "spec.yaml").write_text("success:\n  pos_final_mm: {max: 1.0}\n")
+    best = summary["best"]["objective"]
+    pd.DataFrame({"state": ["COMPLETE"] * 4, "feasible": [True, True, False, True],
+                  "objective": [best, best, best, 0.1]}).to_parquet(study / "trials.parquet")
+    entry = docs_tuning.collect_tuning([study], tmp_path)["manipulate/ctc"]
+    assert entry["success"] == {"pos_final_mm": {"max": 1.0}} and entry["tied_trials"] == 2
+    assert "2 trials tie at the best score" in docs_tuning.tuning_md({"manipulate/ctc": entry})
 
 
 @pytest.mark.parametrize("k, said", [(199.0, "`k` at the upper end (200)"),

@@ -221,6 +221,20 @@ def test_a_tie_goes_to_the_most_margin_then_the_first_trial():
     assert best_record(spec, records)["trial"] == 5     # a better objective wins outright
 
 
+def test_without_constraints_a_tie_goes_to_the_most_margin_to_the_success_bounds():
+    """Every draw a success in several trials: the one whose draws' 95th
+    percentile lies furthest inside the bound (final_error_rad at most 0.02)."""
+    data = copy.deepcopy(SPEC)
+    del data["tune"]["constraints"]
+    spec = parse_tune_spec(data)
+    def rec(n, objective, p95):
+        return {"trial": n, "state": "COMPLETE", "objective": objective, "feasible": True,
+                "final_error_rad:p95": p95}
+    records = [rec(0, 0.6, 0.019), rec(1, 0.6, 0.004), rec(2, 0.6, math.nan), rec(3, 0.6, 0.01)]
+    assert best_record(spec, records)["trial"] == 1
+    assert best_record(spec, [rec(0, 0.6, 0.01), rec(1, 0.6, 0.01)])["trial"] == 0
+
+
 def test_held_out_rates_of_the_preset_and_of_the_tuned_gains(tmp_path):
     """One trial is the preset's gains: its held-out rows serve as the tuned
     ones (no second sweep); with more trials best.yaml's gains get their own."""

@@ -69,20 +69,39 @@ def _margin(spec, r) -> float:
     return min(margins, default=math.inf)
 
 
+def _success_margin(spec, r) -> float:
+    """The trial's smallest relative margin of its draws' 95th percentile to
+    each upper bound of the success criterion (inf without one; -inf where the
+    percentile is unknown)."""
+    margins = []
+    for metric, bound in spec.sweep.success.items():
+        if "max" in bound:
+            p95 = r.get(f"{metric}:p95", math.nan)
+            margins.append(-math.inf if math.isnan(p95) else
+                           (bound["max"] - p95) / max(abs(bound["max"]), 1e-300))
+    return min(margins, default=math.inf)
+
+
 def best_record(spec, records) -> dict | None:
     """The feasible complete trial with the best objective. A success rate ties
     often (every draw a success); a tie goes to the trial with the most margin
-    to its constraints (the least chattering under a torque-TV bound), then to
-    the lowest trial number."""
+    to its constraints (the least chattering under a torque-TV bound), then the
+    most margin of its draws to the success criterion's bounds (their 95th
+    percentile: of the trials that pass every draw, the one that passes them
+    by most), then to the lowest trial number."""
     goal = spec.objective.goal if spec.objective.kind == "metric" else "maximize"
     best = None
     for r in records:
         if r["state"] != "COMPLETE" or not r["feasible"] or math.isnan(r["objective"]):
             continue
         if best is None or is_better(r["objective"], best["objective"], goal) or \
-                (r["objective"] == best["objective"] and _margin(spec, r) > _margin(spec, best)):
+                (r["objective"] == best["objective"] and _tie_key(spec, r) > _tie_key(spec, best)):
             best = r
     return best
+
+
+def _tie_key(spec, r) -> tuple:
+    return _margin(spec, r), _success_margin(spec, r)
 
 
 def best_preset(spec, record) -> str:
