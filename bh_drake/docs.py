@@ -30,6 +30,7 @@ from pathlib import Path
 from . import config_doc, report
 from .docs_sweeps import SWEEPS_MD, load_sweeps, sweep_blocks, write_sweep
 from .docs_tuning import TUNING_MD, load_tuning, tuned_cell, tuning_md, write_tuning
+from .hands import unchecked_hands
 from .hardware.report import hardware_blocks, write_loop_tune
 
 RESULTS = Path("docs/results.json")
@@ -543,105 +544,19 @@ def profile_md(doc: dict, top: int = 8) -> list[str]:
 
 
 HANDS_MD = Path("docs/hands.md")
-BH8_CLAIMS = Path("docs/hands/bh8_280_claims.json")   # benchmarks/bh8_280_claims.py's output
-
-
-def _grip_cell(g: dict) -> str:
-    return f"{v(g['afim']['force_ss_error_n'])} / {v(g['imc']['force_ss_error_n'])}"
-
-
-def _refusal_cell(line) -> str:
-    return "runs (not refused)" if line is None else \
-        "refused: " + line.replace("invalid config: ", "").replace("|", "/")
-
-
-def bh8_claims_block(doc: dict) -> str:
-    """docs/hands.md's table: the paper's claims on the BH8-280 model and on
-    the paper's hand (benchmarks/bh8_280_claims.py)."""
-    b, p = doc["bh8_280"], doc["paper_hand"]
-    jb, jp = b["joints"], p["joints"]
-    gb, gp = b["grasp"], p["grasp"]
-    return "\n".join([
-        f"`python benchmarks/bh8_280_claims.py` (presets `{b['preset']}` and `{p['preset']}`):",
-        "", "| claim | BH8-280 | the paper's hand |", "|---|---|---|",
-        "| joint HOSM beats SMC and CTC (`final_error_rad`, `joints`) | "
-        + ", ".join(f"{k.upper()} {v(jb[k]['final_error_rad'])}" for k in jb) + " | "
-        + ", ".join(f"{k.upper()} {v(jp[k]['final_error_rad'])}" for k in jp) + " |",
-        f"| HOSM does not chatter (`torque_tv`, N m/s) | {v(jb['hosm']['torque_tv'])} against "
-        f"SMC's {v(jb['smc']['torque_tv'])} | {v(jp['hosm']['torque_tv'])} against "
-        f"{v(jp['smc']['torque_tv'])} |",
-        f"| AFIM holds F_d, IMC does not (`force_ss_error_n`, AFIM / IMC) | box "
-        f"{_grip_cell(gb['box'])} at F_d {v(gb['box']['desired_force_n'])} N, sphere "
-        f"{_grip_cell(gb['sphere'])} | box {_grip_cell(gp['box'])} at F_d "
-        f"{v(gp['box']['desired_force_n'])} N |",
-        f"| the paper's grip of 10 N (box) | {_refusal_cell(b['grip_10_n']['box'])} | "
-        f"{_refusal_cell(p['grip_10_n']['box'])} |",
-        f"| object-space lift and roll (Figs 6-7) | {_refusal_cell(b['manipulate'])} | "
-        f"{_refusal_cell(p['manipulate'])} |"])
-
-
-ALLEGRO_CLAIMS = Path("docs/hands/allegro_claims.json")   # benchmarks/allegro_claims.py's
-
-
-def allegro_claims_block(doc: dict) -> str:
-    """docs/hands.md's table of the paper's claims on the Allegro hand
-    (benchmarks/allegro_claims.py)."""
-    j, lcm = doc["joints"], doc["lcm"]
-    return "\n".join([
-        f"`python benchmarks/allegro_claims.py` (presets `{doc['preset']}` and "
-        f"`{lcm['preset']}`; every law at the shared preset's gains, tuned for the Barrett "
-        "hands, not for the Allegro):", "",
-        "| claim | the Allegro hand |", "|---|---|",
-        "| joint HOSM beats SMC and CTC (`final_error_rad`, `joints`, 16 joints) | "
-        + ", ".join(f"{k.upper()} {v(j[k]['final_error_rad'])}" for k in j) + " |",
-        f"| HOSM does not chatter (`torque_tv`, N m/s) | {v(j['hosm']['torque_tv'])} against "
-        f"SMC's {v(j['smc']['torque_tv'])}; SMC at its effort limit in "
-        f"{v(100 * j['smc']['saturated_fraction'])}% of steps |",
-        f"| HOSM over LCM (`final_error_rad`, in lockstep at {v(lcm['hosm']['control_rate_hz'])}"
-        f" Hz) | {v(lcm['hosm']['final_error_rad'])} |",
-        _allegro_grasp_row(doc["grasp"]),
-        "| AFIM reduces the overshoot (`force_overshoot_n`, N) | "
-        + ", ".join(f"{LAW_LABELS.get(k, k)} {v(g['force_overshoot_n'])}"
-                    for k, g in _laws(doc["grasp"])) + " |",
-        *_allegro_manipulate_rows(doc["manipulate"], doc["lift_too_far"])])
-
-
-LAW_LABELS = {"afim": "AFIM", "imc": "IMC", "imc_surface": "IMC at the surface"}
-
-
-def _laws(g: dict):
-    return [(k, x) for k, x in g.items() if isinstance(x, dict)]
-
-
-def _allegro_manipulate_rows(m: dict, too_far: dict) -> list:
-    laws = [(k, x) for k, x in m.items() if isinstance(x, dict)]
-    motion = (f"lift {v(1000 * m['lift_m'])} mm, roll {v(m['roll_rad'])} rad about "
-              f"{m['roll_axis']}")
-    return [f"| object-space HOSM tracks, CTC does not (Figs 6-7; `pos_final_mm`, "
-            f"`ori_final_rad`; {motion}) | "
-            + ", ".join(f"{k.upper()} {v(x['pos_final_mm'])} mm, {v(x['ori_final_rad'])} rad"
-                        + (" (dropped)" if x["object_dropped"] else "") for k, x in laws)
-            + " |",
-            f"| a lift beyond its reach (`manipulation.lift={too_far['lift_m']}`) | "
-            f"{_refusal_cell(too_far['refusal'])} |"]
-
-
-def _allegro_grasp_row(g: dict) -> str:
-    held = all(not x["object_dropped"] for _, x in _laws(g))
-    return (f"| AFIM holds F_d, IMC does not (`force_ss_error_n`, N; four tips on a "
-            f"{g['object']} at F_d {v(g['desired_force_n'])} N) | "
-            + ", ".join(f"{LAW_LABELS.get(k, k)} {v(x['force_ss_error_n'])}" for k, x in _laws(g))
-            + ("; every law held it after the pedestal went" if held else
-               "; dropped by " + ", ".join(k for k, x in _laws(g) if x["object_dropped"]))
-            + " |")
+HAND_CLAIMS = Path("docs/hands")       # MODEL_claims.json, each a benchmarks/ script's output
 
 
 def _hands_blocks() -> dict:
+    """{MODEL_claims: the hand's table} of each hand of the table with a
+    claims file (docs/hands/MODEL_claims.json) and a block of it."""
     out = {}
-    if BH8_CLAIMS.exists():
-        out["bh8_280_claims"] = bh8_claims_block(json.loads(BH8_CLAIMS.read_text()))
-    if ALLEGRO_CLAIMS.exists():
-        out["allegro_claims"] = allegro_claims_block(json.loads(ALLEGRO_CLAIMS.read_text()))
+    for model, made in unchecked_hands():
+        path = HAND_CLAIMS / f"{model}_claims.json"
+        if path.exists():
+            block = made.claims_block(json.loads(path.read_text()))
+            if block is not None:
+                out[f"{model}_claims"] = block
     return out
 
 

@@ -123,3 +123,9 @@ def print_side_by_side(experiment: str, tuned: dict, paper: dict | None,
     if paper:
         columns.update({f"{PRESET_PREFIX}{k}": v for k, v in paper.items()})
     print_table(experiment, columns, effort_limit)
+
+
+def refusal_cell(line) -> str:
+    """A refusal's line as a table cell (None: it runs)."""
+    return "runs (not refused)" if line is None else \
+        "refused: " + line.replace("invalid config: ", "").replace("|", "/")

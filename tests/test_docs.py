@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from bh_drake import bench, config_doc, docs, docs_tuning
+from bh_drake.hands import hand
 
 import doc_numbers
 
@@ -108,11 +109,11 @@ def test_friction_md_counts_the_grasps_that_reached_the_cone():
 def test_hands_md_is_what_its_json_renders(in_repo):
     """docs/hands.md's BH8-280 table is benchmarks/bh8_280_claims.py's JSON, and a
     changed number in it changes the page."""
-    doc = json.loads(docs.BH8_CLAIMS.read_text())
-    text = docs.HANDS_MD.read_text()
-    assert text == docs.apply_blocks(text, {"bh8_280_claims": docs.bh8_claims_block(doc)})
+    doc = json.loads((docs.HAND_CLAIMS / "bh8_280_claims.json").read_text())
+    text, block = docs.HANDS_MD.read_text(), hand("bh8_280").claims_block
+    assert text == docs.apply_blocks(text, {"bh8_280_claims": block(doc)})
     doc["bh8_280"]["joints"]["hosm"]["final_error_rad"] *= 2
-    assert docs.bh8_claims_block(doc) not in text
+    assert block(doc) not in text
 
 
 def test_a_bench_json_without_its_time_and_commit_is_refused(tmp_path):
@@ -238,8 +239,8 @@ def test_the_docs_check_takes_a_hosts_last_bits_and_nothing_more():
 
 
 def test_the_allegros_table_is_what_its_json_renders(in_repo):
-    doc = json.loads(docs.ALLEGRO_CLAIMS.read_text())
-    text = docs.HANDS_MD.read_text()
-    assert text == docs.apply_blocks(text, {"allegro_claims": docs.allegro_claims_block(doc)})
+    doc = json.loads((docs.HAND_CLAIMS / "allegro_claims.json").read_text())
+    text, block = docs.HANDS_MD.read_text(), hand("allegro").claims_block
+    assert text == docs.apply_blocks(text, {"allegro_claims": block(doc)})
     doc["joints"]["smc"]["final_error_rad"] *= 2
-    assert docs.allegro_claims_block(doc) not in text
+    assert block(doc) not in text

@@ -15,7 +15,7 @@ HANDS = {"paper": "bh_drake.hands.paper:PaperHand",
          "allegro": "bh_drake.hands.allegro.hand:AllegroHand"}
 
 
-def _unchecked():
+def unchecked_hands():
     """(hand.model, an instance) of each of HANDS, unchecked (checking a hand
     builds its plant; what the command line reads of them before a run does not
     need it)."""
@@ -27,7 +27,7 @@ def _unchecked():
 def lcm_preset() -> str:
     """The preset of driver-sim and loop-study: the first hand of HANDS with a
     driver over LCM (Hand.lcm) gives its HandLcm.preset."""
-    return next(made.lcm().preset for _, made in _unchecked() if made.lcm() is not None)
+    return next(made.lcm().preset for _, made in unchecked_hands() if made.lcm() is not None)
 
 
 def own_experiments() -> dict:
@@ -36,7 +36,7 @@ def own_experiments() -> dict:
     order. Read from the classes' instances unchecked: the command line builds
     its subcommands from it, and checking a hand builds its plant."""
     out = {}
-    for model, made in _unchecked():
+    for model, made in unchecked_hands():
         for name, exp in made.own_experiments().items():
             out.setdefault(name, (model, exp))
     return out

@@ -603,6 +603,12 @@ class Hand(abc.ABC):
         subcommand, run on the first hand of the table that has it."""
         return {}
 
+    def claims_block(self, doc: dict) -> str | None:
+        """docs/hands.md's table of the paper's claims on this hand, from ``doc``
+        (docs/hands/MODEL_claims.json, a benchmarks/ script's output); None: no
+        table of its own."""
+        return None
+
     def lcm(self) -> HandLcm | None:
         """The hand's LCM messages and their wiring (bh_drake.hardware: its
         driver's command and status), or None: this hand has no driver over LCM."""

@@ -13,7 +13,7 @@ import numpy as np
 from ...kinematics import H_BASE
 from ...resources import model_text
 from ..base import Finger, Hand
-from . import geometry
+from . import claims_doc, geometry
 from .grasp import plan_sphere
 from .lcm_wiring import AllegroLcm
 
@@ -41,6 +41,9 @@ class AllegroHand(Hand):
     def plan_grasp(self, cfg, size):
         """A fingertip grasp of a sphere by the four tips (grasp.plan_sphere)."""
         return plan_sphere(self, cfg, size, H_BASE)
+
+    def claims_block(self, doc: dict) -> str:
+        return claims_doc.claims_block(doc)
 
     def lcm(self) -> AllegroLcm:
         return AllegroLcm()

@@ -9,7 +9,7 @@ from ...checks import positive
 from ...config import ClutchDriver, Config, ConfigError
 from ..barrett import BarrettFamilyHand
 from ..base import ActuatorMap, Driver, HandExperiment, check_targets
-from . import grasp
+from . import claims_doc, grasp
 from . import transmission as bh8
 from .breakaway import check_breakaway, print_breakaway_table, run_breakaway
 from .clutch_transmission import Bh8Transmission
@@ -131,6 +131,9 @@ class Bh8Hand(BarrettFamilyHand):
         return {"breakaway": HandExperiment(
             "the BH8-280 model closing on a cylinder: breakaway clutches and their reset",
             run_breakaway, print_breakaway_table)}
+
+    def claims_block(self, doc: dict) -> str:
+        return claims_doc.claims_block(doc)
 
     def lcm(self) -> Bh8Lcm:
         return Bh8Lcm()
