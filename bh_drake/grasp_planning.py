@@ -52,8 +52,8 @@ class GraspPlan:
     n_W: np.ndarray            # (3, 3) push directions (unit, into the object)
     p_WT_touch: np.ndarray     # (3, 3) tip-sphere centres when just touching
     p_WT_pre: np.ndarray       # (3, 3) tip-sphere centres at the pre-grasp
-    q_pregrasp: np.ndarray     # (8,) joint angles of the pre-grasp, rad
-    q_touch: np.ndarray        # (8,) joint angles when just touching, rad
+    q_pregrasp: np.ndarray     # (nq,) joint angles of the pre-grasp, rad
+    q_touch: np.ndarray        # (nq,) joint angles when just touching, rad
     pressure_depth: float      # m, depth over which the object's pressure rises to E
     geometry: str              # one of GEOMETRIES[shape]
     force_ratio: np.ndarray    # (3,) normal-force targets / the smallest one (G f = 0)

@@ -5,8 +5,8 @@ the plant (hand, object, pedestal), the actuator limits, the disturbance and
 the contact-force sensor live inside, and the outside world sees named ports.
 
     actuation (the hand's actuator space, N m) --> the hand's driver
-        --> joint torques (8) --> [saturation at the SDF's effort limits] --> plant
-    disturbance sine (8, N m) --> the plant's applied generalized force (hand joints)
+        --> joint torques (nq) --> [saturation at the SDF's effort limits] --> plant
+    disturbance sine (nq, N m) --> the plant's applied generalized force (hand joints)
     [pedestal_desired_state (2: z m, z' m/s) --> the pedestal's PD drive]
     outputs: hand_state [q; v] (2 nq), actuator_torque (nq, N m, what the joint
              actuators apply), the driver's own outputs (bh_drake.hands.base.Driver),

@@ -45,11 +45,11 @@ class GraspRun:
     regulated_position: np.ndarray  # (N, n), X_r
     hand_state: np.ndarray         # (N, 16)
     object_state: np.ndarray       # (N, 13)
-    torque: np.ndarray             # (N, 8), applied (disturbance included)
+    torque: np.ndarray             # (N, m), applied (disturbance included)
     phase: np.ndarray              # (N,)
     pedestal_state: np.ndarray     # (N, 2) [z m, z' m/s] of the pedestal (0 = raised)
     desired_motion: np.ndarray | None   # (N, 18), manipulate runs only
-    effort_limits: np.ndarray      # (8,) N m, the actuators'
+    effort_limits: np.ndarray      # (m,) N m, the actuators'
     metrics: dict                  # the grasp's metrics (force over the supported hold)
     # {port: (N, size)} the driver's measured outputs (Hand.measured_outputs)
     driver_state: dict = field(default_factory=dict)
