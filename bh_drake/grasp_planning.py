@@ -48,15 +48,15 @@ GEOMETRIES = {"box": ("two_against_one", "pinch"), "sphere": ("radial",),
 @dataclass
 class GraspPlan:
     p_WO: np.ndarray           # (3,) object centre at rest on the pedestal, m
-    p_WC: np.ndarray           # (3, 3) nominal contact points on the surface, rows f1..f3
-    n_W: np.ndarray            # (3, 3) push directions (unit, into the object)
-    p_WT_touch: np.ndarray     # (3, 3) tip-sphere centres when just touching
-    p_WT_pre: np.ndarray       # (3, 3) tip-sphere centres at the pre-grasp
+    p_WC: np.ndarray           # (n, 3) nominal contact points on the surface, one row a finger
+    n_W: np.ndarray            # (n, 3) push directions (unit, into the object)
+    p_WT_touch: np.ndarray     # (n, 3) tip-sphere centres when just touching
+    p_WT_pre: np.ndarray       # (n, 3) tip-sphere centres at the pre-grasp
     q_pregrasp: np.ndarray     # (nq,) joint angles of the pre-grasp, rad
     q_touch: np.ndarray        # (nq,) joint angles when just touching, rad
     pressure_depth: float      # m, depth over which the object's pressure rises to E
     geometry: str              # one of GEOMETRIES[shape]
-    force_ratio: np.ndarray    # (3,) normal-force targets / the smallest one (G f = 0)
+    force_ratio: np.ndarray    # (n,) normal-force targets / the smallest one (G f = 0)
     friction_needed: float     # largest |tangential| / normal force of the balanced grip
 
 

@@ -82,6 +82,18 @@ def test_the_allegro_runs_joints_with_hosm_on_its_16_joints(tmp_path):
     assert log["hosm_q"].shape[1] == 16
 
 
+def test_a_sphere_its_tips_cannot_open_from_is_refused_before_it_is_knocked_off(tmp_path):
+    """A 60 mm sphere: the plan reaches around it with joints at its margin, but
+    no pre-grasp pose opens from it by grasp.pregrasp_gap (run, it fell)."""
+    p = subprocess.run([sys.executable, "-m", "bh_drake", "grasp", "--config", "allegro",
+                        "--set", "object.size=[0.06]", "--out", str(tmp_path)], cwd=ROOT,
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 2, p.stderr[-2000:]
+    line = p.stderr.strip()
+    assert len(line.splitlines()) == 1 and "object.size=[0.06]" in line
+    assert "grasp.pregrasp_gap" in line and not (tmp_path / "metrics.json").exists()
+
+
 def test_a_lift_beyond_the_thumbs_reach_is_refused_in_one_line_naming_the_lift(tmp_path):
     p = subprocess.run([sys.executable, "-m", "bh_drake", "manipulate", "--config", "allegro",
                         "--set", "manipulation.lift=0.05", "--out", str(tmp_path)], cwd=ROOT,

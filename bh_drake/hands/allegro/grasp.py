@@ -79,8 +79,14 @@ def plan_sphere(hand, cfg: Config, size, palm_top: float) -> tuple[GraspPlan, fl
     if height <= 0:
         raise ConfigError("object.size", list(size), "a sphere held above the pedestal's base")
     pre = touch - g.pregrasp_gap * n_W
-    q_pre = tip_ik(hand.tip_centers, hand.tip_jacobians, q_touch, pre, limits, rows, joints,
-                   STEPS, TOL)[0]
+    q_pre, opened = tip_ik(hand.tip_centers, hand.tip_jacobians, q_touch, pre, limits, rows,
+                           joints, STEPS, TOL)
+    if not opened:
+        # The approach would come from a pose short of the pre-grasp, its tips
+        # not clear of the sphere (a 60 mm sphere was knocked off its pedestal).
+        raise ConfigError("object.size", list(size),
+                          f"a sphere the Allegro's four tips reach around and open from by "
+                          f"grasp.pregrasp_gap={g.pregrasp_gap} m within their joints' limits")
     ratio, friction = balanced_force_ratio(p_WC, c, n_W)
     return GraspPlan(c, p_WC, n_W, touch, pre, q_pre, q_touch, pressure_depth("sphere", size),
                      "fingertip", ratio, friction), float(height)
