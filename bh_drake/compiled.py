@@ -48,15 +48,17 @@ def _object_law(p_tips):
     # The sensor's ports as the controller reads them; one finger out of contact.
     normals = np.eye(3)
     normals[2] = 0.0
-    p_c, n_c, m_c, J, J_w = ga.paper_object_contacts(
-        np.full(kin.NUM_JOINTS, 0.5), p_tips.ravel(), normals.ravel(), np.zeros(9), np.eye(3))
+    contacts = ga.paper_object_contacts(np.full(kin.NUM_JOINTS, 0.5), p_tips.ravel(),
+                                        normals.ravel(), np.zeros(9), np.eye(3))
     for super_twisting in (False, True):
         params = law_parameters(0.1, 10.0, 20.0, np.ones(6), np.eye(6), 1e-4 * np.eye(3),
                                 super_twisting)
         integral_step(obj, np.zeros(18), x.copy(), 10.0, np.ones(6), np.eye(6), 1e-3)
         # The output and the update (at activation) read the state read-only.
-        object_law(obj, np.zeros(18), read_only(x), np.zeros(kin.NUM_JOINTS),
-                   np.zeros(kin.NUM_JOINTS), p_c, n_c, m_c, J, J_w, np.ones(3), params)
+        # The rates a slice of the hand's state, the posture a difference.
+        rates = np.zeros(2 * kin.NUM_JOINTS)[kin.NUM_JOINTS:]
+        object_law(obj, np.zeros(18), read_only(x), (rates, np.zeros(kin.NUM_JOINTS)),
+                   contacts, np.ones(3), params)
 
 
 def warm_up() -> float:

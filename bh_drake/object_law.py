@@ -75,17 +75,19 @@ def _object_wrench(params, R, w, a):
 
 
 @njit(cache=True)
-def object_law(obj, des, x, v, posture, p_c, n_c, m_c, J, J_w, internal_force, params):
+def object_law(obj, des, x, joints, contacts, internal_force, params):
     """(q_r'' (nq, rad/s^2), tau_c (nq, N m)): the joint accelerations whose
     inverse dynamics the controller adds, and J_h^T F_c + sum_i J_wi^T m_i.
-    ``v``: the hand's joint rates (nq, rad/s); ``posture``: q less its value
-    when the law took over (nq, rad), which a hand with more joints than
-    contact rows holds in its null space; ``p_c``, ``n_c``, ``m_c`` (n x 3):
-    each contact's point (m), push direction and moment (N m), W frame;
-    ``J``, ``J_w`` (3n x nq): the points' Jacobian, each fixed on its tip
-    body, and those bodies' angular-velocity Jacobians (the hand's
-    object_contacts); ``internal_force``: the grip's normal-force magnitudes
-    (n, N); ``params``: law_parameters."""
+    ``joints``: (v, posture), the hand's joint rates (nq, rad/s) and q less
+    its value when the law took over (nq, rad), which a hand with more joints
+    than contact rows holds in its null space; ``contacts``: the hand's
+    object_contacts, (p_c, n_c, m_c) (n x 3: each contact's point m, push
+    direction and moment N m, W frame) and (J, J_w) (3n x nq: the points'
+    Jacobian, each fixed on its tip body, and those bodies' angular-velocity
+    Jacobians); ``internal_force``: the grip's normal-force magnitudes (n, N);
+    ``params``: law_parameters."""
+    v, posture = joints
+    p_c, n_c, m_c, J, J_w = contacts
     lam, k = params[1], params[2]
     P = np.ascontiguousarray(params[16:52]).reshape(6, 6)
     R, _e, de, s = object_errors(obj, des, x, lam)

@@ -58,17 +58,18 @@ def test_on_a_redundant_hand_the_joints_move_every_contact_with_the_object():
     des[12:18] = [0.1, -0.2, 0.3, 1.0, -0.5, 0.2]          # a_d: m/s^2, rad/s^2
     params = law_parameters(0.05, 10.0, 20.0, np.zeros(6), np.eye(6), 1e-6 * np.eye(3),
                             False, (30.0, 100.0))
-    qdd, tau = object_law(obj, des, read_only(x), np.zeros(nq), np.zeros(nq), p_c, n_c, m_c,
-                          J, J_w, np.ones(4), params)
+    contacts = (p_c, n_c, m_c, J, J_w)
+    qdd, tau = object_law(obj, des, read_only(x), (np.zeros(nq), np.zeros(nq)), contacts,
+                          np.ones(4), params)
     assert qdd.shape == (nq,) and tau.shape == (nq,)
-    contacts = kin.grasp_matrix(p_c, plan.p_WO).T @ des[12:18]
-    np.testing.assert_allclose(J @ qdd, contacts, atol=1e-9)
+    along = kin.grasp_matrix(p_c, plan.p_WO).T @ des[12:18]
+    np.testing.assert_allclose(J @ qdd, along, atol=1e-9)
     # A posture away from the latched one is pulled back in J's null space only:
     # the contacts' accelerations are the same, the joints' are not.
     posture = np.linspace(-0.1, 0.1, nq)
-    qdd_back, tau_back = object_law(obj, des, read_only(x), np.zeros(nq), posture, p_c, n_c,
-                                    m_c, J, J_w, np.ones(4), params)
-    np.testing.assert_allclose(J @ qdd_back, contacts, atol=1e-9)
+    qdd_back, tau_back = object_law(obj, des, read_only(x), (np.zeros(nq), posture),
+                                    contacts, np.ones(4), params)
+    np.testing.assert_allclose(J @ qdd_back, along, atol=1e-9)
     null = qdd_back - qdd
     assert null @ posture < 0 and np.linalg.norm(null) > 1.0
     np.testing.assert_array_equal(tau_back, tau)

@@ -173,11 +173,11 @@ class ObjectSlidingModeController(LeafSystem):
     def _law_torque(self, context, x):
         hand = self._hand.Eval(context)
         q, v = hand[:self._nq], hand[self._nq:]
-        p_c, n_c, m_c, J, J_w = self._contacts(q, self._pc.Eval(context), self._nc.Eval(context),
-                                               self._mc.Eval(context), self._n_plan)
-        qdd, tau_c = object_law(self._obj.Eval(context), self._des.Eval(context), x, v,
-                                q - x[self._q0], p_c, n_c, m_c, J, J_w,
-                                self._fi.Eval(context), self._params)
+        contacts = self._contacts(q, self._pc.Eval(context), self._nc.Eval(context),
+                                  self._mc.Eval(context), self._n_plan)
+        qdd, tau_c = object_law(self._obj.Eval(context), self._des.Eval(context), x,
+                                (v, q - x[self._q0]), contacts, self._fi.Eval(context),
+                                self._params)
         self._plant.SetPositionsAndVelocities(self._ctx, hand)
         self._plant.CalcForceElementsContribution(self._ctx, self._forces)
         return self._plant.CalcInverseDynamics(self._ctx, qdd, self._forces) + tau_c
