@@ -93,7 +93,7 @@ def test_ctc_converges_with_exact_models():
 
 def test_the_bumpless_transfer_decays_with_time_alone():
     """After the latch the output is the law plus the switch's torque jump times
-    exp(-(t - t_latch) / blend_time): with every input held, advancing the
+    exp(-(t - t_latch) / BLEND_TIME): with every input held, advancing the
     context's time alone must move the output (time is among its prerequisites)."""
     import dataclasses
 
@@ -124,5 +124,5 @@ def test_the_bumpless_transfer_decays_with_time_alone():
     ctx.SetDiscreteState(x)
     port = ctrl.get_output_port_generalized_force()
     at_latch = port.Eval(ctx).copy()
-    ctx.SetTime(0.1)
+    ctx.SetTime(ctrl.BLEND_TIME)
     np.testing.assert_allclose(at_latch - port.Eval(ctx), jump * (1 - np.exp(-1.0)), atol=1e-12)

@@ -27,7 +27,7 @@ class ObjectSlidingModeController(LeafSystem):
     - internal_force        normal-force magnitudes for F_I (N), n (AFIM's grip)
     - previous_torque       the torque the hand receives until this law takes over (N m), nq
     - phase                 the PhaseSupervisor's phase: this law drives from phase
-                            ``active_phase`` on
+                            ``ACTIVE_PHASE`` on
     output_ports:
     - generalized_force     tau (N m), nq
     @endsystem
@@ -76,17 +76,21 @@ class ObjectSlidingModeController(LeafSystem):
     rather than with Z-Y-Z angles because the object's upright rest
     orientation is the Z-Y-Z singularity (theta = 0, det Pi = 0).
     The desired pose is latched from the measured object pose at the first
-    update in phase ``active_phase``; until then the output is
+    update in phase ``ACTIVE_PHASE``; until then the output is
     ``previous_torque`` (a switch to this output one step before the latch
     hands over nothing new). Bumpless transfer: the jump between
     ``previous_torque`` and this law at the latch decays as
-    exp(-(t - t_latch) / blend_time) (a hard switch jolted the grip to 17 N
+    exp(-(t - t_latch) / BLEND_TIME) (a hard switch jolted the grip to 17 N
     and out of the friction cone for 5 ms). The super-twisting integral is a
     discrete state updated every ``time_step``.
     """
 
+    # The PhaseSupervisor's phase this law drives from (the wiring's: hold, then
+    # the hand-over), and the bumpless transfer's time constant (s).
+    ACTIVE_PHASE, BLEND_TIME = 2, 0.1
+
     def __init__(self, hand_plant, object_model, gains, law, time_step, grasp,
-                 object_contacts, blend_time: float = 0.1, active_phase: int = 2):
+                 object_contacts):
         """``object_model``: (m_o kg, I_O 3 x 3 kg m^2 about its COM, body
         axes), the controller's estimates; ``gains``: a
         bh_drake.config.ManipulationConfig (lam, k, alpha, alpha_rotation);
@@ -113,7 +117,7 @@ class ObjectSlidingModeController(LeafSystem):
         self._params = law_parameters(float(object_mass), self._lam, float(k), self._alpha,
                                       self._P, object_inertia_B, law == "super_twisting",
                                       (gains.posture_lam, gains.posture_k))
-        self._dt, self._active = float(time_step), float(active_phase)
+        self._dt, self._active = float(time_step), float(self.ACTIVE_PHASE)
         nq, n = hand_plant.num_positions(), len(self._n_plan)
         self._nq = nq
         self._hand = self.DeclareVectorInputPort("hand_state", 2 * nq)
@@ -125,7 +129,6 @@ class ObjectSlidingModeController(LeafSystem):
         self._fi = self.DeclareVectorInputPort("internal_force", n)
         self._prev = self.DeclareVectorInputPort("previous_torque", nq)
         self._phase = self.DeclareVectorInputPort("phase", 1)
-        self._blend = float(blend_time)
         # State: [latched (1), p0 (3), R0 (9), z (6), torque jump at the switch (nq),
         # the latch time (1, s), q at the latch (nq, rad)]
         self._jump = slice(19, 19 + nq)
@@ -167,7 +170,7 @@ class ObjectSlidingModeController(LeafSystem):
         if x[0] == 0.0:
             output.SetFromVector(self._prev.Eval(context))
             return
-        decay = np.exp(-max(context.get_time() - x[self._t_latch], 0.0) / self._blend)
+        decay = np.exp(-max(context.get_time() - x[self._t_latch], 0.0) / self.BLEND_TIME)
         output.SetFromVector(self._law_torque(context, x) + decay * x[self._jump])
 
     def _law_torque(self, context, x):
