@@ -108,7 +108,7 @@ def test_the_bumpless_transfer_decays_with_time_alone():
     ctrl = ObjectSlidingModeController(
         make_controller_plant(cfg), (cfg.object.mass, 1e-4 * np.eye(3)), gains, None,
         cfg.plant.time_step, dataclasses.replace(s, manipulable=np.eye(6)),
-        hand_of(cfg).object_contacts, blend_time=0.1)
+        hand_of(cfg).object_contacts)
     ctx = ctrl.CreateDefaultContext()
     inputs = {"hand_state": np.concatenate([s.plan.q_touch, np.zeros(8)]),
               "object_state": np.concatenate([[1, 0, 0, 0], s.plan.p_WO, np.zeros(6)]),
