@@ -51,31 +51,37 @@ class DirectDriver:
 
 
 @dc.dataclass
-class ClutchDriver:
-    """A transmission with breakaway clutches and worm gears (a coupled hand's,
-    bh_drake/hands): a clutch breaks when its flexion motor pushes
-    closed harder than ``breakaway_torque`` (N m at the proximal joint) while
-    the proximal moves slower than ``stall_speed`` (rad/s) for ``stall_time``
-    (s); a motor commanded less than ``idle_torque`` (N m) is idle and its worm
-    gear holds its joints."""
-    # GraspIt's Barrett.xml breakAwayTorque 0.5 (its units are not stated; read as N m).
-    breakaway_torque: float = 0.5
-    stall_speed: float = 0.05
-    stall_time: float = 0.01
-    idle_torque: float = 1e-4
-
-
-@dc.dataclass
 class HandConfig:
     # A name of bh_drake.hands.HANDS (the paper's hand, default; the others in
     # docs/hands.md) or a dotted path package.module:factory of a user's Hand.
     model: str = "paper"
     finger_resolution_hint: float = 0.005   # m, rigid hydroelastic meshes of tips and phalanges
-    # The driver's parameters, typed by the kind of driver (YAML: a tag,
-    # ``driver: !ClutchDriver {breakaway_torque: 0.6}``; ``--set
-    # hand.driver.breakaway_torque=0.6`` selects the type that has the key). A
-    # hand given another driver's type uses its own driver's defaults.
-    driver: DirectDriver | ClutchDriver = dc.field(default_factory=DirectDriver)
+    # The driver's parameters, typed by the kind of driver: DirectDriver or a
+    # type a hand's module registers (register_driver_config). YAML gives the
+    # type as a tag, ``driver: !TypeName {key: value}``; ``--set
+    # hand.driver.KEY=VALUE`` selects the type that has the key. A hand given
+    # another driver's type uses its own driver's defaults.
+    driver: DirectDriver = dc.field(default_factory=DirectDriver)
+
+
+def register_driver_config(cls: type) -> type:
+    """Make the dataclass ``cls`` one of ``hand.driver``'s variants (its YAML
+    tag is its class name). A hand's module calls this when it is imported;
+    bh_drake.load.load_config imports the table's hands before it reads a
+    config. The union is rebuilt in place: pydrake's typed loader reads a
+    dataclass field's type, and the config's checks read its annotations."""
+    field = HandConfig.__dataclass_fields__["driver"]
+    variants = _variants(field.type) or (field.type,)
+    if cls not in variants:
+        field.type = typing.Union[variants + (cls,)]
+        HandConfig.__annotations__["driver"] = field.type
+    return cls
+
+
+def driver_variants() -> tuple:
+    """The types ``hand.driver`` may take, DirectDriver first."""
+    ftype = HandConfig.__dataclass_fields__["driver"].type
+    return _variants(ftype) or (ftype,)
 
 
 @dc.dataclass
@@ -355,7 +361,7 @@ def check_yaml_shape(label: str, text: str, cfg: Config) -> None:
     report without either (a traceback, an AssertionError or a TypeError): a
     YAML syntax error, an empty file, a document that is not a mapping, an
     unknown key, a section given a scalar. The YAML is composed, not
-    constructed, so the config's tags (``!ClutchDriver``) need no loader."""
+    constructed, so the config's tags (``!DirectDriver``) need no loader."""
     try:
         root = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.MarkedYAMLError as e:

@@ -10,18 +10,20 @@ import io
 import tokenize
 import typing
 
-from .config import Config, ConfigError, allowed_for, apply_override, to_dict
+from .config import Config, ConfigError, allowed_for, apply_override, driver_variants, to_dict
+from .hands import import_hands
 from .validation import validate
 
 HEADER = """# Config keys
 
-Generated from `bh_drake/config.py` by `python -m bh_drake.docs render` (`make docs`); edit
-the dataclasses' comments, not this file. Units are SI. A config is the dataclass defaults,
-then a YAML file or preset (`--config paper`), then `--set dotted.key=value` overrides. Values
-out of range are refused before anything is built, with one line naming the key
-(`bh_drake/validation.py`, and each hand's `check_config`). Drake's own config types keep
-Drake's documentation: `plant` is a `MultibodyPlantConfig`, `simulator` a `SimulatorConfig`.
-`hand.driver` is a typed variant (`!DirectDriver {}` or `!ClutchDriver {...}`, docs/hands.md).
+Generated from `bh_drake/config.py` and the config types the hands register, by
+`python -m bh_drake.docs render` (`make docs`); edit the dataclasses' comments, not this file.
+Units are SI. A config is the dataclass defaults, then a YAML file or preset (`--config paper`),
+then `--set dotted.key=value` overrides. Values out of range are refused before anything is
+built, with one line naming the key (`bh_drake/validation.py`, and each hand's
+`check_config`). Drake's own config types keep Drake's documentation: `plant` is a
+`MultibodyPlantConfig`, `simulator` a `SimulatorConfig`. `hand.driver` is a typed variant, one
+of the types the hands register ({variants}; docs/hands.md).
 """
 
 
@@ -122,6 +124,7 @@ def _drake_rows(name: str, defaults: dict) -> list[str]:
 
 
 def markdown() -> str:
+    import_hands()          # the variants the hands register, before any is read
     defaults = to_dict(Config())
     rows = ["| key | default | type | meaning | allowed (the checks' words) |",
             "|---|---|---|---|---|"]
@@ -136,5 +139,6 @@ def markdown() -> str:
         else:
             rows.append(f"| `{f.name}` | `{_value(defaults[f.name])}` | {allowed_for(ftype)} "
                         f"| {_cell(notes.get(f.name, ''))} | {_cell(_allowed(f.name, ftype))} |")
-    return HEADER + "\n" + "\n".join(rows) + "\n"
+    variants = " or ".join(f"`!{t.__name__} {{...}}`" for t in driver_variants())
+    return HEADER.format(variants=variants) + "\n" + "\n".join(rows) + "\n"
 

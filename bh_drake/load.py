@@ -3,6 +3,7 @@ checks it (bh_drake.validation) before anything is built or simulated."""
 from __future__ import annotations
 
 from .config import Config, read_config
+from .hands import import_hands
 from .validation import validate
 
 
@@ -11,6 +12,7 @@ def load_config(config: str | None = None, overrides: list[str] = (),
     """Defaults (or ``base``), then the YAML file or preset ``config``, then
     ``key=value`` overrides; then the range checks of bh_drake.validation
     (``check=False`` skips them). ConfigError names the first bad key."""
+    import_hands()
     cfg = read_config(config, overrides, base)
     if check:
         validate(cfg)

@@ -24,6 +24,13 @@ def unchecked_hands():
         yield model, getattr(importlib.import_module(module_name), attr)()
 
 
+def import_hands() -> None:
+    """Import each hand module of HANDS: the config types a hand registers
+    (``config.register_driver_config``) are known before a config is read."""
+    for path in HANDS.values():
+        importlib.import_module(path.partition(":")[0])
+
+
 def lcm_preset() -> str:
     """The preset of driver-sim and loop-study: the first hand of HANDS with a
     driver over LCM (Hand.lcm) gives its HandLcm.preset."""

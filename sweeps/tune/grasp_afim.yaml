@@ -1,13 +1,14 @@
 # AFIM: the impedance filter and the adaptive X_d's gains.
 # One of the grasp tuning study's two laws (afim, imc): the same budget
-# (12 trials x 8 draws), the same draws of grasp_robustness's uncertainty (the
-# object's mass kg, contact modulus Pa, friction, shape, F_d N and the stiffness
-# estimate's error x true; sweeps/grasp_robustness.yaml), the same success
-# bounds. Both search the impedance filter (eq. 32: M_I kg, B_I N s/m, K_I N/m)
-# on the same ranges; AFIM also its adaptation gains (eq. 36-37).
+# (24 trials x 12 draws, the joints study's), the same draws of
+# grasp_robustness's uncertainty (the object's mass kg, contact modulus Pa,
+# friction, shape, F_d N and the stiffness estimate's error x true;
+# sweeps/grasp_robustness.yaml), the same success bounds. Both search the
+# impedance filter (eq. 32: M_I kg, B_I N s/m, K_I N/m) on the same ranges;
+# AFIM also its adaptation gains (eq. 36-37).
 # Held out: the preset's gains and best.yaml on 100 fresh draws (seed 2).
 experiment: grasp
-samples: 8
+samples: 12
 seed: 1
 base:
   grasp.hold_time: 2.0
@@ -34,6 +35,6 @@ tune:
     afim.alpha1: {loguniform: [1.0e+3, 1.0e+5]}
     afim.alpha2: {loguniform: [0.5, 50.0]}
   objective: success_lower_bound
-  trials: 12
+  trials: 24
   sampler: tpe
   heldout: {seed: 2, samples: 100}

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...checks import positive
-from ...config import ClutchDriver, Config, ConfigError
+from ...config import Config, ConfigError
 from ..barrett import BarrettFamilyHand
 from ..base import ActuatorMap, Driver, HandExperiment, check_targets
 from . import claims_doc, grasp
@@ -14,6 +14,7 @@ from . import transmission as bh8
 from .breakaway import check_breakaway, print_breakaway_table, run_breakaway
 from .clutch_transmission import Bh8Transmission
 from .coupled_fingertip_reference import CoupledFingertipReference
+from .driver_config import ClutchDriver
 from .geometry import BH8_280
 from .lcm_wiring import Bh8Lcm
 

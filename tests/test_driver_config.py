@@ -1,0 +1,44 @@
+"""hand.driver's variants come from the hands: a hand's module registers its
+driver's dataclass (config.register_driver_config), and a YAML tag or a --set
+key then selects it."""
+import subprocess
+import sys
+import textwrap
+
+from bh_drake.config import DirectDriver, driver_variants
+from bh_drake.load import load_config
+
+
+def test_the_bh8_280s_driver_type_is_registered_by_its_module():
+    cfg = load_config("bh8_280")
+    assert [t.__name__ for t in driver_variants()][:1] == ["DirectDriver"]
+    assert type(cfg.hand.driver).__name__ == "ClutchDriver"
+    assert type(cfg.hand.driver).__module__ == "bh_drake.hands.bh8_280.driver_config"
+    assert type(load_config().hand.driver) is DirectDriver
+    assert load_config(overrides=["hand.driver.breakaway_torque=0.7"]).hand.driver \
+        .breakaway_torque == 0.7
+
+
+def test_a_users_driver_type_is_read_by_its_tag_and_by_its_key(tmp_path):
+    # In a process of its own: the registration is global to the process.
+    (tmp_path / "my_driver.py").write_text(textwrap.dedent("""
+        import dataclasses as dc
+        from bh_drake.config import register_driver_config
+
+        @register_driver_config
+        @dc.dataclass
+        class SpringDriver:
+            stiffness: float = 1.0          # N m/rad
+    """))
+    (tmp_path / "spring.yaml").write_text("hand:\n  driver: !SpringDriver {stiffness: 3.5}\n")
+    script = textwrap.dedent(f"""
+        import my_driver
+        from bh_drake.load import load_config
+        a = load_config({str(tmp_path / 'spring.yaml')!r}).hand.driver
+        b = load_config(overrides=["hand.driver.stiffness=2.5"]).hand.driver
+        print(type(a).__name__, a.stiffness, type(b).__name__, b.stiffness)
+    """)
+    out = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["SpringDriver", "3.5", "SpringDriver", "2.5"]
