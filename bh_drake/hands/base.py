@@ -28,6 +28,7 @@ import abc
 import functools
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -118,6 +119,11 @@ class HandLcm(abc.ABC):
 
     def status_channel(self, cfg: Config) -> str:
         return cfg.lcm.status_channel or self.channels[1]
+
+    def doc_blocks(self, root: Path) -> dict:
+        """{block name: body} of docs/hardware.md's blocks that are this hand's
+        own, from the measured JSON under ``root`` (the repository); {}: none."""
+        return {}
 
     def echo(self, status) -> int | None:
         """The utime of the last command the driver applied, as ``status``

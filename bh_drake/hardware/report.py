@@ -1,25 +1,24 @@
 """docs/hardware.md's generated blocks, from the measured JSON in docs/hardware/:
 the period x delay map (``bh-drake loop-study``'s loop_study.json) and the two
 processes' figures and sockets (benchmarks/lcm_loop.py's lcm_loop.json) and the
-driver's step (benchmarks/bench_driver.py's driver_step.json) and the repeated
-runs by F_d (benchmarks/lcm_tally.py's lcm_tally.json) and the lockstep run
-against cfg.loop (benchmarks/lockstep_vs_loop.py's lockstep_vs_loop.json)."""
+driver's step (benchmarks/bench_driver.py's driver_step.json) and the lockstep
+run against cfg.loop (benchmarks/lockstep_vs_loop.py's lockstep_vs_loop.json),
+and each hand's own blocks (its HandLcm.doc_blocks)."""
 from __future__ import annotations
 
 import json
-import statistics
 from pathlib import Path
 
 import yaml
 
 from ..docs_tuning import gains_text, rate, study_entry
+from ..hands import unchecked_hands
 from ..report import format_value as v
 
 HARDWARE = Path("docs/hardware")
 STUDY = HARDWARE / "loop_study.json"
 LOOP = HARDWARE / "lcm_loop.json"
 DRIVER_STEP = HARDWARE / "driver_step.json"
-TALLY = HARDWARE / "lcm_tally.json"
 LOOP_TUNE = HARDWARE / "loop_tune.json"
 LOCKSTEP = HARDWARE / "lockstep_vs_loop.json"
 
@@ -122,30 +121,6 @@ def sockets_block(doc: dict) -> str:
     return "\n".join(out)
 
 
-def tally_block(doc: dict) -> str:
-    """benchmarks/lcm_tally.py's repeats: per F_d, how many two-process runs
-    kept each claim, with the force errors and the driver's real-time rates."""
-    out = [f"Preset `{doc['preset']}` (its F_d {v(doc['preset_desired_force'])} N), "
-           f"{doc['cpus']} cores, {doc['runs']} runs per F_d, each a grasp to its end and "
-           "a grasp whose controller is killed.", "",
-           "| F_d (N) | AFIM within 5% | held after the kill | force error / F_d, median "
-           f"(worst) | runs where a clutch broke away | flexion torque commanded, largest "
-           f"in the others (breakaway {v(doc['breakaway_torque_nm'])} N m) | "
-           "driver real-time rate, least |", "|---|---|---|---|---|---|---|"]
-    for force, runs in doc["forces"].items():
-        errs = sorted(100 * r["force_ss_error_rel"] for r in runs)
-        kept = [r["peak_flexion_torque_nm"] for r in runs if not r["clutches_broken_away"]]
-        rates = [r[k] for r in runs for k in ("driver_realtime_rate",
-                                              "driver_realtime_rate_killed")]
-        out.append(f"| {force} | {sum(r['afim_holds'] for r in runs)} of {len(runs)} | "
-                   f"{sum(r['held_after_kill'] for r in runs)} of {len(runs)} | "
-                   f"{v(statistics.median(errs))}% ({v(errs[-1])}%) | "
-                   f"{sum(r['clutches_broken_away'] > 0 for r in runs)} of {len(runs)} | "
-                   f"{v(max(kept)) + ' N m' if kept else '(none)'} | "
-                   f"{v(min(rates))} |")
-    return "\n".join(out)
-
-
 def collect_loop_tune(dirs) -> dict:
     """{law: docs_tuning.study_entry} of each ``bh-drake tune`` folder of a loop
     cell (sweeps/tune/loop_*.yaml), with its config and its loop (s)."""
@@ -231,10 +206,11 @@ def hardware_blocks(root: Path = Path(".")) -> dict:
         blocks.update(lcm_run=run_block(doc), sockets=sockets_block(doc))
     if (root / LOOP_TUNE).exists():
         blocks["loop_tune"] = loop_tune_block(json.loads((root / LOOP_TUNE).read_text()))
-    if (root / TALLY).exists():
-        blocks["lcm_tally"] = tally_block(json.loads((root / TALLY).read_text()))
     if (root / LOCKSTEP).exists():
         blocks["lockstep_vs_loop"] = lockstep_block(json.loads((root / LOCKSTEP).read_text()))
     if (root / DRIVER_STEP).exists():
         blocks["driver_step"] = driver_step_block(json.loads((root / DRIVER_STEP).read_text()))
+    for _, made in unchecked_hands():
+        if made.lcm() is not None:
+            blocks.update(made.lcm().doc_blocks(root))
     return blocks

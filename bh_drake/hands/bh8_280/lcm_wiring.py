@@ -4,6 +4,8 @@ ports), in Add* steps. bh_drake.hardware asks the hand for these
 (``Bh8Hand.lcm``) and owns the processes, the URL and the timing."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from pydrake.systems.primitives import ConstantVectorSource
 
@@ -15,6 +17,7 @@ from .geometry import BH8_280
 from .lcmtypes import bh8_command, bh8_status
 from .status_receiver import OUTPUTS, Bh8StatusReceiver
 from .status_sender import Bh8StatusSender
+from .tally_doc import tally_blocks
 
 # The driver's ports that the status carries, besides the station's own.
 DRIVER_LOGS = ("motor_torque", "motor_mode", "bookkeeping")
@@ -30,6 +33,9 @@ class Bh8Lcm(HandLcm):
     preset, retuned_preset = "bh8_280", "bh8_280_lcm"
     max_torque = BH8_280.effort_limit        # N m per motor, proximal-joint-equivalent
     malformed = staticmethod(malformed)
+
+    def doc_blocks(self, root: Path) -> dict:
+        return tally_blocks(root)
 
     def echo(self, status) -> int | None:
         return status.last_command_utime if status.command_count > 0 else None
