@@ -95,8 +95,9 @@ class ObjectConfig:
     friction: float = 0.8                   # dynamic Coulomb coefficient (pair value)
     hunt_crossley_dissipation: float = 5.0  # s/m
     relaxation_time: float = 0.01           # s, SAP's dissipation time scale
-    # m, top of the pedestal above the palm top; 0 = the first of
-    # grasp_planning.PEDESTAL_HEIGHTS at which the grasp (and its manipulation) is reachable.
+    # m, top of the pedestal above the palm top; 0 = the first of the hand's
+    # planner's heights (the paper's hand's: hands/paper/planner.PEDESTAL_HEIGHTS)
+    # at which the grasp (and its manipulation) is reachable.
     pedestal_height: float = 0.0
     resolution_hint: float = 0.008          # m, compliant mesh of spheres and cylinders
 

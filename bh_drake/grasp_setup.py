@@ -20,9 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import kinematics as kin
 from .config import Config, ConfigError, ObjectConfig
-from .grasp_analysis import internal_forces
+from .grasp_analysis import grasp_matrix, internal_forces
 from .grasp_planning import GraspPlan, contact_force_coefficient, \
     effective_normal_stiffness, object_size
 from .grip import MIN_FRICTION_MARGIN, carried_forces, carry_margins, friction_margin, \
@@ -47,7 +46,7 @@ class GraspSetup:
     press_depth: float            # m, how deep the tips may go (the fingertip reference's clamp)
     stiffness_true: np.ndarray    # (n,) N/m, effective normal stiffness at each target
     stiffness_estimate: np.ndarray  # (n,) N/m, the controller's (true x grasp.stiffness_scale)
-    force_coefficient_estimate: float   # N/m^2, c of the controller's F = c delta^2
+    force_coefficient_estimate: np.ndarray  # (n,) N/m^2, c of the controller's F = c delta^2
     force_basis: np.ndarray       # (3n, n) internal forces per unit normal force, G B = 0
     imc_setpoint: np.ndarray      # (n,) m, the model's penetration at each target
     grip_projection: np.ndarray   # (n, n) what of a normal-force error the grip law sees
@@ -176,18 +175,20 @@ def make_grasp_setup(cfg: Config) -> GraspSetup:
     targets = g.desired_force * plan.force_ratio
     hand.check_grip(cfg, plan, targets)
     check_carry(cfg, plan)
-    k_true = effective_normal_stiffness(o.hydroelastic_modulus, plan.pressure_depth, targets)
+    radii = hand.tip_radii()
+    k_true = effective_normal_stiffness(o.hydroelastic_modulus, plan.pressure_depth, targets,
+                                        radii)
     _check_time_constant(cfg, k_true)
     # The controller's contact model F = c delta^2, c scaled so that its stiffness
     # at F_d is stiffness_scale x the true one (k ~ sqrt(c F)).
-    c_est = contact_force_coefficient(o.hydroelastic_modulus, plan.pressure_depth) \
+    c_est = contact_force_coefficient(o.hydroelastic_modulus, plan.pressure_depth, radii) \
         * g.stiffness_scale ** 2
-    G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
+    G = grasp_matrix(plan.p_WC, plan.p_WO)
     basis = np.column_stack([internal_forces(G, plan.n_W, e) for e in np.eye(len(targets))])
     return GraspSetup(
         object_size=size, pedestal_height=height, plan=plan, force_targets=targets,
         friction_margin=friction_margin(cfg, plan),
-        press_depth=press_depth(cfg, size, float(targets.max())), stiffness_true=k_true,
+        press_depth=press_depth(cfg, size, float(targets.max()), float(radii.min())), stiffness_true=k_true,
         stiffness_estimate=k_true * g.stiffness_scale, force_coefficient_estimate=c_est,
         force_basis=basis, imc_setpoint=np.sqrt(targets / c_est),
         grip_projection=grip_projection(plan, g.rigid_mode_gain),

@@ -6,9 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import kinematics as kin
 from .config import Config, ConfigError
-from .grasp_analysis import internal_forces
+from .grasp_analysis import grasp_matrix, internal_forces
 from .grasp_planning import GraspPlan, penetration_at, pressure_depth
 from .object_kinematics import rotation_exp
 from .tip_ik import tip_ik
@@ -23,12 +22,13 @@ MIN_FRICTION_MARGIN = 1e-6
 GRAVITY = 9.81              # m/s^2, as the plant's default
 
 
-def press_depth(cfg: Config, size, force: float) -> float:
+def press_depth(cfg: Config, size, force: float, tip_radius: float) -> float:
     """How deep (m) the tips must be able to go: 1.5 x the penetration at
-    ``force`` (true modulus) + 2 mm. The fingertip reference is clamped to it."""
+    ``force`` (true modulus) of a tip of ``tip_radius`` (m; the hand's smallest
+    goes deepest) + 2 mm. The fingertip reference is clamped to it."""
     o = cfg.object
     return 1.5 * penetration_at(o.hydroelastic_modulus, pressure_depth(o.shape, size),
-                                force) + 0.002
+                                force, tip_radius) + 0.002
 
 
 def object_motion(cfg: Config):
@@ -102,7 +102,7 @@ def reach_error(hand, cfg: Config, plan: GraspPlan) -> ConfigError | None:
 def friction_margin(cfg: Config, plan: GraspPlan) -> float:
     """mu F_i - |f_t,i| (N, min over fingers) of the planned grip at its targets."""
     targets = cfg.grasp.desired_force * plan.force_ratio
-    G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
+    G = grasp_matrix(plan.p_WC, plan.p_WO)
     f = internal_forces(G, plan.n_W, targets).reshape(-1, 3)
     tangential = f - np.sum(f * plan.n_W, axis=1)[:, None] * plan.n_W
     return float(np.min(cfg.object.friction * targets - np.linalg.norm(tangential, axis=1)))
@@ -117,7 +117,7 @@ def load_forces(G, mass: float) -> np.ndarray:
 
 def grip_per_newton(plan: GraspPlan) -> np.ndarray:
     """The planned internal contact forces (3n, N) at F_d = 1 N (targets force_ratio)."""
-    G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
+    G = grasp_matrix(plan.p_WC, plan.p_WO)
     return internal_forces(G, plan.n_W, plan.force_ratio)
 
 
@@ -131,7 +131,7 @@ def carried_forces(plan: GraspPlan, forces, mass: float) -> np.ndarray:
     """(len(forces), 3n) N: the grip at F_d = each of ``forces`` (N), its planned
     internal forces at their targets F_d x force_ratio, plus the minimum-norm
     contact forces that hold the weight of ``mass`` (kg, load_forces)."""
-    G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
+    G = grasp_matrix(plan.p_WC, plan.p_WO)
     return np.asarray(forces, float)[:, None] * grip_per_newton(plan) + load_forces(G, mass)
 
 

@@ -12,8 +12,7 @@ controller's docstring: W frame, m, rad, N, N m.
 import numpy as np
 from numba import njit
 
-from . import kinematics as kin
-from .grasp_analysis import _internal_forces
+from .grasp_analysis import _grasp_matrix, _internal_forces
 from .object_kinematics import _quaternion_to_rotation, _rotation_exp, _rotation_log
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
@@ -98,7 +97,7 @@ def object_law(obj, des, x, joints, contacts, internal_force, params):
         feedback = feedback - params[10:16] * np.sqrt(np.abs(s_m)) * np.sign(s_m) + x[13:19]
     a = des[12:18] + P @ feedback
     F_o = _object_wrench(params, R, w, a)
-    G = kin._grasp_matrix(p_c, obj[4:7].copy())
+    G = _grasp_matrix(p_c, obj[4:7].copy())
     # The measured wrench the commanded forces do not produce: the contacts'
     # moments about their points; minimum-norm G^+ = G^T (G G^T)^-1.
     moment = m_c[0].copy()

@@ -1,7 +1,7 @@
 """Plant builders: the simulated hand (+ object) and the controllers' own model.
 
 Frames: W is the world; the palm frame P coincides with W (palm welded
-palm-up, its normal along +z_W, palm top at z = kinematics.H_BASE). Units: SI.
+palm-up, its normal along +z_W, palm top at z = the hand's ``palm_top``). Units: SI.
 """
 from __future__ import annotations
 
@@ -31,11 +31,9 @@ from .config import Config, ObjectConfig
 from .hands import hand_of
 from .grasp_planning import (
     effective_normal_stiffness,
-    object_half_height,
     object_size,
     pressure_depth,
 )
-from .kinematics import H_BASE
 
 def make_controller_plant(cfg: Config) -> MultibodyPlant:
     """The controllers' model: the hand alone, masses scaled by uncertainty.mass_scale.
@@ -71,7 +69,7 @@ def add_plant(builder, cfg: Config, object_pose=None, fixture=None):
         body = add_object(plant, cfg.object, size, p_WO, k_object)
         if pedestal is not None:
             add_pedestal(plant, scene_graph, p_WO, pedestal,
-                         plant.GetBodyByName(model.base_link, hand))
+                         plant.GetBodyByName(model.base_link, hand), model.palm_top)
     if fixture is not None:
         add_fixture(plant, cfg.object, *fixture)
     plant.Finalize()
@@ -98,18 +96,13 @@ def object_shape(shape: str, size):
     return Cylinder(size[0], size[1])
 
 
-def object_rest_position(o: ObjectConfig, size, pedestal_height: float) -> np.ndarray:
-    """p_WO (m) of the object resting on a pedestal above the palm centre."""
-    return np.array([0.0, 0.0, H_BASE + pedestal_height + object_half_height(o.shape, size)])
-
-
 def point_stiffness(cfg: Config, size) -> float:
     """The object's point-contact stiffness (N/m, used when plant.contact_model
     is point): the hydroelastic tip contact's dF/d(delta) at F_d, so that both
     contact models are equally stiff where the grasp regulates the force."""
     o = cfg.object
     return effective_normal_stiffness(o.hydroelastic_modulus, pressure_depth(o.shape, size),
-                                      cfg.grasp.desired_force)
+                                      cfg.grasp.desired_force, float(hand_of(cfg).tip_radii().min()))
 
 
 def add_object(plant: MultibodyPlant, o: ObjectConfig, size, p_WO,
@@ -164,10 +157,11 @@ PEDESTAL_GAINS = (2e4, 300.0)   # N/m, N s/m
 PEDESTAL_FORCE_LIMIT = 50.0     # N
 
 
-def add_pedestal(plant: MultibodyPlant, scene_graph, p_WO, height: float, palm):
-    """A thin rigid post from the palm top up to ``height`` under the object at
-    p_WO, on a vertical prismatic joint (``pedestal_lift``: 0 raised, negative
-    lowered, m) whose PD-controlled actuator follows the plant's desired-state
+def add_pedestal(plant: MultibodyPlant, scene_graph, p_WO, height: float, palm,
+                 palm_top: float):
+    """A thin rigid post from ``palm_top`` (z in W, m: the hand's) up
+    ``height`` (m) under the object at p_WO, on a vertical prismatic joint
+    (``pedestal_lift``: 0 raised, negative lowered, m) whose PD-controlled actuator follows the plant's desired-state
     input of model instance ``pedestal``: the support can be withdrawn. Its
     collisions with ``palm`` (the hand's base body) are filtered (it sinks
     into the palm when lowered). Returns the model instance."""
@@ -176,7 +170,7 @@ def add_pedestal(plant: MultibodyPlant, scene_graph, p_WO, height: float, palm):
         PEDESTAL_MASS, 0.02, 0.02, height))
     base = plant.AddFrame(FixedOffsetFrame(
         "pedestal_base", plant.world_frame(),
-        RigidTransform([p_WO[0], p_WO[1], H_BASE + height / 2]), model))
+        RigidTransform([p_WO[0], p_WO[1], palm_top + height / 2]), model))
     joint = plant.AddJoint(PrismaticJoint("pedestal_lift", base, body.body_frame(),
                                           [0.0, 0.0, 1.0]))
     actuator = plant.AddJointActuator("pedestal_drive", joint, PEDESTAL_FORCE_LIMIT)

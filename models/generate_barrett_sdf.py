@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-# The geometry (lengths, offsets, limits) has one home, bh_drake.kinematics, which
+# The geometry (lengths, offsets, limits) has one home, bh_drake.hands.paper.kinematics, which
 # the analytic model uses too.
 from bh_drake.hands.bh8_280.geometry import BH8_280
-from bh_drake.kinematics import PAPER, HandGeometry
+from bh_drake.hands.paper.kinematics import PAPER, HandGeometry
 
 
 @dataclass(frozen=True)

@@ -163,6 +163,22 @@ def test_its_grasp_plan_puts_four_balanced_tips_on_the_sphere():
     assert setup.pedestal_height > 0.0
 
 
+def test_its_contact_stiffness_is_its_own_tips_not_the_paper_hands():
+    """k = 2 sqrt(pi R E F / h) at F_d (a rigid sphere in a hydroelastic field;
+    grasp_planning), with R the Allegro's 12 mm tip, h the sphere's radius."""
+    from bh_drake.grasp_setup import make_grasp_setup
+    from bh_drake.load import load_config
+    cfg = load_config("allegro")
+    setup, o = make_grasp_setup(cfg), cfg.object
+    R, h, F = g.TIP_RADIUS, o.size[0], setup.force_targets
+    assert R == 0.012
+    np.testing.assert_allclose(setup.stiffness_true,
+                               2 * np.sqrt(np.pi * R * o.hydroelastic_modulus * F / h), rtol=1e-12)
+    c = setup.force_coefficient_estimate          # F = c delta^2, c = pi R E / h x scale^2
+    np.testing.assert_allclose(c * h / (np.pi * o.hydroelastic_modulus),
+                               R * cfg.grasp.stiffness_scale ** 2, rtol=1e-12)
+
+
 def test_the_allegro_grasps_a_sphere_with_afim_to_the_end(tmp_path):
     p = subprocess.run([sys.executable, "-m", "bh_drake", "grasp", "--config", "allegro",
                         "--set", "grasp.controllers=[afim]", "--out", str(tmp_path),

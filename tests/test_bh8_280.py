@@ -226,7 +226,8 @@ def test_the_coupled_subspace_is_the_joint_one_with_independent_joints():
     """coupled_manipulable_subspace with J T = J_h (T = I) is analyze_grasp's
     (the paper's hand: 5-D); with the BH8-280's 4 motors it is 1-D, and lift
     along the palm normal is not in it."""
-    from bh_drake.grasp_analysis import analyze_grasp, coupled_manipulable_subspace
+    from bh_drake.grasp_analysis import coupled_manipulable_subspace
+    from bh_drake.hands.paper.contacts import analyze_grasp
     from bh_drake.grasp_setup import make_grasp_setup
     plan = make_grasp_setup(load_config()).plan
     a = analyze_grasp(plan.q_touch, plan.p_WC, plan.p_WO)

@@ -1,6 +1,7 @@
 """The compiled kernels: warm_up meets every array type a run hands them, so a
 real-time loop warmed up never compiles inside a step."""
 from bh_drake.compiled import KERNELS, warm_up
+from bh_drake.hands.paper.compiled import KERNELS as PAPER_KERNELS
 from bh_drake.diagrams import build_grasp_diagram
 from bh_drake.grasp_setup import make_grasp_setup
 from bh_drake.load import load_config
@@ -8,7 +9,7 @@ from bh_drake.simulation import simulate
 
 
 def _signatures():
-    return {k.py_func.__qualname__: len(k.signatures) for k in KERNELS}
+    return {k.py_func.__qualname__: len(k.signatures) for k in KERNELS + PAPER_KERNELS}
 
 
 def test_a_warmed_up_grasp_and_hold_compile_nothing_more():

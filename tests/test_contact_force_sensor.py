@@ -4,7 +4,7 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from bh_drake import kinematics as kin
+from bh_drake.hands.paper import kinematics as kin
 from bh_drake.load import load_config
 from bh_drake.plant import make_controller_plant
 from bh_drake.registry import make

@@ -103,14 +103,13 @@ def test_internal_forces_and_the_balanced_ratio_for_n_contacts(n):
     side of the centre line): the squeeze exerts no wrench, meets every
     normal's magnitude, needs no friction; two contacts leave G rank 5 (the
     twist about their line)."""
-    from bh_drake import kinematics as kin
-    from bh_drake.grasp_analysis import _internal_forces, internal_forces, null_rank
+    from bh_drake.grasp_analysis import _internal_forces, grasp_matrix, internal_forces, null_rank
     from bh_drake.grasp_planning import balanced_force_ratio
     side = np.array([[0.02, 0.0, 0.0], [-0.02, 0.0, 0.0]]) if n == 2 else \
         np.array([[0.02, 0.01, 0], [0.02, -0.01, 0], [-0.02, 0.01, 0], [-0.02, -0.01, 0.0]])
     normals = -np.sign(side[:, :1]) * np.array([1.0, 0, 0])
     p_o = np.zeros(3)
-    G = kin.grasp_matrix(side, p_o)
+    G = grasp_matrix(side, p_o)
     assert null_rank(np.linalg.svd(G)[1]) == (5 if n == 2 else 6)
     ratio, friction = balanced_force_ratio(side, p_o, normals)
     np.testing.assert_allclose(ratio, np.ones(n))

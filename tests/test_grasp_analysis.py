@@ -6,15 +6,15 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from bh_drake import kinematics as kin
+from bh_drake import grasp_analysis as ga
+from bh_drake.hands.paper import kinematics as kin
 from bh_drake.load import load_config
-from bh_drake.grasp_analysis import (
+from bh_drake.grasp_analysis import in_subspace_residual, internal_forces
+from bh_drake.hands.paper.contacts import (
     analyze_grasp,
     contact_jacobian,
     distal_angular_jacobian,
     distal_angular_jacobians,
-    in_subspace_residual,
-    internal_forces,
 )
 from bh_drake.grasp_setup import object_motion, plan_for
 from bh_drake.object_kinematics import Pi, rotation_from_zyz, zyz_from_rotation
@@ -150,7 +150,7 @@ def test_internal_forces_drop_the_squeeze_no_normal_can_carry():
     fitted to (10, 10, 10) by least squares: 20/3, 20/3, 40/3 N, with no wrench
     and no squeeze."""
     p_WC, p_WO, n_W = TWO_AGAINST_ONE
-    G = kin.grasp_matrix(p_WC, p_WO)
+    G = ga.grasp_matrix(p_WC, p_WO)
     # F1's normal tilted by 1e-9 rad: the squeeze's singular value is then ~1e-9,
     # above a default cutoff (~1e-15) and still meaningless.
     n_W = n_W.copy()

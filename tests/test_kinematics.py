@@ -1,4 +1,4 @@
-"""bh_drake.kinematics against Drake's MultibodyPlant of models/barrett.sdf."""
+"""The paper's hand's closed-form kinematics (bh_drake.hands.paper.kinematics) and the grasp maps against Drake's MultibodyPlant of models/barrett.sdf."""
 from pathlib import Path
 
 import numpy as np
@@ -10,7 +10,8 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable, SpatialInertia
 
-from bh_drake import kinematics as kin
+from bh_drake import grasp_analysis as ga
+from bh_drake.hands.paper import kinematics as kin
 
 SDF = Path(__file__).resolve().parents[1] / "models" / "barrett.sdf"
 N_SAMPLES = 60
@@ -154,7 +155,7 @@ def test_grasp_matrix_velocities_and_wrench():
             ctx, JacobianWrtVariable.kV, body.body_frame(), p_BQ, W, W)
         v_drake = J @ plant.GetVelocities(ctx)                 # (9,)
         # Body origin = COM for SolidBoxWithMass.
-        G = kin.grasp_matrix(p_WQ, X_WB.translation())
+        G = ga.grasp_matrix(p_WQ, X_WB.translation())
         assert G.shape == (6, 9)
         err_v = max(err_v, np.abs(G.T @ np.concatenate([v, w]) - v_drake).max())
         f = rng.normal(size=(3, 3))
@@ -165,9 +166,9 @@ def test_grasp_matrix_velocities_and_wrench():
     assert err_v < TOL
     assert err_w < 1e-12
     r = np.array([0.1, -0.2, 0.3])
-    np.testing.assert_allclose(kin.skew(r) @ [1.0, 2.0, 3.0], np.cross(r, [1, 2, 3]),
+    np.testing.assert_allclose(ga.skew(r) @ [1.0, 2.0, 3.0], np.cross(r, [1, 2, 3]),
                                atol=1e-15)
-    np.testing.assert_array_equal(kin.contact_map_A(r), kin.grasp_matrix([r], np.zeros(3)))
+    np.testing.assert_array_equal(ga.contact_map_A(r), ga.grasp_matrix([r], np.zeros(3)))
 
 
 def test_distal_axis_points_match_fingertip_position():
@@ -190,8 +191,8 @@ def test_small_vector_helpers_match_numpy_and_drake():
     rng = np.random.default_rng(7)
     for _ in range(200):
         a, b = rng.normal(size=3), rng.normal(size=3)
-        np.testing.assert_allclose(kin.cross(a, b), np.cross(a, b), atol=1e-14)
-        np.testing.assert_allclose(kin.cross(a[None], b[None]), np.cross(a, b)[None], atol=1e-14)
+        np.testing.assert_allclose(ga.cross(a, b), np.cross(a, b), atol=1e-14)
+        np.testing.assert_allclose(ga.cross(a[None], b[None]), np.cross(a, b)[None], atol=1e-14)
         wxyz = rng.normal(size=4) * rng.uniform(0.1, 3.0)     # not unit: it normalises
         R = RotationMatrix(Quaternion(wxyz / np.linalg.norm(wxyz))).matrix()
         np.testing.assert_allclose(quaternion_to_rotation(wxyz), R, atol=1e-14)

@@ -6,7 +6,7 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 
-from bh_drake import kinematics as kin
+from bh_drake.hands.paper import kinematics as kin
 from bh_drake.load import load_config
 from bh_drake.grasp_setup import make_grasp_setup
 from bh_drake.hands import hand

@@ -4,8 +4,8 @@ hand, and on a hand with more joints than contact rows (the Allegro's 16
 against 12) the law's joint accelerations move every contact with the object."""
 import numpy as np
 
-from bh_drake import kinematics as kin
 from bh_drake.compiled import read_only
+from bh_drake.grasp_analysis import grasp_matrix
 from bh_drake.grasp_setup import make_grasp_setup
 from bh_drake.hands import hand
 from bh_drake.hands.base import Hand
@@ -27,7 +27,7 @@ def _contacts(h, q, rng, idle: int):
 def test_the_plant_based_contacts_are_the_paper_hands_closed_forms():
     paper, rng = hand("paper"), np.random.default_rng(0)
     for trial in range(5):
-        q = rng.uniform(0.1, 1.2, kin.NUM_JOINTS)
+        q = rng.uniform(0.1, 1.2, paper.num_joints())
         args = _contacts(paper, q, rng, idle=trial % 3)
         closed, plant = paper.object_contacts(q, *args), Hand.object_contacts(paper, q, *args)
         for a, b in zip(closed, plant):
@@ -37,7 +37,7 @@ def test_the_plant_based_contacts_are_the_paper_hands_closed_forms():
     idle = (trial % 3)
     np.testing.assert_allclose(n_c[idle], args[3][idle])
     np.testing.assert_allclose(p_c[idle], paper.tip_centers(q)[idle]
-                               + kin.TIP_RADIUS * args[3][idle], atol=1e-12)
+                               + paper.tip_radii()[idle] * args[3][idle], atol=1e-12)
     assert not m_c[idle].any()
 
 
@@ -62,7 +62,7 @@ def test_on_a_redundant_hand_the_joints_move_every_contact_with_the_object():
     qdd, tau = object_law(obj, des, read_only(x), (np.zeros(nq), np.zeros(nq)), contacts,
                           np.ones(4), params)
     assert qdd.shape == (nq,) and tau.shape == (nq,)
-    along = kin.grasp_matrix(p_c, plan.p_WO).T @ des[12:18]
+    along = grasp_matrix(p_c, plan.p_WO).T @ des[12:18]
     np.testing.assert_allclose(J @ qdd, along, atol=1e-9)
     # A posture away from the latched one is pulled back in J's null space only:
     # the contacts' accelerations are the same, the joints' are not.

@@ -10,7 +10,7 @@ import importlib
 from ..config import Config, ConfigError
 from .base import Hand
 
-HANDS = {"paper": "bh_drake.hands.paper:PaperHand",
+HANDS = {"paper": "bh_drake.hands.paper.hand:PaperHand",
          "bh8_280": "bh_drake.hands.bh8_280.hand:Bh8Hand",
          "allegro": "bh_drake.hands.allegro.hand:AllegroHand"}
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import kinematics as kin
+from .paper import kinematics as kin
 from ..config import Config, ConfigError
 from ..resources import model_text
 from .base import Finger, Hand, check_targets
@@ -18,6 +18,10 @@ class BarrettFamilyHand(Hand):
 
     model_file = ""
     geometry = kin.PAPER
+
+    @property
+    def palm_top(self) -> float:
+        return self.geometry.h_base
 
     def model_text(self) -> str:
         return model_text(self.model_file)

@@ -40,9 +40,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.lcm import LcmPublisherSystem, LcmSubscriberSystem
 from pydrake.systems.primitives import MatrixGain
 
-from .. import kinematics as kin
 from ..config import Config, ConfigError
-from ..grasp_analysis import coupled_manipulable_subspace, internal_forces
+from ..grasp_analysis import coupled_manipulable_subspace, grasp_matrix, internal_forces
 from ..grasp_planning import GraspPlan
 from ..grip import describe_twists, motion_outside, reach_error
 from ..systems.plant_fingertip_reference import PlantFingertipReference
@@ -284,6 +283,9 @@ class Hand(abc.ABC):
     experiments = EXPERIMENTS
     object_space = True
     base_link = "palm"
+    # m, z in W of the surface the object's pedestal stands on (bh_drake.plant):
+    # the palm's top for a hand welded palm-up.
+    palm_top = 0.05
     # The driver's outputs the controllers read (held at a sampled loop's
     # instants like the hand's state) and the grasp logs keep, by port name.
     measured_outputs: tuple = ()
@@ -366,6 +368,14 @@ class Hand(abc.ABC):
 
     def num_fingers(self) -> int:
         return len(self.fingers())
+
+    def warm_up(self) -> None:
+        """Calls each compiled kernel of this hand's own once (bh_drake.compiled):
+        none by default."""
+
+    def tip_radii(self) -> np.ndarray:
+        """(n,) each finger's tip-sphere radius (m): the contact stiffness's R."""
+        return np.array([f.tip_radius for f in self.fingers()])
 
     def joint_limits(self) -> np.ndarray:
         """(nq, 2) lower and upper position limits (rad), from the model."""
@@ -522,7 +532,7 @@ class Hand(abc.ABC):
         """ConfigError if the grip at ``targets`` (n_fingers, N) exceeds what
         the hand's actuators (and driver) carry. By default: grip_effort of the
         planned internal forces at the targets, naming the largest F_d within."""
-        G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
+        G = grasp_matrix(plan.p_WC, plan.p_WO)
         effort = float(self.grip_effort(cfg, plan, internal_forces(G, plan.n_W, targets))[0])
         if effort > 1.0:
             raise ConfigError("grasp.desired_force", cfg.grasp.desired_force,
@@ -546,7 +556,7 @@ class Hand(abc.ABC):
         without breaking contact (grasp_analysis.coupled_manipulable_subspace)."""
         self._direct("manipulable")
         J = self.tip_jacobians(plan.q_touch).reshape(-1, self.num_joints())
-        return coupled_manipulable_subspace(kin.grasp_matrix(plan.p_WC, plan.p_WO), J)[0]
+        return coupled_manipulable_subspace(grasp_matrix(plan.p_WC, plan.p_WO), J)[0]
 
     def _direct(self, member: str) -> None:
         """NotImplementedError unless the actuators are the joints: a default

@@ -48,7 +48,7 @@ class ObjectSlidingModeController(LeafSystem):
     with no disturbance must converge under CTC; REPORT_object.md has the
     wrench budget). G and J_h are taken at the same points, the sensor's
     p_WC_i (J_h: each point fixed on its distal link,
-    grasp_analysis.contact_jacobian), so the force F_c,i the joints push is
+    Hand.object_contacts), so the force F_c,i the joints push is
     the force the object receives there. (J_h of the tip-sphere centres with G
     at p_WC put each fingertip's ~5 N of friction 8.5 mm off: 40-49 mN m of
     joint torque the model did not know, and CTC ended 15.6 mm / 0.32 rad

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...kinematics import H_BASE
 from ...resources import model_text
 from ..base import Finger, Hand
 from . import claims_doc, geometry
@@ -25,10 +24,12 @@ class AllegroHand(Hand):
     experiments = ("joints", "grasp", "manipulate")
     base_link = "palm_link"
     # m: the palm link this high above the world's origin, so that the station's
-    # pedestal (its base at the paper hand's palm top, bh_drake.plant) brings the
+    # pedestal (its base at palm_top, bh_drake.plant) brings the
     # object to where the thumb and the fingers meet, in front of the palm at
     # about the knuckles' height (the thumb's tip never reaches above them).
     base_position = (0.0, 0.0, 0.1)
+    # m: the pedestal's base, below the palm link (its box is on the -x side).
+    palm_top = 0.05
 
     def model_text(self) -> str:
         return model_text("allegro.sdf")
@@ -40,7 +41,7 @@ class AllegroHand(Hand):
 
     def plan_grasp(self, cfg, size):
         """A fingertip grasp of a sphere by the four tips (grasp.plan_sphere)."""
-        return plan_sphere(self, cfg, size, H_BASE)
+        return plan_sphere(self, cfg, size, self.palm_top)
 
     def claims_block(self, doc: dict) -> str:
         return claims_doc.claims_block(doc)

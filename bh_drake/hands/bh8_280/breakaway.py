@@ -23,7 +23,6 @@ from ...checks import positive
 from ...config import Config, ConfigError
 from ...diagrams import AddJointReference
 from ...experiments.common import RunStatus, raise_if_failed, write_metrics
-from ...kinematics import H_BASE
 from ...report import format_table
 from ...simulation import simulate
 from ...station import AddHandStation
@@ -57,7 +56,7 @@ def build_breakaway_diagram(cfg: Config, cylinder: bool = True, meshcat=None):
     builder = DiagramBuilder()
     size = (b_cfg.radius, b_cfg.length)
     X_WF = RigidTransform(RotationMatrix.MakeYRotation(np.pi / 2),
-                          [0.0, 0.0, H_BASE + b_cfg.gap + b_cfg.radius])
+                          [0.0, 0.0, hand_of(cfg).palm_top + b_cfg.gap + b_cfg.radius])
     cfg = _demo_config(cfg)
     station = AddHandStation(builder, cfg, meshcat=meshcat,
                              fixture=(size, X_WF) if cylinder else None)

@@ -1,6 +1,6 @@
 """The BH8-280's lengths, offsets and limits: what models/generate_barrett_sdf.py
 writes into models/bh8_280.sdf and what its planner reads."""
-from ...kinematics import (EFFORT_LIMIT, FINGER_X, FINGER_Y, H_BASE, LIM_DIST, LIM_PROX,
+from ..paper.kinematics import (EFFORT_LIMIT, FINGER_X, FINGER_Y, H_BASE, LIM_DIST, LIM_PROX,
                            LIM_SPREAD, LINK_RADIUS, Q_OFF_DIST, Q_OFF_PROX, TIP_RADIUS,
                            HandGeometry)
 

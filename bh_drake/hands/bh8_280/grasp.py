@@ -2,7 +2,7 @@
 MultibodyPlant, the grasp planner for 1-DOF fingers, and the grasp's
 manipulable subspace through 4 motors.
 
-The analytic kinematics (bh_drake.kinematics) has the paper's lengths as module
+The analytic kinematics (bh_drake.hands.paper.kinematics) has the paper's lengths as module
 constants, used by the paper hand's planner and systems; the BH8-280's
 fingertip positions and Jacobians are evaluated here on a MultibodyPlant of
 bh8_280.sdf (CalcPointsPositions, CalcJacobianTranslationalVelocity), which the
@@ -18,13 +18,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ... import kinematics as kin
 from ...config import Config, ConfigError
-from ...grasp_analysis import coupled_manipulable_subspace, internal_forces
+from ...grasp_analysis import coupled_manipulable_subspace, grasp_matrix, internal_forces
 from ...grasp_planning import GraspPlan, balanced_force_ratio, object_half_height, \
     pressure_depth
 from ...grip import describe_twists, motion_outside
 from ..base import EFFORT_SHARE
+from ..paper import kinematics as kin
 from . import transmission as bh8
 
 GRID_POINTS = 2441         # flexion angles from 0 to the proximal limit, ~1 mrad apart
@@ -143,7 +143,7 @@ def coupled_jacobian(hand, q, engaged=(True, True, True)) -> np.ndarray:
 
 def motor_torque(hand, plan: GraspPlan, forces) -> float:
     """The largest |(J T)^T f| (N m) of the grip at normal forces ``forces`` (3, N)."""
-    f = internal_forces(kin.grasp_matrix(plan.p_WC, plan.p_WO), plan.n_W, forces)
+    f = internal_forces(grasp_matrix(plan.p_WC, plan.p_WO), plan.n_W, forces)
     return float(np.max(np.abs(coupled_jacobian(hand, plan.q_touch).T @ f)))
 
 
@@ -183,7 +183,7 @@ def clutch_force_limit(hand, cfg: Config, plan: GraspPlan) -> float:
     """The largest grasp.desired_force (N) whose grip keeps every flexion motor's
     torque (J T)^T f at the touch pose below hand.breakaway_torque: above it the
     stalled fingers' clutches break away (the proximals stop, the distals curl)."""
-    f = internal_forces(kin.grasp_matrix(plan.p_WC, plan.p_WO), plan.n_W, plan.force_ratio)
+    f = internal_forces(grasp_matrix(plan.p_WC, plan.p_WO), plan.n_W, plan.force_ratio)
     per_newton = float(np.max(coupled_jacobian(hand, plan.q_touch).T[1:] @ f))
     return hand.driver_config(cfg).breakaway_torque / per_newton
 
@@ -191,7 +191,7 @@ def clutch_force_limit(hand, cfg: Config, plan: GraspPlan) -> float:
 def manipulable(hand, plan: GraspPlan):
     """(basis (6 x k), blocked (6 x (6-k))) of the object twists [v; w] the 4
     motors can produce at the planned grasp (hard-finger contacts)."""
-    G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
+    G = grasp_matrix(plan.p_WC, plan.p_WO)
     return coupled_manipulable_subspace(G, coupled_jacobian(hand, plan.q_touch))
 
 

@@ -4,7 +4,7 @@ Motor coordinates (4): w = [spread, f1 flexion, f2 flexion, f3 flexion], each in
 *proximal-joint-equivalent* units: rad of the spread joints or of the proximal
 joint, and torques in N m at those joints (a motor's own angle is 125 x this,
 libbarrett's J2_RATIO; Barrett's ratios are folded in, so no rotor inertia is
-modelled). Joint coordinates are the 8 joints of bh_drake.kinematics.JOINT_NAMES.
+modelled). Joint coordinates are the 8 joints of bh_drake.hands.paper.kinematics.JOINT_NAMES.
 
 - The spread motor turns F1's and F2's spread joints equally; their axes are
   mirrored in the SDF (+z, -z), so equal angles are a mirrored motion.

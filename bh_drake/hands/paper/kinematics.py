@@ -495,65 +495,6 @@ def _finger_ik(i, target, sgn, check, limit_tol, out, info):
     return -ncand
 
 
-def cross(a, b) -> np.ndarray:
-    """a x b of 3-vectors, or row by row of (N, 3) arrays (numpy's cross costs
-    ~30x more on a few vectors)."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    if a.shape == (3,) and b.shape == (3,):
-        (a0, a1, a2), (b0, b1, b2) = a.tolist(), b.tolist()
-        return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
-
-
-def skew(r) -> np.ndarray:
-    """[r x]: the (3, 3) skew-symmetric matrix with skew(r) @ f = r x f."""
-    x, y, z = np.asarray(r, dtype=float).reshape(3)
-    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-
-
-def grasp_matrix(p_contacts, p_object) -> np.ndarray:
-    """Grasp matrix G (6, 3n) of eq. 1-2, G = [G_1 ... G_n],
-    G_i = [I3; [r_ci x]], r_ci = p_contact_i - p_object (m, world frame).
-
-    p_contacts: (n, 3) contact points p_WCi; p_object: (3,) the object's COM
-    p_WO (the point the wrench is taken about).
-
-    Statics: the contact forces f_c = [f_1; ...; f_n] (N, world frame, applied
-    by the fingers on the object) give the object wrench about its COM
-    [F; tau] = G f_c (N; N m), with F = sum f_i and tau = sum r_ci x f_i.
-    Kinematics (duality): for the rigid object moving with COM velocity v_o and
-    angular velocity w_o (world frame), the contact-point velocities are
-    v_c = G^T [v_o; w_o], since v_ci = v_o + [r_ci x]^T w_o = v_o + w_o x r_ci.
-    """
-    P = np.atleast_2d(np.asarray(p_contacts, dtype=float))
-    if P.shape[1] != 3:
-        raise ValueError(f"p_contacts must be (n, 3), got {P.shape}")
-    return _grasp_matrix(P, np.asarray(p_object, dtype=float).reshape(3))
-
-
-@njit(cache=True)
-def _grasp_matrix(P, p_o):
-    G = np.zeros((6, 3 * P.shape[0]))
-    for i in range(P.shape[0]):
-        x, y, z = P[i, 0] - p_o[0], P[i, 1] - p_o[1], P[i, 2] - p_o[2]
-        for j in range(3):
-            G[j, 3 * i + j] = 1.0
-        G[3, 3 * i + 1], G[3, 3 * i + 2] = -z, y
-        G[4, 3 * i], G[4, 3 * i + 2] = z, -x
-        G[5, 3 * i], G[5, 3 * i + 1] = -y, x
-    return G
-
-
-def contact_map_A(r_f) -> np.ndarray:
-    """A_i = [I3; [r_f x]] (6, 3) of eq. 3-4: maps a force f (N, world frame)
-    applied at a point offset r_f (m) from the reference point to the
-    equivalent wrench [f; r_f x f] about that reference point. (G_i of eq. 1-2
-    is A_i with r_f = r_ci.)"""
-    return np.vstack([np.eye(3), skew(r_f)])
-
-
 def inverse_kinematics_batch(P, finger: str, offset: float = L_DIST, limit_tol: float = IK_TOL,
                              plane_tol: float = IK_TOL):
     """inverse_kinematics for many targets at once: P (N, 3) m -> (Q, ok), Q the

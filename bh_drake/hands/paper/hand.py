@@ -7,16 +7,18 @@ import dataclasses as dc
 
 import numpy as np
 
-from .. import kinematics as kin
-from ..config import Config, ConfigError
-from ..grasp_analysis import analyze_grasp, internal_forces, paper_object_contacts
-from ..grasp_planning import GEOMETRIES, PEDESTAL_HEIGHTS, GraspPlan, MotionOutOfReach, \
-    penetration_at, plan_grasp, pressure_depth
-from ..grip import MIN_FRICTION_MARGIN, friction_margin, max_desired_force, object_motion, \
+from . import compiled
+from . import kinematics as kin
+from ...config import Config, ConfigError
+from ...grasp_analysis import grasp_matrix, internal_forces
+from ...grasp_planning import GEOMETRIES, GraspPlan, penetration_at, pressure_depth
+from ...grip import MIN_FRICTION_MARGIN, friction_margin, max_desired_force, object_motion, \
     press_depth
-from ..systems.fingertip_reference import FingertipReference
-from .barrett import BarrettFamilyHand
-from .base import EFFORT_SHARE
+from ..barrett import BarrettFamilyHand
+from ..base import EFFORT_SHARE
+from .contacts import analyze_grasp, paper_object_contacts
+from .fingertip_reference import FingertipReference
+from .planner import PEDESTAL_HEIGHTS, MotionOutOfReach, plan_grasp
 
 # N: a light grip, at which a grasp planned in vain at F_d is tried again, to
 # tell a force the tips cannot press to from an object they cannot grasp.
@@ -37,6 +39,9 @@ class PaperHand(BarrettFamilyHand):
 
     def tip_jacobians(self, q) -> np.ndarray:
         return np.asarray(kin.tip_kinematics(q, offset=kin.L_TIP_CENTER)[1])
+
+    def warm_up(self) -> None:
+        compiled.warm_up()
 
     def check_motion(self, cfg: Config, setup) -> None:
         """Nothing more: its planner keeps only grasps that reach the moved
@@ -98,7 +103,7 @@ class PaperHand(BarrettFamilyHand):
                               f"N (the {geometry} grasp of this {cfg.object.shape}, planned at "
                               f"{LIGHT_GRIP} N: its joint torques within {EFFORT_SHARE:.0%} of "
                               f"the actuators' {self.geometry.effort_limit} N m)")
-        depth = press_depth(cfg, size, 2 * f_d)
+        depth = press_depth(cfg, size, 2 * f_d, kin.TIP_RADIUS)
         raise ConfigError("grasp.desired_force", f_d,
                           f"a force this object's grasp is planned at: it is at {LIGHT_GRIP} N, "
                           f"not at {f_d:.4g} N, where the tips must be able to press "
@@ -137,7 +142,7 @@ class PaperHand(BarrettFamilyHand):
 
 def _grip_torque(plan: GraspPlan, targets) -> float:
     """The largest |J^T f| (N m) of the grip at normal-force ``targets`` at the touch pose."""
-    G = kin.grasp_matrix(plan.p_WC, plan.p_WO)
+    G = grasp_matrix(plan.p_WC, plan.p_WO)
     f = internal_forces(G, plan.n_W, targets)
     J = kin.hand_jacobian(plan.q_touch, offset=kin.L_TIP_CENTER)
     return float(np.max(np.abs(J.T @ f)))
@@ -147,9 +152,9 @@ def _first_height(cfg: Config, size, geometry: str):
     """(plan, pedestal height) of the first pedestal height that works, or (None, why)."""
     o, g = cfg.object, cfg.grasp
     heights = PEDESTAL_HEIGHTS if o.pedestal_height == 0 else (o.pedestal_height,)
-    depth = press_depth(cfg, size, 2 * g.desired_force)
+    depth = press_depth(cfg, size, 2 * g.desired_force, kin.TIP_RADIUS)
     edge = np.sqrt(2 * kin.TIP_RADIUS * penetration_at(
-        o.hydroelastic_modulus, pressure_depth(o.shape, size), g.desired_force))
+        o.hydroelastic_modulus, pressure_depth(o.shape, size), g.desired_force, kin.TIP_RADIUS))
     error = "no pedestal height"
     for height in heights:
         try:

@@ -2,7 +2,7 @@
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from .. import kinematics as kin
+from . import kinematics as kin
 
 
 class FingertipReference(LeafSystem):
