@@ -6,8 +6,8 @@ docs/hands.md, measured.
 Runs the joints experiment (HOSM, SMC, CTC on its 16 joints) and the grasp
 (AFIM, IMC, imc_surface: the four tips on a sphere) and the manipulate
 experiment (object-space HOSM and CTC lifting and rolling it) on the
-`allegro` preset, HOSM over LCM in lockstep with its driver on the
-`allegro_lcm` preset, and keeps the line a lift beyond its reach is refused
+`allegro` preset, HOSM and AFIM over LCM in lockstep with its driver on the
+`allegro_lcm` preset (AFIM at its loop's rate and at LCM_FAST_RATE), and keeps the line a lift beyond its reach is refused
 with (manipulation.lift=LIFT_TOO_FAR). Writes OUT_DIR/allegro_claims.json
 (default docs/hands); `python -m bh_drake.docs render` writes docs/hands.md's
 block from docs/hands/. Every law runs at the shared preset's gains, tuned
@@ -24,7 +24,7 @@ from bh_drake.experiments.manipulate import simulate_manipulations
 from bh_drake.grasp_setup import make_grasp_setup
 from bh_drake.experiments.joints import simulate_joint_controller
 from bh_drake.hands import hand_of
-from bh_drake.hardware.control import run_joints_lcm
+from bh_drake.hardware.control import run_grasp_lcm, run_joints_lcm
 from bh_drake.load import load_config
 
 JOINT_LAWS, GRASP_LAWS = ("hosm", "smc", "ctc"), ("afim", "imc", "imc_surface")
@@ -33,6 +33,7 @@ GRASP_KEYS = ("force_ss_error_n", "force_overshoot_n", "support_removed_drift_mm
 OBJECT_LAWS = ("hosm", "ctc")
 OBJECT_KEYS = ("pos_final_mm", "ori_final_rad", "pos_rms_mm", "ori_rms_rad", "object_dropped")
 LIFT_TOO_FAR = 0.05         # m, beyond the thumb's reach
+LCM_FAST_RATE = 1000.0      # Hz, the loop at the plant's step (lcm.control_rate, status_rate)
 
 
 def joints(preset: str) -> dict:
@@ -57,6 +58,20 @@ def over_lcm(preset: str) -> dict:
     return {"final_error_rad": m["final_error_rad"], "control_rate_hz": cfg.lcm.control_rate}
 
 
+def grasp_over_lcm(preset: str, rate: float | None = None) -> dict:
+    """AFIM's grip over LCM in lockstep (at ``rate`` Hz, None: the preset's) and
+    where the sphere was at the controller's last command and at the end."""
+    rates = [] if rate is None else [f"lcm.control_rate={rate}", f"lcm.status_rate={rate}"]
+    cfg = load_config(preset, rates)
+    with tempfile.TemporaryDirectory() as tmp:
+        m = run_grasp_lcm(cfg, "memq://", Path(tmp))["afim"]
+        d = json.loads((Path(tmp) / "driver_metrics.json").read_text())["driver"]
+    return {"control_rate_hz": cfg.lcm.control_rate,
+            **{k: m[k] for k in ("force_ss_error_n", "force_ss_error_rel", "force_overshoot_n")},
+            **{k: d[k] for k in ("object_displacement_at_last_command_mm",
+                                 "object_displacement_mm", "malformed_commands")}}
+
+
 def manipulate(preset: str) -> dict:
     cfg = load_config(preset)
     runs = simulate_manipulations(cfg, OBJECT_LAWS)
@@ -77,7 +92,9 @@ def refusal(preset: str, lift: float) -> str | None:
 
 def main(out: Path) -> dict:
     doc = {"preset": "allegro", "joints": joints("allegro"),
-           "lcm": {"preset": "allegro_lcm", "hosm": over_lcm("allegro_lcm")},
+           "lcm": {"preset": "allegro_lcm", "hosm": over_lcm("allegro_lcm"),
+                   "afim": [grasp_over_lcm("allegro_lcm"),
+                            grasp_over_lcm("allegro_lcm", LCM_FAST_RATE)]},
            "grasp": grasp("allegro"), "manipulate": manipulate("allegro"),
            "lift_too_far": {"lift_m": LIFT_TOO_FAR, "refusal": refusal("allegro", LIFT_TOO_FAR)}}
     out.mkdir(parents=True, exist_ok=True)

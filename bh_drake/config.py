@@ -280,8 +280,11 @@ class LcmConfig:
     # "": the hand's own channels (its HandLcm.channels)
     command_channel: str = ""
     status_channel: str = ""
-    status_rate: float = 300.0              # Hz, the driver's bh8_status (--rate)
-    control_rate: float = 300.0             # Hz, the controller's bh8_command (--rate)
+    # The fingertip forces' channel, for a hand whose status carries none (the
+    # Allegro's: Drake's lcmt_scope beside lcmt_allegro_status); "": the hand's own.
+    sensor_channel: str = ""
+    status_rate: float = 300.0              # Hz, the driver's status (--rate)
+    control_rate: float = 300.0             # Hz, the controller's command (--rate)
     # s without a command after which every motor goes idle (the worm gears hold).
     # Well under 100 ms: the last command's torque, held open-loop, moves a
     # squeezing finger within tens of ms (docs/hardware.md, the watchdog).

@@ -1,12 +1,16 @@
 # The Allegro preset for the hardware path (bh-drake driver-sim --config
-# allegro_lcm, joints --config allegro_lcm --lcm URL): Drake's Allegro messages
-# on ALLEGRO_COMMAND / ALLEGRO_STATUS, torque mode, at the 300 Hz loop of
-# lcm.control_rate. Units in bh_drake/config.py.
+# allegro_lcm, joints|grasp --config allegro_lcm --lcm URL): Drake's Allegro
+# messages on ALLEGRO_COMMAND / ALLEGRO_STATUS, torque mode, at the 300 Hz loop
+# of lcm.control_rate, and the fingertip forces as lcmt_scope on
+# ALLEGRO_TIP_FORCES. Units in bh_drake/config.py.
 preset: allegro_lcm
 hand:
   model: allegro
 joints:
   target: [0.3, 0.6, 0.4]
+# The grasp of the allegro preset: its sphere, grip and no object-space hold.
+object: {shape: sphere, size: [0.025], mass: 0.05}
+grasp: {desired_force: 1.0, hold_controller: none}
 # The joint HOSM's fixed-gain super-twisting at ten times the shared amplitude:
 # behind the loop's sampling and delay the adaptive law (the shared preset) does
 # not hold the distal joints, whose links weigh tens of grams, against the

@@ -1,7 +1,8 @@
 """The Allegro hand over LCM with Drake's own messages (lcmt_allegro_command /
 lcmt_allegro_status on ALLEGRO_COMMAND / ALLEGRO_STATUS, torque mode): its
 driver's rules (those of the BH8-280's: malformed commands counted and never
-applied, the watchdog), and the joints experiment driving it in lockstep.
+applied, the watchdog), and the joints and grasp experiments driving it in
+lockstep, the fingertip forces as Drake's lcmt_scope beside the status.
 Every assertion is on simulated time."""
 import json
 
@@ -159,12 +160,49 @@ def test_the_allegro_in_lockstep_is_deterministic(joints, tmp_path):
     np.testing.assert_array_equal(a["state"], b["state"])
 
 
-def test_what_the_allegro_does_not_run_over_lcm_is_refused_in_one_line(tmp_path, capsys):
-    assert main(["grasp", "--config", PRESET, "--lcm", "memq://", "--out",
-                 str(tmp_path / "g")]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "hand.model" in err[0] and "grasp" in err[0], err
-    assert main(["driver-sim", "--config", PRESET, "--out", str(tmp_path / "d")]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "hand.model" in err[0], err
-    assert not (tmp_path / "g").exists() and not (tmp_path / "d").exists()
+@pytest.fixture(scope="module")
+def grasp(tmp_path_factory):
+    """AFIM's grip of the preset's sphere in lockstep with the driver, by the
+    command line: the tip forces reach the controller beside the status."""
+    out = tmp_path_factory.mktemp("allegro_grasp")
+    assert main(["grasp", "--config", PRESET, "--lcm", "memq://", "--out", str(out),
+                 "--quiet"]) == 0
+    return out, json.loads((out / "metrics.json").read_text())
+
+
+def test_the_controller_reads_the_drivers_tip_forces_over_lcm(grasp):
+    """lcmt_scope on ALLEGRO_TIP_FORCES: at every control instant the forces the
+    grip reads are the driver's station's at that instant, bit for bit."""
+    out, doc = grasp
+    c, d = np.load(out / "log.npz"), np.load(out / "driver_log.npz")
+    i = np.searchsorted(d["t"], c["t"] - 1e-9)
+    np.testing.assert_array_equal(d["t"][i], c["t"])
+    fc = c["normal_forces"]
+    touched = np.any(fc != 0.0, axis=1)
+    assert touched.sum() > 0.5 * len(fc)               # the grip's forces, not zeros
+    np.testing.assert_array_equal(fc[touched], d["normal_forces"][i][touched])
+    assert hand_lcm(load_config(PRESET)).sensor_channel(load_config(PRESET)) \
+        == "ALLEGRO_TIP_FORCES"
+
+
+def test_afim_holds_the_sphere_over_lcm_until_its_motors_idle(grasp):
+    """The sphere stays in the grip while commanded (the pedestal withdrawn at
+    t_withdraw); once the controller stops, the idle motors hold nothing (the
+    Allegro has no gear that holds, unlike the BH8-280) and it falls."""
+    _, doc = grasp
+    m, d = doc["controllers"]["afim"], doc["over_lcm"]["driver"]
+    assert d["malformed_commands"] == 0 and d["commands_applied"] > 1000, d
+    assert d["object_displacement_at_last_command_mm"] < 5.0, d
+    assert d["object_displacement_mm"] > d["object_displacement_at_last_command_mm"] + 10.0, d
+    assert m["force_ss_error_rel"] < 0.5, m              # a grip, not the touch's zeros
+
+
+def test_at_the_plants_rate_afim_over_lcm_holds_f_d_within_5_percent(tmp_path):
+    """At 1 kHz (the in-process loop's, the plant's step) AFIM holds F_d as in
+    process; at the preset's 300 Hz the Allegro's light fingers swing (docs/hands.md)."""
+    assert main(["grasp", "--config", PRESET, "--lcm", "memq://", "--out", str(tmp_path),
+                 "--quiet", "--set", "lcm.control_rate=1000", "--set",
+                 "lcm.status_rate=1000"]) == 0
+    doc = json.loads((tmp_path / "metrics.json").read_text())
+    assert doc["controllers"]["afim"]["force_ss_error_rel"] <= 0.05, doc["controllers"]
+    assert doc["over_lcm"]["driver"]["object_displacement_at_last_command_mm"] < 5.0

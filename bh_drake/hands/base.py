@@ -105,6 +105,9 @@ class HandLcm(abc.ABC):
     command_type: type
     status_type: type
     channels: tuple = ("", "")      # (command, status): lcm's when it names none
+    # The channel of the fingertip forces, for a driver whose status has none
+    # (published beside it; "": the status carries what the grip reads).
+    sensor_default: str = ""
     # The experiments that run over it, and why the others do not.
     experiments: tuple = ("joints", "grasp")
     why_not: str = ""
@@ -118,6 +121,9 @@ class HandLcm(abc.ABC):
 
     def status_channel(self, cfg: Config) -> str:
         return cfg.lcm.status_channel or self.channels[1]
+
+    def sensor_channel(self, cfg: Config) -> str:
+        return cfg.lcm.sensor_channel or self.sensor_default
 
     def doc_blocks(self, root: Path) -> dict:
         """{block name: body} of docs/hardware.md's blocks that are this hand's
@@ -161,20 +167,22 @@ class HandLcm(abc.ABC):
         builder.Connect(tx.get_output_port(), pub.get_input_port())
         return tx
 
-    def AddInterfaceOf(self, builder, cfg: Config, lcm, receiver, outputs, sender):
-        """The Diagram ``hand_interface``: the status subscribed (waiting up
-        to lcm.status_wait s for the first at initialization) -> ``receiver``,
-        whose ``outputs`` (names) it exports; input ``actuation`` -> ``sender``
-        -> the command published every 1 / lcm.control_rate s. Added to
-        ``builder``, returned."""
+    def AddInterfaceOf(self, builder, cfg: Config, lcm, subscriptions, sender):
+        """The Diagram ``hand_interface``: each of ``subscriptions``
+        (Subscription: the status first, waited for up to lcm.status_wait s at
+        initialization) subscribed -> its receiver, whose outputs (names) it
+        exports; input ``actuation`` -> ``sender`` -> the command published
+        every 1 / lcm.control_rate s. Added to ``builder``, returned."""
         b = DiagramBuilder()
-        sub = b.AddNamedSystem("status_subscriber", LcmSubscriberSystem.Make(
-            self.status_channel(cfg), self.status_type, lcm,
-            wait_for_message_on_initialization_timeout=cfg.lcm.status_wait))
-        rx = b.AddNamedSystem("status_receiver", receiver)
-        b.Connect(sub.get_output_port(), rx.get_input_port())
-        for name in outputs:
-            b.ExportOutput(rx.GetOutputPort(name), name)
+        for i, s in enumerate(subscriptions):
+            sub = b.AddNamedSystem(f"{s.name}_subscriber", LcmSubscriberSystem.Make(
+                s.channel, s.message_type, lcm,
+                wait_for_message_on_initialization_timeout=cfg.lcm.status_wait if i == 0
+                else 0.0))
+            rx = b.AddNamedSystem(f"{s.name}_receiver", s.receiver)
+            b.Connect(sub.get_output_port(), rx.get_input_port())
+            for name in s.outputs:
+                b.ExportOutput(rx.GetOutputPort(name), name)
         tx = b.AddNamedSystem("command_sender", sender)
         pub = b.AddNamedSystem("command_publisher", LcmPublisherSystem.Make(
             self.command_channel(cfg), self.command_type, lcm,
@@ -184,6 +192,18 @@ class HandLcm(abc.ABC):
         interface = b.Build()
         interface.set_name("hand_interface")
         return builder.AddSystem(interface)
+
+
+@dataclass(frozen=True)
+class Subscription:
+    """One message the controller's side reads (HandLcm.AddInterfaceOf): its
+    ``name`` (its systems' prefix), ``channel``, ``message_type``, the
+    ``receiver`` that turns it into ports and the ``outputs`` it exports."""
+    name: str
+    channel: str
+    message_type: type
+    receiver: object
+    outputs: tuple
 
 
 @dataclass

@@ -254,8 +254,9 @@ def real_time_metrics(lags, t_end: float, wall: float) -> dict:
 
 def driver_metrics(cfg: Config, setup: GraspSetup | None, logs: dict, t_end: float) -> dict:
     """The driver's run from its logs (simulated time only): the commands'
-    counts, the watchdog's response and where the object ended (ground truth;
-    None in a world without one, setup None)."""
+    counts, the watchdog's response and where the object ended and where it
+    was at the last command applied (ground truth; None in a world without
+    one, setup None): a hand with no gear that holds lets it go once idle."""
     t = logs["bookkeeping"].sample_times()
     book, mode = logs["bookkeeping"].data().T, logs["motor_mode"].data().T
     m = {"sim_time_s": t_end,
@@ -267,7 +268,18 @@ def driver_metrics(cfg: Config, setup: GraspSetup | None, logs: dict, t_end: flo
          if "object_state" in logs else None,
          "status_rate_hz": cfg.lcm.status_rate}
     m.update(watchdog_response(t, book[:, 1], mode))
+    if "object_state" in logs:
+        m["object_displacement_at_last_command_mm"] = _displacement_at(
+            logs["object_state"], setup, m["last_command_s"])
     return m
+
+
+def _displacement_at(log, setup: GraspSetup, time: float | None) -> float | None:
+    """|p_WO - the plan's p_WO| (mm) at the last logged instant <= ``time`` s."""
+    if time is None:
+        return None
+    i = max(int(np.searchsorted(log.sample_times(), time, side="right")) - 1, 0)
+    return float(1e3 * np.linalg.norm(log.data()[4:7, i] - setup.plan.p_WO))
 
 
 def watchdog_response(t, count, mode) -> dict:

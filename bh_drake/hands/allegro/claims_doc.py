@@ -24,11 +24,21 @@ def claims_block(doc: dict) -> str:
         f"{v(100 * j['smc']['saturated_fraction'])}% of steps |",
         f"| HOSM over LCM (`final_error_rad`, in lockstep at {v(lcm['hosm']['control_rate_hz'])}"
         f" Hz) | {v(lcm['hosm']['final_error_rad'])} |",
+        *[_grasp_lcm_row(a) for a in lcm.get("afim", ())],
         _allegro_grasp_row(doc["grasp"]),
         "| AFIM reduces the overshoot (`force_overshoot_n`, N) | "
         + ", ".join(f"{LAW_LABELS.get(k, k)} {v(g['force_overshoot_n'])}"
                     for k, g in _laws(doc["grasp"])) + " |",
         *_allegro_manipulate_rows(doc["manipulate"], doc["lift_too_far"])])
+
+
+def _grasp_lcm_row(a: dict) -> str:
+    return (f"| AFIM over LCM (`force_ss_error_rel`, in lockstep at {v(a['control_rate_hz'])} Hz;"
+            " the tip forces as `lcmt_scope` beside the status) | "
+            f"{v(100 * a['force_ss_error_rel'])}% of F_d, overshoot "
+            f"{v(a['force_overshoot_n'])} N; the sphere "
+            f"{v(a['object_displacement_at_last_command_mm'])} mm from its plan at the last "
+            f"command, {v(a['object_displacement_mm'])} mm once the motors idle (no gear holds) |")
 
 
 LAW_LABELS = {"afim": "AFIM", "imc": "IMC", "imc_surface": "IMC at the surface"}

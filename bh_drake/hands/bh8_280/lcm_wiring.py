@@ -10,7 +10,7 @@ import numpy as np
 from pydrake.systems.primitives import ConstantVectorSource
 
 from ...config import Config
-from ..base import HandLcm
+from ..base import HandLcm, Subscription
 from .command_receiver import Bh8CommandReceiver, malformed
 from .command_sender import Bh8CommandSender
 from .geometry import BH8_280
@@ -69,6 +69,7 @@ class Bh8Lcm(HandLcm):
         no object_state, no contact points); added to ``builder``, returned.
         Its subscriber waits up to lcm.status_wait s for the driver's first
         status at initialization."""
-        return self.AddInterfaceOf(builder, cfg, lcm, Bh8StatusReceiver(),
-                                   [name for name, _, _ in OUTPUTS],
+        status = Subscription("status", self.status_channel(cfg), self.status_type,
+                              Bh8StatusReceiver(), tuple(name for name, _, _ in OUTPUTS))
+        return self.AddInterfaceOf(builder, cfg, lcm, [status],
                                    Bh8CommandSender(self.max_torque))
