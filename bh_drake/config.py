@@ -59,8 +59,9 @@ class HandConfig:
     # The driver's parameters, typed by the kind of driver: DirectDriver or a
     # type a hand's module registers (register_driver_config). YAML gives the
     # type as a tag, ``driver: !TypeName {key: value}``; ``--set
-    # hand.driver.KEY=VALUE`` selects the type that has the key. A hand given
-    # another driver's type uses its own driver's defaults.
+    # hand.driver.KEY=VALUE`` selects the type that has the key. A hand takes its
+    # own driver's type (Hand.driver_config_type) or DirectDriver (its driver's
+    # defaults); another hand's is refused.
     driver: DirectDriver = dc.field(default_factory=DirectDriver)
 
 

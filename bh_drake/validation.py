@@ -10,7 +10,7 @@ import math
 
 from . import registry
 from .checks import choice, positive
-from .config import JOINT_STUDY_SPECS, Config, ConfigError
+from .config import JOINT_STUDY_SPECS, Config, ConfigError, DirectDriver
 from .grasp_planning import GEOMETRIES, object_size
 from .grasp_setup import make_grasp_setup
 from .hands import hand_of
@@ -93,6 +93,13 @@ def _check_hand(cfg: Config) -> None:
     h = cfg.hand
     hand = hand_of(cfg)           # ConfigError naming hand.model if there is none
     positive("hand.finger_resolution_hint", h.finger_resolution_hint)
+    own = hand.driver_config_type
+    if not isinstance(h.driver, (DirectDriver, own)):
+        # Another hand's driver parameters would be ignored without a word.
+        raise ConfigError("hand.driver", f"!{type(h.driver).__name__}",
+                          f"!{own.__name__} for hand.model={h.model}"
+                          + (" (or !DirectDriver {}: its defaults)" if own is not DirectDriver
+                             else " (its actuators are its joints: no parameters)"))
     hand.check_config(cfg)
 
 

@@ -5,7 +5,9 @@ import subprocess
 import sys
 import textwrap
 
-from bh_drake.config import DirectDriver, driver_variants
+import pytest
+
+from bh_drake.config import ConfigError, DirectDriver, driver_variants
 from bh_drake.load import load_config
 
 
@@ -15,8 +17,8 @@ def test_the_bh8_280s_driver_type_is_registered_by_its_module():
     assert type(cfg.hand.driver).__name__ == "ClutchDriver"
     assert type(cfg.hand.driver).__module__ == "bh_drake.hands.bh8_280.driver_config"
     assert type(load_config().hand.driver) is DirectDriver
-    assert load_config(overrides=["hand.driver.breakaway_torque=0.7"]).hand.driver \
-        .breakaway_torque == 0.7
+    assert load_config(overrides=["hand.model=bh8_280", "hand.driver.breakaway_torque=0.7"]) \
+        .hand.driver.breakaway_torque == 0.7
 
 
 def test_a_users_driver_type_is_read_by_its_tag_and_by_its_key(tmp_path):
@@ -34,11 +36,20 @@ def test_a_users_driver_type_is_read_by_its_tag_and_by_its_key(tmp_path):
     script = textwrap.dedent(f"""
         import my_driver
         from bh_drake.load import load_config
-        a = load_config({str(tmp_path / 'spring.yaml')!r}).hand.driver
-        b = load_config(overrides=["hand.driver.stiffness=2.5"]).hand.driver
+        # Unchecked: the type is read; no hand of the table takes it.
+        a = load_config({str(tmp_path / 'spring.yaml')!r}, check=False).hand.driver
+        b = load_config(overrides=["hand.driver.stiffness=2.5"], check=False).hand.driver
         print(type(a).__name__, a.stiffness, type(b).__name__, b.stiffness)
     """)
     out = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True,
                          text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["SpringDriver", "3.5", "SpringDriver", "2.5"]
+
+
+def test_another_hands_driver_parameters_are_refused_not_ignored():
+    with pytest.raises(ConfigError) as e:
+        load_config(overrides=["hand.driver.breakaway_torque=0.6"])      # the paper's hand
+    assert e.value.key == "hand.driver" and "!DirectDriver" in e.value.allowed
+    # The BH8-280 takes its own type, or DirectDriver's: its driver's defaults.
+    assert load_config(overrides=["hand.model=bh8_280"]).hand.model == "bh8_280"

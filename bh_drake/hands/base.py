@@ -40,7 +40,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.lcm import LcmPublisherSystem, LcmSubscriberSystem
 from pydrake.systems.primitives import MatrixGain
 
-from ..config import Config, ConfigError
+from ..config import Config, ConfigError, DirectDriver
 from ..grasp_analysis import coupled_manipulable_subspace, grasp_matrix, internal_forces
 from ..grasp_planning import GraspPlan
 from ..grip import describe_twists, motion_outside, reach_error
@@ -306,6 +306,9 @@ class Hand(abc.ABC):
     # m, z in W of the surface the object's pedestal stands on (bh_drake.plant):
     # the palm's top for a hand welded palm-up.
     palm_top = 0.05
+    # The hand.driver type whose parameters this hand's driver reads (a hand's
+    # module registers its own, config.register_driver_config).
+    driver_config_type = DirectDriver
     # The driver's outputs the controllers read (held at a sampled loop's
     # instants like the hand's state) and the grasp logs keep, by port name.
     measured_outputs: tuple = ()

@@ -31,6 +31,7 @@ class Bh8Hand(BarrettFamilyHand):
     experiments = ("joints", "grasp", "breakaway")
     object_space = False
     measured_outputs = ("clutch_engaged", "breakaway_angles")
+    driver_config_type = ClutchDriver
 
     def add_constraints(self, plant, hand) -> None:
         bh8.add_couplers(plant, hand)
