@@ -534,7 +534,7 @@ class Hand(abc.ABC):
         m_c = np.array(m_W, float).reshape(n, 3)
         idle = ~n_c.any(axis=1)
         if idle.any():
-            radii = np.array([f.tip_radius for f in self.fingers()])
+            radii = self.tip_radii()
             n_c[idle] = np.asarray(n_plan, float)[idle]
             p_c[idle] = self.tip_centers(q)[idle] + radii[idle, None] * n_c[idle]
             m_c[idle] = 0.0
