@@ -58,8 +58,8 @@ def add_plant(builder, cfg: Config, object_pose=None, fixture=None):
     # Under point contact only (hydroelastic's fallback contacts keep Drake's
     # defaults); fingers 1000x stiffer than the object leave it 99.9% in series.
     point = cfg.plant.contact_model == "point" and object_pose is not None
-    k_object = point_stiffness(cfg, size) if point else None
     model = hand_of(cfg)
+    k_object = point_stiffness(cfg, size, float(model.tip_radii().min())) if point else None
     hand = model.add_to_plant(plant, 1.0, friction, cfg.hand.finger_resolution_hint,
                               None if k_object is None else 1e3 * k_object)
     model.add_constraints(plant, hand)
@@ -96,13 +96,14 @@ def object_shape(shape: str, size):
     return Cylinder(size[0], size[1])
 
 
-def point_stiffness(cfg: Config, size) -> float:
+def point_stiffness(cfg: Config, size, tip_radius: float) -> float:
     """The object's point-contact stiffness (N/m, used when plant.contact_model
     is point): the hydroelastic tip contact's dF/d(delta) at F_d, so that both
-    contact models are equally stiff where the grasp regulates the force."""
+    contact models are equally stiff where the grasp regulates the force
+    (``tip_radius``: the hand's smallest tip's, m)."""
     o = cfg.object
     return effective_normal_stiffness(o.hydroelastic_modulus, pressure_depth(o.shape, size),
-                                      cfg.grasp.desired_force, float(hand_of(cfg).tip_radii().min()))
+                                      cfg.grasp.desired_force, tip_radius)
 
 
 def add_object(plant: MultibodyPlant, o: ObjectConfig, size, p_WO,
