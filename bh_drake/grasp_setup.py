@@ -99,12 +99,19 @@ def _check_time_constant(cfg: Config, stiffness) -> None:
                       f"{why}; a modulus <= {e_max:.3g} Pa for {o.mass} kg)")
 
 
-def _carried(cfg: Config, plan, forces, mass: float, mu: float) -> np.ndarray:
-    """Per F_d of ``forces``, whether the grip carrying ``mass`` keeps every
-    finger inside its friction cone and the actuators within the grip's share."""
-    f = carried_forces(plan, forces, mass)
-    return (carry_margins(plan, f, mu).min(axis=1) > MIN_FRICTION_MARGIN) \
-        & (hand_of(cfg).grip_effort(cfg, plan, f) <= 1.0)
+@dataclass(frozen=True)
+class _Grip:
+    """The grip of ``plan`` by ``hand`` on cfg's object (check_carry's)."""
+    hand: object
+    cfg: Config
+    plan: GraspPlan
+
+    def carried(self, forces, mass: float, mu: float) -> np.ndarray:
+        """Per F_d of ``forces``, whether the grip carrying ``mass`` keeps every
+        finger inside its friction cone and the actuators within the grip's share."""
+        f = carried_forces(self.plan, forces, mass)
+        return (carry_margins(self.plan, f, mu).min(axis=1) > MIN_FRICTION_MARGIN) \
+            & (self.hand.grip_effort(self.cfg, self.plan, f) <= 1.0)
 
 
 def _bisect(ok, good: float, bad: float, steps: int = 50) -> float:
@@ -115,41 +122,41 @@ def _bisect(ok, good: float, bad: float, steps: int = 50) -> float:
     return good
 
 
-def _at_this_force(cfg: Config, plan: GraspPlan) -> str:
+def _at_this_force(grip: _Grip) -> str:
     """The other keys that fix a grip F_d cannot carry, at F_d as asked: the
     largest object.mass it carries, and the least object.friction (if any)."""
-    o, f_d = cfg.object, [cfg.grasp.desired_force]
-    m_max = _bisect(lambda m: _carried(cfg, plan, f_d, m, o.friction).all(), 0.0, o.mass)
+    o, f_d = grip.cfg.object, [grip.cfg.grasp.desired_force]
+    m_max = _bisect(lambda m: grip.carried(f_d, m, o.friction).all(), 0.0, o.mass)
     out = f"or, at grasp.desired_force={f_d[0]:g} N, object.mass at most {m_max:.3g} kg"
-    if _carried(cfg, plan, f_d, o.mass, MAX_FRICTION).all():
-        mu = _bisect(lambda mu: _carried(cfg, plan, f_d, o.mass, mu).all(), MAX_FRICTION,
+    if grip.carried(f_d, o.mass, MAX_FRICTION).all():
+        mu = _bisect(lambda mu: grip.carried(f_d, o.mass, mu).all(), MAX_FRICTION,
                      o.friction)
         out += f" or object.friction at least {mu:.3g}"
     return out
 
 
-def check_carry(cfg: Config, plan: GraspPlan) -> None:
+def check_carry(cfg: Config, plan: GraspPlan, hand) -> None:
     """ConfigError if the grip at F_d = grasp.desired_force cannot carry the
     object's weight within the friction and the actuators' effort (_carried):
     naming grasp.desired_force and the range that can, if some F_d can; else
     object.friction or object.mass (the one further, as a ratio, from its
     default), with the smallest friction and the largest mass some F_d carries."""
-    o, f_d = cfg.object, cfg.grasp.desired_force
-    if _carried(cfg, plan, [f_d], o.mass, o.friction).all():
+    o, f_d, grip = cfg.object, cfg.grasp.desired_force, _Grip(hand, cfg, plan)
+    if grip.carried([f_d], o.mass, o.friction).all():
         return
-    f_max = max_desired_force(hand_of(cfg), cfg, plan)
+    f_max = max_desired_force(hand, cfg, plan)
     forces = np.linspace(f_max / CARRY_GRID, f_max, CARRY_GRID)
     why = (f"the grip must carry the object's weight ({o.mass} kg) by friction "
            f"(object.friction={o.friction}) within the actuators' effort, on the "
            f"{plan.geometry} grasp's normals")
-    ok = _carried(cfg, plan, forces, o.mass, o.friction)
+    ok = grip.carried(forces, o.mass, o.friction)
     if ok.any():
         raise ConfigError("grasp.desired_force", f_d,
                           f"{forces[ok][0]:.3g} to {forces[ok][-1]:.3g} N: {why}; "
-                          f"{_at_this_force(cfg, plan)}")
+                          f"{_at_this_force(grip)}")
 
     def carries(mass, mu):
-        return _carried(cfg, plan, forces, mass, mu).any()
+        return grip.carried(forces, mass, mu).any()
     m_max = _bisect(lambda m: carries(m, o.friction), 0.0, o.mass)
     mu_min = _bisect(lambda mu: carries(o.mass, mu), MAX_FRICTION, o.friction) \
         if carries(o.mass, MAX_FRICTION) else None
@@ -174,7 +181,7 @@ def make_grasp_setup(cfg: Config) -> GraspSetup:
     plan, height = plan_for(cfg)
     targets = g.desired_force * plan.force_ratio
     hand.check_grip(cfg, plan, targets)
-    check_carry(cfg, plan)
+    check_carry(cfg, plan, hand)
     radii = hand.tip_radii()
     k_true = effective_normal_stiffness(o.hydroelastic_modulus, plan.pressure_depth, targets,
                                         radii)
