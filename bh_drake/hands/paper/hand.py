@@ -1,6 +1,5 @@
 """The paper's hand (models/barrett.sdf): 8 independent joints, one actuator
-each, the analytic kinematics of bh_drake.kinematics and the planner of
-bh_drake.grasp_planning."""
+each, its closed-form kinematics (kinematics.py) and its planner (planner.py)."""
 from __future__ import annotations
 
 import dataclasses as dc
@@ -32,7 +31,7 @@ class PaperHand(BarrettFamilyHand):
     model_file = "barrett.sdf"
     geometry = kin.PAPER
 
-    # The paper's closed forms (bh_drake.kinematics): its plant's, checked in
+    # The paper's closed forms (kinematics.py): its plant's, checked in
     # tests/test_kinematics.py, without a plant evaluation a call.
     def tip_centers(self, q) -> np.ndarray:
         return np.array([kin.fingertip_position(q, f, kin.L_TIP_CENTER) for f in kin.FINGERS])
