@@ -18,8 +18,10 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from bh_drake.config import ConfigError
-from bh_drake.experiments.grasp import simulate_grasp
+from bh_drake.experiments.grasp import grip_window_end, simulate_grasp
 from bh_drake.experiments.manipulate import simulate_manipulations
 from bh_drake.grasp_setup import make_grasp_setup
 from bh_drake.experiments.joints import simulate_joint_controller
@@ -46,8 +48,10 @@ def grasp(preset: str) -> dict:
     cfg = load_config(preset)
     out = {"desired_force_n": cfg.grasp.desired_force, "object": cfg.object.shape}
     for law in GRASP_LAWS:
-        m = simulate_grasp(cfg, law).metrics
-        out[law] = {**{k: m[k] for k in GRASP_KEYS}, "object_dropped": m["object_dropped"]}
+        run = simulate_grasp(cfg, law)
+        m = run.metrics
+        out[law] = {**{k: m[k] for k in GRASP_KEYS}, "object_dropped": m["object_dropped"],
+                    "force_ripple_n": ripple(cfg, run.t, run.normal_forces)}
     return out
 
 
@@ -59,17 +63,29 @@ def over_lcm(preset: str) -> dict:
 
 
 def grasp_over_lcm(preset: str, rate: float | None = None) -> dict:
-    """AFIM's grip over LCM in lockstep (at ``rate`` Hz, None: the preset's) and
-    where the sphere was at the controller's last command and at the end."""
+    """AFIM's grip over LCM in lockstep (at ``rate`` Hz, None: the preset's),
+    its ripple and where the sphere was at the controller's last command and at
+    the end."""
     rates = [] if rate is None else [f"lcm.control_rate={rate}", f"lcm.status_rate={rate}"]
     cfg = load_config(preset, rates)
     with tempfile.TemporaryDirectory() as tmp:
         m = run_grasp_lcm(cfg, "memq://", Path(tmp))["afim"]
         d = json.loads((Path(tmp) / "driver_metrics.json").read_text())["driver"]
+        log = np.load(Path(tmp) / "log.npz")
     return {"control_rate_hz": cfg.lcm.control_rate,
+            "force_ripple_n": ripple(cfg, log["t"], log["normal_forces"]),
             **{k: m[k] for k in ("force_ss_error_n", "force_ss_error_rel", "force_overshoot_n")},
             **{k: d[k] for k in ("object_displacement_at_last_command_mm",
                                  "object_displacement_mm", "malformed_commands")}}
+
+
+def ripple(cfg, t, fn) -> float:
+    """The largest finger's standard deviation of F_n (N) over the window
+    force_ss_error_n averages (the last 20% of the grip's own window)."""
+    setup = make_grasp_setup(cfg)
+    hold = (t >= setup.t_grasp) & (t < grip_window_end(cfg, setup, False))
+    th, fh = t[hold], fn[hold]
+    return float(fh[th >= th[0] + 0.8 * (th[-1] - th[0])].std(axis=0).max())
 
 
 def manipulate(preset: str) -> dict:

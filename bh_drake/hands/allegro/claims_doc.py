@@ -24,8 +24,8 @@ def claims_block(doc: dict) -> str:
         f"{v(100 * j['smc']['saturated_fraction'])}% of steps |",
         f"| HOSM over LCM (`final_error_rad`, in lockstep at {v(lcm['hosm']['control_rate_hz'])}"
         f" Hz) | {v(lcm['hosm']['final_error_rad'])} |",
-        *[_grasp_lcm_row(a) for a in lcm.get("afim", ())],
         _allegro_grasp_row(doc["grasp"]),
+        *[_grasp_lcm_row(a) for a in lcm.get("afim", ())],
         "| AFIM reduces the overshoot (`force_overshoot_n`, N) | "
         + ", ".join(f"{LAW_LABELS.get(k, k)} {v(g['force_overshoot_n'])}"
                     for k, g in _laws(doc["grasp"])) + " |",
@@ -36,7 +36,8 @@ def _grasp_lcm_row(a: dict) -> str:
     return (f"| AFIM over LCM (`force_ss_error_rel`, in lockstep at {v(a['control_rate_hz'])} Hz;"
             " the tip forces as `lcmt_scope` beside the status) | "
             f"{v(100 * a['force_ss_error_rel'])}% of F_d, overshoot "
-            f"{v(a['force_overshoot_n'])} N; the sphere "
+            f"{v(a['force_overshoot_n'])} N, ripple {v(a['force_ripple_n'])} N (the largest "
+            "tip's standard deviation of F_n where the error is taken); the sphere "
             f"{v(a['object_displacement_at_last_command_mm'])} mm from its plan at the last "
             f"command, {v(a['object_displacement_mm'])} mm once the motors idle (no gear holds) |")
 
@@ -66,6 +67,7 @@ def _allegro_grasp_row(g: dict) -> str:
     return (f"| AFIM holds F_d, IMC does not (`force_ss_error_n`, N; four tips on a "
             f"{g['object']} at F_d {v(g['desired_force_n'])} N) | "
             + ", ".join(f"{LAW_LABELS.get(k, k)} {v(x['force_ss_error_n'])}" for k, x in _laws(g))
+            + f"; AFIM's ripple {v(g['afim']['force_ripple_n'])} N"
             + ("; every law held it after the pedestal went" if held else
                "; dropped by " + ", ".join(k for k, x in _laws(g) if x["object_dropped"]))
             + " |")
