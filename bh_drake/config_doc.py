@@ -84,7 +84,6 @@ def _allowed(key: str, ftype) -> str:
 def _rows(cls, prefix: str, defaults: dict) -> list[str]:
     hints = typing.get_type_hints(cls)
     notes = _comments(cls)
-    doc = (inspect.getdoc(cls) or "").split("\n\n")[0].replace("\n", " ")
     rows = []
     for f in dc.fields(cls):
         key, ftype, default = f"{prefix}{f.name}", hints[f.name], defaults[f.name]
