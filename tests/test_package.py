@@ -49,6 +49,15 @@ def test_wheel_carries_the_model_and_the_presets(wheel):
     assert not [n for n in names if n.startswith(("tests/", "notebooks/"))]
 
 
+def test_the_wheel_carries_every_module_of_the_package(wheel):
+    """Each .py under bh_drake/ (a subpackage left out of pyproject's list is
+    missing from the wheel, and an installed run fails on its import)."""
+    names = set(zipfile.ZipFile(wheel).namelist())
+    sources = {p.relative_to(ROOT).as_posix() for p in (ROOT / "bh_drake").rglob("*.py")
+               if "__pycache__" not in p.parts}
+    assert sorted(sources - names) == []
+
+
 def test_installed_wheel_runs_the_paper_preset_from_elsewhere(wheel, tmp_path):
     target = tmp_path / "site"
     p = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target",
