@@ -136,7 +136,7 @@ def tuned_cell(tuning: dict, experiment: str) -> str:
     more = f"; not run: {', '.join(missing)}" if missing else ""
     verdict = separation(entries, experiment)
     return (f"{text}{more}" + (f": {verdict}" if verdict else "") + stale_note(entries, experiment)
-            + ranges_note(entries, experiment))
+            + budget_note(entries) + ranges_note(entries, experiment))
 
 
 # The success metric every grasp and object-space study bounded until the slip was
@@ -160,6 +160,19 @@ def stale_note(entries: dict, experiment: str, specs: Path = Path("sweeps/tune")
         return ""
     return (f" (tuned and held out on the criterion of its day, with the friction cone's "
             f"`{RETIRED}`: {', '.join(stale)}; not re-run)")
+
+
+def budget_note(entries: dict) -> str:
+    """' (the budgets differ: ...)' when the comparison's studies did not all
+    run on the same trials x draws (a re-run study at a larger budget beside
+    one not re-run): the comparison is not on equal terms until both are."""
+    budgets = {law: (e["budget"]["trials"], e["budget"]["samples"])
+               for law, e in entries.items() if "budget" in e}
+    if len(set(budgets.values())) < 2:
+        return ""
+    return (" (the budgets differ, " + ", ".join(f"{law} {t} x {n}" for law, (t, n)
+                                                 in budgets.items())
+            + ": not on equal terms until each runs at the largest)")
 
 
 def gains_text(gains: dict | None) -> str:
@@ -246,7 +259,7 @@ def tuning_md(tuning: dict) -> str:
         out += ["", f"Held out on {next(iter(entries.values()))['heldout']['samples']} draws "
                 f"(seed {next(iter(entries.values()))['heldout']['seed']})"
                 + (f": {verdict}" if verdict else "") + stale_note(entries, experiment)
-                + ranges_note(entries, experiment) + ".",
+                + budget_note(entries) + ranges_note(entries, experiment) + ".",
                 ""]
         out += [f"![{experiment} {law} {fig}](tuning/{experiment}_{law}_{fig}.png)"
                 for law in entries for fig in ("history", "pareto")

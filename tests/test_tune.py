@@ -281,6 +281,12 @@ def test_the_tuned_column_says_whether_the_method_is_ahead_of_every_tuned_baseli
     assert "afim's interval overlaps imc's" in tuned_cell(tuning, "grasp")
     assert tuned_cell({}, "manipulate").startswith("not run")
     assert "not run: ctc" in tuned_cell({"manipulate/hosm": entry(50)}, "manipulate")
+    # A comparison whose studies ran at different budgets says so.
+    assert "budgets differ" not in tuned_cell(tuning, "grasp")
+    tuning["grasp/afim"]["budget"] = {"trials": 12, "samples": 8}
+    tuning["grasp/imc"]["budget"] = {"trials": 24, "samples": 12}
+    assert "(the budgets differ, afim 12 x 8, imc 24 x 12: not on equal terms" in \
+        tuned_cell(tuning, "grasp")
 
 
 def _records(rows):
