@@ -17,10 +17,11 @@ from .experiments.joint_studies import run_with_studies
 from .experiments.run_all import run_all
 from .experiments.table import EXPERIMENTS
 from .grasp_setup import make_grasp_setup
-from .hands import hand_names, hand_of, own_experiments
+from .hands import hand_names, own_experiments
 from .hardware.cli import HELP as HARDWARE_HELP
 from .hardware.cli import LCM_EXPERIMENTS, add_hardware_commands, add_lcm_flags, run_over_lcm
 from .load import load_config
+from .scenario import Scenario
 from .simulation import set_quiet
 from .sweep.cli import HELP as SWEEP_HELP
 from .sweep.cli import add_sweep_commands
@@ -77,16 +78,18 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def _load(args):
-    """The checked config (and, for the grasp experiments, a grasp plan); for
-    ``run`` also the paper preset with the same overrides (None if it is the config)."""
+def _load(args) -> tuple[Scenario, Scenario | None]:
+    """The checked config, resolved (and, for the grasp experiments, planned:
+    an object it cannot grasp is refused now); for ``run`` also the paper
+    preset with the same overrides (None if it is the config)."""
     # An experiment only some hands run selects the first of them first, so a
     # user's --set can only change it to another that runs it.
     needs = hand_names(lambda h: args.command in h.own_experiments()) \
         if args.command in HAND_EXPERIMENTS else []
     overrides = ([f"hand.model={needs[0]}"] if needs else []) + args.overrides
     cfg = load_config(args.config, overrides)
-    hand = hand_of(cfg)
+    scenario = Scenario.of(cfg)
+    hand = scenario.hand
     if needs and args.command not in hand.own_experiments():
         raise ConfigError("hand.model", cfg.hand.model,
                           f"one of {', '.join(needs)} (the hands that run {args.command})")
@@ -97,30 +100,30 @@ def _load(args):
                           "joint: its torque-replay floor drives the 8 joints)")
     paper = None
     if args.command == "run" and args.config != "paper":
-        paper = load_config("paper", args.overrides)
+        paper = Scenario.of(load_config("paper", args.overrides))
     if args.command in NEEDS_GRASP:
         experiments = EXPERIMENTS if args.command == "run" else (args.command,)
         for experiment in experiments:    # one it does not list: before any plan
             hand.check_runs(cfg, experiment)
-        setup = make_grasp_setup(cfg)     # an ungraspable object is bad input, found now
+        setup = make_grasp_setup(scenario)    # an ungraspable object is bad input, found now
         for experiment in experiments:
             hand.check_experiment(cfg, experiment, setup)    # what the hand cannot run
-    return cfg, paper
+    return scenario, paper
 
 
-def _run(command: str, cfg, out: Path, meshcat, paper=None) -> None:
+def _run(command: str, scenario: Scenario, out: Path, meshcat, paper=None) -> None:
     if command in EXPERIMENTS:
         exp = EXPERIMENTS[command]
         exp.print_table({k: r.metrics for k, r in
-                         run_with_studies(exp, cfg, out, meshcat).items()},
-                        hand_of(cfg).effort_limit())
+                         run_with_studies(exp, scenario, out, meshcat).items()},
+                        scenario.hand.effort_limit())
     elif command == "run":
-        run_all(cfg, out, meshcat, paper)
+        run_all(scenario, out, meshcat, paper)
     elif command == "bench":
-        run_bench(cfg, out)
+        run_bench(scenario.cfg, out)
     elif command in HAND_EXPERIMENTS:
-        exp = hand_of(cfg).own_experiments()[command]
-        exp.report(exp.run(cfg, out, meshcat).metrics)
+        exp = scenario.hand.own_experiments()[command]
+        exp.report(exp.run(scenario.cfg, out, meshcat).metrics)
 
 
 def main(argv=None) -> int:
@@ -139,7 +142,7 @@ def main(argv=None) -> int:
         return 2
     try:
         check_out(args.out)
-        cfg, paper = _load(args)
+        scenario, paper = _load(args)
     except ConfigError as e:
         print(f"bh-drake: error: {e}", file=sys.stderr)
         return 2
@@ -148,7 +151,7 @@ def main(argv=None) -> int:
     if args.meshcat:
         meshcat = start_meshcat()
     try:
-        _run(args.command, cfg, args.out, meshcat, paper)
+        _run(args.command, scenario, args.out, meshcat, paper)
     except ExperimentFailed as e:
         print(f"bh-drake: {args.command} stopped early: {e} (logs and metrics written "
               f"to {args.out})", file=sys.stderr)

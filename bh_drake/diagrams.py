@@ -39,6 +39,7 @@ from .config import Config
 from .grasp_setup import GraspSetup, object_motion
 from .hands.base import MAP_STATE_INPUT
 from .plant import make_controller_plant
+from .scenario import Scenario
 from .split import AddJoinedLogger, AddSplit
 from .station import AddHandStation, HandStation, ObjectPlacement
 from .systems.expected_contact_torque import ExpectedContactTorque
@@ -82,13 +83,14 @@ def AddJointReference(builder, name: str, traj):
     return state.get_output_port(), acc.get_output_port()
 
 
-def AddJointServo(builder, cfg: Config, name: str, controller_plant, station: HandStation,
-                  desired_state, desired_acceleration, setup: GraspSetup | None = None):
+def AddJointServo(builder, scenario: Scenario | Config, name: str, controller_plant,
+                  station: HandStation, desired_state, desired_acceleration,
+                  setup: GraspSetup | None = None):
     """The registry's joint controller ``name`` on the station's hand_state, in
     the hand's actuator space; its torque port. The driver's state that
     selects the actuator map goes to a controller that reads it."""
-    ctrl = builder.AddNamedSystem(name, registry.make("joint", name, controller_plant, cfg,
-                                                      setup))
+    ctrl = builder.AddNamedSystem(name, registry.make("joint", name, controller_plant,
+                                                      scenario, setup))
     builder.Connect(station.port("hand_state"), ctrl.GetInputPort("estimated_state"))
     builder.Connect(desired_state, ctrl.GetInputPort("desired_state"))
     builder.Connect(desired_acceleration, ctrl.GetInputPort("desired_acceleration"))
@@ -113,7 +115,7 @@ class JointDiagram:
     q_target: np.ndarray = None
 
 
-def build_joint_tracking_diagram(cfg: Config, controller: str | None,
+def build_joint_tracking_diagram(scenario: Scenario | Config, controller: str | None,
                                  replay: tuple | None = None, meshcat=None,
                                  log=("state", "desired_state", "torque"),
                                  add_station=None) -> JointDiagram:
@@ -128,13 +130,15 @@ def build_joint_tracking_diagram(cfg: Config, controller: str | None,
     [q; v], ``desired_state`` [q_d; v_d] (joint space), ``torque`` (what the
     joint actuators apply, within the effort limits, N m, without the
     disturbance) and ``controller_torque`` (what the controller asked for, in
-    the actuator space). ``add_station(builder, cfg, placement, meshcat)``
+    the actuator space). ``add_station(builder, scenario, placement, meshcat)``
     stands in for AddHandStation: what the controllers act on (a sampled,
     delayed station, bh_drake.hardware.sampling; a hand over LCM,
     bh_drake.hardware.interface), with the station's port names.
     """
+    sc = Scenario.of(scenario)
+    cfg = sc.cfg
     builder = DiagramBuilder()
-    station = (add_station or AddHandStation)(builder, cfg, None, meshcat)
+    station = (add_station or AddHandStation)(builder, sc, None, meshcat)
     hand = station.model
     target, q_target = hand.joint_targets(cfg)
     traj = quintic_rise(hand.actuator_positions(hand.home_positions()), target,
@@ -149,8 +153,8 @@ def build_joint_tracking_diagram(cfg: Config, controller: str | None,
     if controller is None:
         torque = _open_loop_torque(builder, torque_in.size(), replay)
     else:
-        controller_plant = make_controller_plant(cfg)
-        torque = AddJointServo(builder, cfg, controller, controller_plant, station, ref, acc)
+        controller_plant = make_controller_plant(sc)
+        torque = AddJointServo(builder, sc, controller, controller_plant, station, ref, acc)
         ports["controller_torque"] = torque
     builder.Connect(torque, torque_in)
     loggers = add_loggers(builder, ports, log, cfg.plant.time_step)
@@ -180,16 +184,18 @@ class GripChain:
     feedforward_system: object
 
 
-def AddGripForceChain(builder, cfg: Config, setup: GraspSetup, law: str,
+def AddGripForceChain(builder, scenario: Scenario | Config, setup: GraspSetup, law: str,
                       station: HandStation, controller_plant) -> GripChain:
     """X_d law -> ImpedanceFilter (eq. 32) -> the hand's fingertip reference
     (Hand.AddFingertipReference), and the ExpectedContactTorque feed-forward of
     the grip the filter asks for (the hand's contact-torque model)."""
+    sc = Scenario.of(scenario)
+    cfg = sc.cfg
     g, imp, dt = cfg.grasp, cfg.impedance, cfg.plant.time_step
     hand = station.model
     fn = AddInternalForceProjection(builder, setup, station.port("normal_forces"))
     xd_law = builder.AddNamedSystem(f"grasp_{law}", registry.make(
-        "grasp", law, controller_plant, cfg, setup))
+        "grasp", law, controller_plant, sc, setup))
     if xd_law.HasInputPort("normal_forces"):
         builder.Connect(fn, xd_law.GetInputPort("normal_forces"))
     # Each finger's impedance scaled by its share of the grip, so all fingers move
@@ -261,15 +267,19 @@ def AddPedestalWithdrawal(builder, cfg: Config, setup: GraspSetup, station: Hand
 
 @dataclass(frozen=True)
 class GraspWiring:
-    """What the grasp diagram's later Add* steps share: the config, the grasp
+    """What the grasp diagram's later Add* steps share: the scenario, the grasp
     setup, the station, the controllers' hand plant, the PhaseSupervisor and
     whether the object moves (the manipulate experiment)."""
-    cfg: Config
+    scenario: Scenario
     setup: GraspSetup
     station: HandStation
     controller_plant: object
     supervisor: object
     moving: bool
+
+    @property
+    def cfg(self) -> Config:
+        return self.scenario.cfg
 
 
 def AddGripServo(builder, w: GraspWiring, grip: GripChain):
@@ -295,7 +305,7 @@ def AddGripServo(builder, w: GraspWiring, grip: GripChain):
         states.append(hand_state)
         accelerations.append(zero_acc.get_output_port())
     servo = AddJointServo(
-        builder, cfg, "hosm", w.controller_plant, station,
+        builder, w.scenario, "hosm", w.controller_plant, station,
         AddPhaseSwitch(builder, supervisor, "desired_state", 2 * n, states),
         AddPhaseSwitch(builder, supervisor, "desired_acceleration", n, accelerations), setup)
     if grip.feedforward_torque is None:
@@ -343,7 +353,7 @@ def AddObjectController(builder, w: GraspWiring, laws, grip: GripChain, previous
     torques = {}
     for law in laws:
         ctrl = builder.AddNamedSystem(f"object_{law}", registry.make(
-            "object", law, w.controller_plant, cfg, setup))
+            "object", law, w.controller_plant, w.scenario, setup))
         for name, src in sources.items():
             if ctrl.HasInputPort(name):
                 builder.Connect(src, ctrl.GetInputPort(name))
@@ -387,7 +397,8 @@ def _object_laws(cfg: Config, manipulation) -> tuple[tuple, object]:
     return laws, None if cfg.grasp.hold_controller == "none" else cfg.grasp.hold_controller
 
 
-def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", meshcat=None,
+def build_grasp_diagram(scenario: Scenario | Config, setup: GraspSetup, grasp: str = "afim",
+                        meshcat=None,
                         manipulation: str | tuple | None = None, log=GRASP_LOGS,
                         add_station=None) -> GraspDiagram:
     """Approach -> grasp on the pedestal (Fig 8) [-> manipulate (Figs 6-7)].
@@ -410,12 +421,14 @@ def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", mes
     as in build_joint_tracking_diagram; without a pedestal input (a real
     hand's interface) the support is the driver's, not withdrawn from here.
     """
+    sc = Scenario.of(scenario)
+    cfg = sc.cfg
     laws, object_law = _object_laws(cfg, manipulation)
     manipulation = laws[0]
     builder = DiagramBuilder()
     plan = setup.plan
     placement = ObjectPlacement(setup.object_size, plan.p_WO, setup.pedestal_height)
-    station = (add_station or AddHandStation)(builder, cfg, placement, meshcat)
+    station = (add_station or AddHandStation)(builder, sc, placement, meshcat)
     if object_law and not station.model.object_space:
         raise ValueError(f"hand.model={cfg.hand.model} has no object-space control "
                          f"(asked for {object_law})")
@@ -423,9 +436,9 @@ def build_grasp_diagram(cfg: Config, setup: GraspSetup, grasp: str = "afim", mes
     starts = [0.0, setup.t_grasp] + ([setup.takeover(moving)] if object_law else [])
     supervisor = builder.AddNamedSystem("phase_supervisor",
                                         PhaseSupervisor(starts, cfg.plant.time_step))
-    controller_plant = make_controller_plant(cfg)
-    grip = AddGripForceChain(builder, cfg, setup, grasp, station, controller_plant)
-    wiring = GraspWiring(cfg, setup, station, controller_plant, supervisor, moving)
+    controller_plant = make_controller_plant(sc)
+    grip = AddGripForceChain(builder, sc, setup, grasp, station, controller_plant)
+    wiring = GraspWiring(sc, setup, station, controller_plant, supervisor, moving)
     torque = AddGripServo(builder, wiring, grip)
     AddPedestalWithdrawal(builder, cfg, setup, station if station.has_pedestal() else None,
                           moving, grip.feedforward_system)

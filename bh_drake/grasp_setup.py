@@ -26,7 +26,7 @@ from .grasp_planning import GraspPlan, contact_force_coefficient, \
     effective_normal_stiffness, object_size
 from .grip import MIN_FRICTION_MARGIN, carried_forces, carry_margins, friction_margin, \
     load_forces, max_desired_force, object_motion, press_depth
-from .hands import hand_of
+from .scenario import Scenario
 
 # F_d values (0, the hand's largest] at which a grip that cannot carry the
 # object is tried; a friction coefficient above which none is looked for.
@@ -71,12 +71,13 @@ class GraspSetup:
         return self.withdraw_start(manipulation) - self.takeover_lead
 
 
-def plan_for(cfg: Config) -> tuple[GraspPlan, float]:
+def plan_for(scenario: Scenario | Config) -> tuple[GraspPlan, float]:
     """(plan, pedestal height) for cfg's object, planned by the hand
     (bh_drake.hands); ConfigError if it cannot be grasped."""
+    sc = Scenario.of(scenario)
+    cfg, hand = sc.cfg, sc.hand
     o = cfg.object
     size = object_size(o.shape, o.size)
-    hand = hand_of(cfg)
     hand.check_span(o.shape, size)
     return hand.plan_grasp(cfg, size)
 
@@ -171,14 +172,15 @@ def check_carry(cfg: Config, plan: GraspPlan, hand) -> None:
                       f"{mass} at this friction ({friction} for this mass) {upto}")
 
 
-def make_grasp_setup(cfg: Config) -> GraspSetup:
+def make_grasp_setup(scenario: Scenario | Config) -> GraspSetup:
     """The typed value the grasp diagram is built from (see the module
     docstring). Computed once per run, before wiring, and handed to whatever
     needs it (the diagram builders, the controllers' factories)."""
+    sc = Scenario.of(scenario)
+    cfg, hand = sc.cfg, sc.hand
     o, g = cfg.object, cfg.grasp
     size = object_size(o.shape, o.size)
-    hand = hand_of(cfg)
-    plan, height = plan_for(cfg)
+    plan, height = plan_for(sc)
     targets = g.desired_force * plan.force_ratio
     hand.check_grip(cfg, plan, targets)
     check_carry(cfg, plan, hand)

@@ -28,37 +28,39 @@ from pydrake.multibody.tree import (
 )
 
 from .config import Config, ObjectConfig
-from .hands import hand_of
+from .scenario import Scenario
 from .grasp_planning import (
     effective_normal_stiffness,
     object_size,
     pressure_depth,
 )
 
-def make_controller_plant(cfg: Config) -> MultibodyPlant:
+def make_controller_plant(scenario: Scenario | Config) -> MultibodyPlant:
     """The controllers' model: the hand alone, masses scaled by uncertainty.mass_scale.
 
     Continuous (no contact, no SceneGraph): controllers only evaluate M, C, G.
     """
+    sc = Scenario.of(scenario)
     plant = MultibodyPlant(0.0)
-    hand_of(cfg).add_to_plant(plant, cfg.uncertainty.mass_scale)
+    sc.hand.add_to_plant(plant, sc.cfg.uncertainty.mass_scale)
     plant.Finalize()
     return plant
 
 
-def add_plant(builder, cfg: Config, object_pose=None, fixture=None):
+def add_plant(builder, scenario: Scenario | Config, object_pose=None, fixture=None):
     """The simulated plant (discrete, ``cfg.plant``: SAP, hydroelastic) in
     ``builder``: the hand (with its constraints, bh_drake.hands), and with ``object_pose`` = (size, p_WO, pedestal height or
     None) the object (and its pedestal); with ``fixture`` = (size, X_WF) a
     ``cfg.object`` welded to the world at X_WF. Returns (plant, scene_graph,
     hand, object body or None), the plant finalized."""
+    sc = Scenario.of(scenario)
+    cfg, model = sc.cfg, sc.hand
     plant, scene_graph = AddMultibodyPlant(cfg.plant, builder)
     friction = cfg.object.friction if object_pose is not None else None
     size = object_pose[0] if object_pose is not None else None
     # Under point contact only (hydroelastic's fallback contacts keep Drake's
     # defaults); fingers 1000x stiffer than the object leave it 99.9% in series.
     point = cfg.plant.contact_model == "point" and object_pose is not None
-    model = hand_of(cfg)
     k_object = point_stiffness(cfg, size, float(model.tip_radii().min())) if point else None
     hand = model.add_to_plant(plant, 1.0, friction, cfg.hand.finger_resolution_hint,
                               None if k_object is None else 1e3 * k_object)

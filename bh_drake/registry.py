@@ -19,10 +19,11 @@ Three spaces, each with its own ports (checked on every factory's system):
   ``internal_force`` (n), ``previous_torque`` (m) and ``phase`` (1: it
   drives from phase 2 on) -> output ``generalized_force`` (m, N m).
 
-Every factory is called as ``factory(controller_plant, cfg, setup)``: the
+A user's factory is called as ``factory(controller_plant, cfg, setup)``: the
 controllers' own hand plant (masses scaled by uncertainty.mass_scale), the
 config and the grasp setup (bh_drake.grasp_setup.GraspSetup, computed once
-before wiring; None in the joints experiment). A factory of the old form
+before wiring; None in the joints experiment). The built-in ones also take the
+hand (bh_drake.scenario.Scenario.hand), resolved once with the config. A factory of the old form
 ``factory(controller_plant, cfg)`` is refused with one line.
 
 A user's own controller is named by a dotted path ``package.module:factory``
@@ -41,9 +42,9 @@ from pydrake.systems.controllers import InverseDynamicsController
 
 from .config import Config, ConfigError
 from .grasp_setup import GraspSetup
-from .hands import hand_of
 from .hands.base import MAP_STATE_INPUT, Hand
 from .plant import make_controller_plant, object_inertia
+from .scenario import Scenario
 from .systems.adaptive_force_trajectory import AdaptiveForceTrajectory
 from .systems.impedance_setpoint import ImpedanceSetpoint
 from .systems.inverse_dynamics_servo import InverseDynamicsServo
@@ -83,11 +84,12 @@ class ControllerEntry:
     color: str = "k"
     linestyle: str = "-"
     one_actuator_per_joint: bool = False   # only on a hand without an actuator map
+    build: Callable | None = None          # a built-in's build(controller_plant, cfg, setup, hand)
 
 
 def _sliding(law: str | None, alpha: float | None = None):
-    def factory(controller_plant, cfg: Config, setup=None):
-        coordinates = hand_of(cfg).actuator_map()
+    def factory(controller_plant, cfg: Config, setup, hand: Hand):
+        coordinates = hand.actuator_map()
         ctrl = SlidingModeJointController(controller_plant, cfg.joint_hosm, law,
                                           cfg.plant.time_step, alpha=alpha,
                                           coordinates=coordinates)
@@ -96,15 +98,15 @@ def _sliding(law: str | None, alpha: float | None = None):
     return factory
 
 
-def _computed_torque(controller_plant, cfg: Config, setup=None):
+def _computed_torque(controller_plant, cfg: Config, setup, hand: Hand):
     """Drake's InverseDynamicsController (computed torque, no integral) with
     kp = lam k and kd = lam + k: the poles -lam, -k of the sliding-mode
     controllers' nominal error dynamics, so the only difference is the robust term.
     On a hand's motors (an actuator map, which Drake's controller cannot
     express) it is the sliding-mode controller's nominal law, the same poles,
     alpha = 0."""
-    if hand_of(cfg).actuator_map() is not None:
-        return _sliding("first_order", alpha=0.0)(controller_plant, cfg)
+    if hand.actuator_map() is not None:
+        return _sliding("first_order", alpha=0.0)(controller_plant, cfg, setup, hand)
     h = cfg.joint_hosm
     n = controller_plant.num_velocities()
     return InverseDynamicsController(
@@ -112,7 +114,7 @@ def _computed_torque(controller_plant, cfg: Config, setup=None):
         kd=np.full(n, h.lam + h.k), has_reference_acceleration=True)
 
 
-def _computed_torque_integral(controller_plant, cfg: Config, setup=None):
+def _computed_torque_integral(controller_plant, cfg: Config, setup, hand: Hand):
     """Drake's InverseDynamicsController with its integral term: the error
     dynamics e''' + kd e'' + kp e' + ki e = 0 (e' = de/dt) have the poles -lam, -k
     and -c (c = joint_hosm.integral_pole): kd = lam + k + c, kp = lam k + c (lam
@@ -126,34 +128,43 @@ def _computed_torque_integral(controller_plant, cfg: Config, setup=None):
         kd=np.full(n, lam + k + c), has_reference_acceleration=True)
 
 
-def _afim(controller_plant, cfg: Config, setup: GraspSetup):
+def _afim(controller_plant, cfg: Config, setup: GraspSetup, hand: Hand):
     return AdaptiveForceTrajectory(setup.force_targets, setup.stiffness_estimate, cfg.afim,
                                    cfg.plant.time_step, setup.t_grasp)
 
 
-def _imc(controller_plant, cfg: Config, setup: GraspSetup):
+def _imc(controller_plant, cfg: Config, setup: GraspSetup, hand: Hand):
     """X_d at the controller's model penetration at each target: the same
     knowledge of the stiffness that AFIM's a(0) = F_d / k_est starts from."""
     return ImpedanceSetpoint(setup.imc_setpoint)
 
 
-def _imc_surface(controller_plant, cfg: Config, setup: GraspSetup):
+def _imc_surface(controller_plant, cfg: Config, setup: GraspSetup, hand: Hand):
     return ImpedanceSetpoint(np.zeros_like(setup.force_targets))
 
 
 def _object_law(law: str | None):
-    def factory(controller_plant, cfg: Config, setup: GraspSetup):
+    def factory(controller_plant, cfg: Config, setup: GraspSetup, hand: Hand):
         scale = cfg.manipulation.object_mass_scale
         inertia = object_inertia(cfg.object, setup.object_size).CalcRotationalInertia()
         model = (scale * cfg.object.mass, scale * inertia.CopyToFullMatrix3())
         return ObjectSlidingModeController(controller_plant, model, cfg.manipulation, law,
                                            cfg.plant.time_step, setup,
-                                           hand_of(cfg).object_contacts)
+                                           hand.object_contacts)
+    return factory
+
+
+def _public(build):
+    """A built-in's ``factory(controller_plant, cfg, setup=None)``, the users'
+    form (a plug-in may wrap a built-in): the hand resolved from cfg."""
+    def factory(controller_plant, cfg, setup=None):
+        return build(controller_plant, cfg, setup, Scenario.of(cfg).hand)
     return factory
 
 
 def _entries(space, rows):
-    return {r[0]: ControllerEntry(r[0], space, *r[1:]) for r in rows}
+    return {r[0]: ControllerEntry(r[0], space, _public(r[1]), *r[2:], build=r[1])
+            for r in rows}
 
 
 REGISTRY: dict[str, dict[str, ControllerEntry]] = {
@@ -268,45 +279,55 @@ def _takes_setup(factory) -> bool:
     return len(positional) >= 3 or any(p.kind == p.VAR_POSITIONAL for p in params)
 
 
-def make(space: str, name: str, controller_plant, cfg: Config,
+def make(space: str, name: str, controller_plant, scenario: Scenario | Config,
          setup: GraspSetup | None = None):
     """The controller ``name`` of ``space`` as a Drake System (ports checked),
-    from ``factory(controller_plant, cfg, setup)``."""
+    from ``factory(controller_plant, cfg, setup)`` (a built-in's ``build``
+    also takes the scenario's hand)."""
+    sc = Scenario.of(scenario)
     e = entry(space, name)
-    if not _takes_setup(e.factory):
+    if e.build is not None:
+        system = e.build(controller_plant, sc.cfg, setup, sc.hand)
+    elif not _takes_setup(e.factory):
         raise ConfigError(SPACES[space], name, "a factory(controller_plant, cfg, setup): "
                           "this one takes 2 arguments, the form before bh_drake 0.3")
-    try:
-        system = e.factory(controller_plant, cfg, setup)
-    except ConfigError:
-        raise
-    except Exception as err:
-        if not is_dotted(name):
-            raise
-        raise ConfigError(SPACES[space], name,
-                          f"a factory that builds ({type(err).__name__}: {err})") from None
-    problem = port_problem(system, space, hand_of(cfg))
+    else:
+        system = _make_plugin(space, name, e.factory, (controller_plant, sc.cfg, setup))
+    problem = port_problem(system, space, sc.hand)
     if problem:
         raise ConfigError(SPACES[space], name, f"a System with the {space} ports: {problem}")
     return system
 
 
-def check(cfg: Config, space: str, setup: GraspSetup | None = None) -> None:
+def _make_plugin(space: str, name: str, factory, args):
+    """A user's factory called on ``args``; whatever it raises (but a
+    ConfigError) named in one line against its key."""
+    try:
+        return factory(*args)
+    except ConfigError:
+        raise
+    except Exception as err:
+        raise ConfigError(SPACES[space], name,
+                          f"a factory that builds ({type(err).__name__}: {err})") from None
+
+
+def check(scenario: Scenario | Config, space: str, setup: GraspSetup | None = None) -> None:
     """Every name of ``space``'s list is known; dotted paths import and build a
     system with the right ports, given ``setup`` (ConfigError otherwise)."""
-    listed = names(cfg, space)
+    sc = Scenario.of(scenario)
+    listed = names(sc.cfg, space)
     if not listed:
         raise ConfigError(SPACES[space], listed, "a non-empty list")
     dotted = [n for n in listed if is_dotted(n)]
     for n in listed:
-        if entry(space, n).one_actuator_per_joint and hand_of(cfg).actuator_map() is not None:
+        if entry(space, n).one_actuator_per_joint and sc.hand.actuator_map() is not None:
             direct = [m for m, e in REGISTRY[space].items() if not e.one_actuator_per_joint]
             raise ConfigError(SPACES[space], n, f"one of {', '.join(direct)} on this hand "
                               f"({n} needs one actuator per joint; its motors have none)")
     if dotted:
-        plant = make_controller_plant(cfg)
+        plant = make_controller_plant(sc)
         for n in dotted:
-            make(space, n, plant, cfg, setup)
+            make(space, n, plant, sc, setup)
 
 
 def names(cfg: Config, space: str) -> list[str]:

@@ -28,9 +28,9 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain, Saturation, Sine
 
 from .config import Config
-from .hands import hand_of
 from .hands.base import Hand
 from .plant import add_plant
+from .scenario import Scenario
 from .split import AddSplit
 from .systems.contact_force_sensor import ContactForceSensor
 from .visualization import add_visualizers
@@ -80,17 +80,18 @@ class HandStation:
         return self.model.measured_outputs
 
 
-def AddHandStation(builder, cfg: Config, placement: ObjectPlacement | None = None,
+def AddHandStation(builder, scenario: Scenario | Config, placement: ObjectPlacement | None = None,
                    meshcat=None, fixture=None) -> HandStation:
     """Builds the station Diagram and adds it to ``builder`` as ``hand_station``.
     With a Meshcat the visualizers are inside it; without, nothing visual is built.
     ``fixture`` = (size, X_WF): cfg.object welded to the world there (no sensor)."""
+    sc = Scenario.of(scenario)
+    cfg, model = sc.cfg, sc.hand
     b = DiagramBuilder()
     pose = None if placement is None else (placement.size, placement.p_WO,
                                            placement.pedestal_height)
-    plant, scene_graph, hand, body = add_plant(b, cfg, pose, fixture)
+    plant, scene_graph, hand, body = add_plant(b, sc, pose, fixture)
     plant.set_name("plant")
-    model = hand_of(cfg)
     driver = _add_actuation(b, cfg, model, plant, hand)
     b.ExportOutput(plant.get_state_output_port(hand), "hand_state")
     b.ExportOutput(plant.get_contact_results_output_port(), "contact_results")

@@ -288,9 +288,10 @@ def test_a_loop_is_refused_over_lcm(tmp_path, capsys):
 
 def test_the_default_loop_builds_the_experiments_own_diagram():
     cfg = load_config("bh8_280", [])
-    assert loop_setup(cfg) == (cfg, None)
+    scenario, add = loop_setup(cfg)
+    assert scenario.cfg is cfg and add is None
     sampled, add = loop_setup(load_config("bh8_280", ["loop.delay=0.003"]))
-    assert add is not None and sampled.plant.time_step == cfg.plant.time_step   # T = step
+    assert add is not None and sampled.cfg.plant.time_step == cfg.plant.time_step   # T = step
 
 
 def test_a_loop_in_the_config_is_the_sampled_station(tmp_path):

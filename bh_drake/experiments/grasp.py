@@ -10,8 +10,9 @@ from .. import plots
 from ..config import Config
 from ..diagrams import build_grasp_diagram
 from ..grasp_setup import GraspSetup, make_grasp_setup
-from ..hands import hand_of
+from ..hands.base import Hand
 from ..hardware.sampling import loop_label, loop_setup
+from ..scenario import Scenario
 from ..metrics import (contact_slip, drift_metrics, grasp_metrics, object_motion_in_hand,
                        torque_metrics)
 from ..simulation import simulate
@@ -56,6 +57,7 @@ class GraspRun:
     actuation: np.ndarray | None = None        # (N, m) N m, the command in its actuator space
     # s: the grip law's metrics window ends here (t_grasp to it: force_ss_error_n's hold).
     force_window_end: float = np.inf
+    tip_centers: np.ndarray | None = None      # (N, n, 3) m, W: the tip spheres' centres
 
 
 def object_drop_check(plan, drop_distance: float, t_held: float, tip_centers, hand):
@@ -81,16 +83,18 @@ def object_drop_check(plan, drop_distance: float, t_held: float, tip_centers, ha
     return check
 
 
-def simulate_grasp(cfg: Config, mode: str, meshcat=None, replay_path=None,
+def simulate_grasp(scenario: Scenario | Config, mode: str, meshcat=None, replay_path=None,
                    manipulation: str | None = None, setup: GraspSetup | None = None
                    ) -> GraspRun:
     """Approach, then force control with grasp law ``mode`` [then the manipulate
     phase with object-space ``manipulation``], in cfg.loop's control loop;
     logs + grasp metrics. With a Meshcat the run is shown live, recorded, and
     written to ``replay_path``."""
-    setup = setup or make_grasp_setup(cfg)
-    controllers_cfg, add_station = loop_setup(cfg)
-    gd = build_grasp_diagram(controllers_cfg, setup, mode, meshcat, manipulation,
+    sc = Scenario.of(scenario)
+    cfg = sc.cfg
+    setup = setup or make_grasp_setup(sc)
+    controllers, add_station = loop_setup(sc)
+    gd = build_grasp_diagram(controllers, setup, mode, meshcat, manipulation,
                              add_station=add_station)
     start_recording(meshcat)
     label = f"grasp {mode}" if manipulation is None else f"manipulate {manipulation}"
@@ -119,6 +123,7 @@ def grasp_run(cfg: Config, gd, mode: str, res) -> GraspRun:
     keep = np.r_[True, np.diff(t) > 0]
     data = {name: log.data().T[keep] for name, log in logs.items()}
     t = t[keep]
+    data["tip_centers"] = tip_centers(gd.station.model, data["state"])
     fn = data["normal_forces"]
     k = data["normal_forces"].shape[1]
     f, n = data["contact_forces"].reshape(-1, k, 3), data["contact_normals"].reshape(-1, k, 3)
@@ -135,13 +140,14 @@ def grasp_run(cfg: Config, gd, mode: str, res) -> GraspRun:
                     data["pedestal_state"], data.get("desired_motion"), limits, metrics,
                     {n: data[n] for n in gd.station.measured() if n in data},
                     data.get("actuation"),
-                    grip_window_end(cfg, setup, manipulation is not None))
+                    grip_window_end(cfg, setup, manipulation is not None),
+                    data["tip_centers"])
 
 
-def tip_centers(cfg: Config, hand_state) -> np.ndarray:
-    """(N, fingers, 3) the hand's tip-sphere centres p_WT (m, W) along the
+def tip_centers(hand: Hand, hand_state) -> np.ndarray:
+    """(N, fingers, 3) ``hand``'s tip-sphere centres p_WT (m, W) along the
     logged hand state [q; v]."""
-    hand, n = hand_of(cfg), np.asarray(hand_state).shape[1] // 2
+    n = np.asarray(hand_state).shape[1] // 2
     return np.array([hand.tip_centers(q) for q in np.asarray(hand_state)[:, :n]])
 
 
@@ -174,7 +180,7 @@ def _grasp_run_metrics(cfg, setup, t, forces, data, limits, manipulation: bool,
     # moves it there, as the manipulate phase's commanded motion starts at t_manip.
     t_end = setup.t_manip if manipulation else np.inf
     metrics.update(object_motion_in_hand(t, data["object_state"], t_hold, t_end))
-    metrics.update(contact_slip(t, data["object_state"], tip_centers(cfg, data["state"]),
+    metrics.update(contact_slip(t, data["object_state"], data["tip_centers"],
                                 data["contact_normals"], fn, t_hold, t_end))
     metrics.update(torque_metrics(data["torque"][keep], limits))
     return metrics
@@ -185,15 +191,17 @@ GRASP_SAVED = ("t", "normal_forces", "contact_forces", "contact_normals", "desir
                "pedestal_state")
 
 
-def run_grasp(cfg: Config, out: Path | str | None = None, meshcat=None,
+def run_grasp(scenario: Scenario | Config, out: Path | str | None = None, meshcat=None,
               runs: dict | None = None) -> dict:
     """Runs each of ``cfg.grasp.controllers`` and writes metrics.json,
     fig8_normal_forces_afim_vs_imc.png and log.npz into ``out`` (``runs``,
     {name: GraspRun} simulated elsewhere, are written instead of simulating).
     Raises ExperimentFailed (after writing) if a run stopped early."""
-    setup = make_grasp_setup(cfg)
+    sc = Scenario.of(scenario)
+    cfg = sc.cfg
+    setup = make_grasp_setup(sc)
     names = cfg.grasp.controllers
-    runs = runs or {name: simulate_grasp(cfg, name, meshcat, replay_path(out, meshcat, name),
+    runs = runs or {name: simulate_grasp(sc, name, meshcat, replay_path(out, meshcat, name),
                                          setup=setup) for name in names}
     copy_first_replay(out, meshcat, names)
     if out is None:

@@ -26,6 +26,7 @@ from .. import plots
 from ..config import JOINT_STUDY_SPECS, Config, ConfigError, to_dict
 from ..load import load_config
 from ..resources import sweep_spec
+from ..scenario import Scenario
 from ..sweep.results import load_results
 from ..sweep.run import SweepOptions, run_sweep
 from ..sweep.spec import parse_spec
@@ -151,13 +152,15 @@ def run_studies(cfg: Config, out: Path, studies, workers: int | None = None) -> 
     return done
 
 
-def run_with_studies(exp: Experiment, cfg: Config, out, meshcat=None, runs=None) -> dict:
+def run_with_studies(exp: Experiment, scenario: Scenario | Config, out, meshcat=None,
+                     runs=None) -> dict:
     """``exp.run`` and then, for the joints experiment, the studies of
     ``joints.studies`` into ``out`` (also when a run stopped early: the
     studies do not depend on its runs; its ExperimentFailed is raised after)."""
-    failed = None
+    sc = Scenario.of(scenario)
+    cfg, failed = sc.cfg, None
     try:
-        runs = exp.run(cfg, out, meshcat, runs=runs)
+        runs = exp.run(sc, out, meshcat, runs=runs)
     except ExperimentFailed as e:
         failed = e
     if exp.name == "joints" and cfg.joints.studies and out is not None:

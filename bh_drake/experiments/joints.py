@@ -9,7 +9,7 @@ import numpy as np
 from .. import plots
 from ..config import Config
 from ..diagrams import build_joint_tracking_diagram
-from ..hands import hand_of
+from ..scenario import Scenario
 from ..hardware.sampling import loop_label, loop_setup
 from ..metrics import joint_metrics, torque_metrics
 from ..simulation import simulate
@@ -40,13 +40,15 @@ class JointRun:
     metrics: dict
 
 
-def simulate_joint_controller(cfg: Config, controller: str | None, meshcat=None,
-                              replay_path=None) -> JointRun:
+def simulate_joint_controller(scenario: Scenario | Config, controller: str | None,
+                              meshcat=None, replay_path=None) -> JointRun:
     """One run from rest at the hand's home posture (q = 0 within its limits;
     ``controller=None``: zero torque), in cfg.loop's control loop. With a
     Meshcat the run is shown live, recorded, and written to ``replay_path``."""
-    controllers_cfg, add_station = loop_setup(cfg)
-    jd = build_joint_tracking_diagram(controllers_cfg, controller, meshcat=meshcat,
+    sc = Scenario.of(scenario)
+    cfg = sc.cfg
+    controllers, add_station = loop_setup(sc)
+    jd = build_joint_tracking_diagram(controllers, controller, meshcat=meshcat,
                                       add_station=add_station)
     start_recording(meshcat)
     res = simulate(jd.diagram, cfg.duration, jd.station, config=cfg.simulator,
@@ -67,7 +69,7 @@ def simulate_joint_controller(cfg: Config, controller: str | None, meshcat=None,
                     RunStatus.of(res), metrics)
 
 
-def run_joints(cfg: Config, out: Path | str | None = None, meshcat=None,
+def run_joints(scenario: Scenario | Config, out: Path | str | None = None, meshcat=None,
                runs: dict | None = None) -> dict:
     """Runs every controller of ``cfg.joints.controllers`` and writes, into ``out``:
     metrics.json, fig3_*.png and fig4_*.png (every run's joints), fig5_*.png
@@ -82,8 +84,10 @@ def run_joints(cfg: Config, out: Path | str | None = None, meshcat=None,
     joint_studies.run_with_studies (they run on the sweep engine, which reads
     the experiment table, which holds this function).
     """
+    sc = Scenario.of(scenario)
+    cfg = sc.cfg
     names = cfg.joints.controllers
-    runs = runs or {name: simulate_joint_controller(cfg, name, meshcat,
+    runs = runs or {name: simulate_joint_controller(sc, name, meshcat,
                                                     replay_path(out, meshcat, name))
                     for name in names}
     copy_first_replay(out, meshcat, names)
@@ -95,7 +99,7 @@ def run_joints(cfg: Config, out: Path | str | None = None, meshcat=None,
                   {"status": run_status(runs)})
     q_target = next(iter(runs.values())).q_target
     save_logs(out, runs, ("t", "q", "v", "q_desired", "tau"), q_target=q_target)
-    panels = hand_of(cfg).figure_joints()
+    panels = sc.hand.figure_joints()
     plots.fig3(runs, q_target, out, panels)
     plots.fig4(runs, q_target, out, panels)
     plots.fig5(runs, out, panels)

@@ -11,9 +11,9 @@ from .. import plots
 from ..config import Config
 from ..diagrams import build_grasp_diagram
 from ..grasp_setup import GraspSetup, make_grasp_setup
-from ..hands import hand_of
 from ..metrics import (contact_slip, manipulation_metrics, object_tracking_errors,
                        torque_metrics)
+from ..scenario import Scenario
 from ..simulation import SharedPrefix
 from .common import (
     copy_first_replay,
@@ -24,7 +24,7 @@ from .common import (
     save_logs,
     write_metrics,
 )
-from .grasp import GraspRun, drop_check, grasp_run, setup_summary, simulate_grasp, tip_centers
+from .grasp import GraspRun, drop_check, grasp_run, setup_summary, simulate_grasp
 
 
 @dataclass
@@ -43,26 +43,32 @@ class ManipulationRun:
         return self.grasp.status
 
 
-def simulate_manipulation(cfg: Config, controller: str, meshcat=None, replay_path=None,
-                          setup: GraspSetup | None = None) -> ManipulationRun:
+def simulate_manipulation(scenario: Scenario | Config, controller: str, meshcat=None,
+                          replay_path=None, setup: GraspSetup | None = None
+                          ) -> ManipulationRun:
     """Approach -> grasp (AFIM) -> manipulate with object-space ``controller``."""
-    run = simulate_grasp(cfg, "afim", meshcat, replay_path, manipulation=controller,
+    sc = Scenario.of(scenario)
+    cfg = sc.cfg
+    run = simulate_grasp(sc, "afim", meshcat, replay_path, manipulation=controller,
                          setup=setup)
     return _manipulation_run(cfg, controller, run)
 
 
-def simulate_manipulations(cfg: Config, controllers, setup: GraspSetup | None = None) -> dict:
+def simulate_manipulations(scenario: Scenario | Config, controllers,
+                           setup: GraspSetup | None = None) -> dict:
     """{controller: ManipulationRun} of each object-space law in ``controllers``,
     equal to simulate_manipulation's runs to the bit, with the part before the
     hand-over simulated once: until phase 2 the torque switch does not read the
     object law, so every law's run is the same up to there. One diagram holds
     all the laws behind a switch (build_grasp_diagram); the run forks a step
     before phase 2 (simulation.SharedPrefix). A single law runs on its own."""
+    sc = Scenario.of(scenario)
+    cfg = sc.cfg
     controllers = list(dict.fromkeys(controllers))
-    setup = setup or make_grasp_setup(cfg)
+    setup = setup or make_grasp_setup(sc)
     if len(controllers) < 2:
-        return {c: simulate_manipulation(cfg, c, setup=setup) for c in controllers}
-    gd = build_grasp_diagram(cfg, setup, "afim", manipulation=tuple(controllers))
+        return {c: simulate_manipulation(sc, c, setup=setup) for c in controllers}
+    gd = build_grasp_diagram(sc, setup, "afim", manipulation=tuple(controllers))
     dt = cfg.plant.time_step
     t_fork = dt * (math.floor(setup.takeover(True) / dt + 1e-6) - 1)
     select = {c: (lambda context, c=c: gd.select_law(context, c)) for c in controllers}
@@ -89,7 +95,7 @@ def _manipulation_run(cfg: Config, controller: str, run: GraspRun) -> Manipulati
         t_m, e_p, e_R, run.normal_forces[k], run.tangential_forces[k],
         cfg.object.friction, run.setup.force_targets, run.dropped)
     metrics.update(torque_metrics(run.torque[k], run.effort_limits))
-    metrics.update(contact_slip(run.t, run.object_state, tip_centers(cfg, run.hand_state),
+    metrics.update(contact_slip(run.t, run.object_state, run.tip_centers,
                                 run.contact_normals.reshape(len(run.t), -1),
                                 run.normal_forces, t_manip))
     return ManipulationRun(controller, run, t_m, e_p, e_R, metrics)
@@ -99,17 +105,19 @@ MANIPULATION_SAVED = ("normal_forces", "contact_forces", "hand_state", "object_s
                       "torque", "phase", "desired_motion")
 
 
-def run_manipulate(cfg: Config, out: Path | str | None = None, meshcat=None,
+def run_manipulate(scenario: Scenario | Config, out: Path | str | None = None, meshcat=None,
                    runs: dict | None = None) -> dict:
     """Each of ``cfg.manipulation.controllers``; writes metrics.json,
     fig6_object_position_error.png, fig7_object_orientation_error.png, log.npz
     (``runs``, {name: ManipulationRun} simulated elsewhere, are written instead)."""
-    setup = make_grasp_setup(cfg)
-    hand_of(cfg).check_experiment(cfg, "manipulate", setup)
+    sc = Scenario.of(scenario)
+    cfg = sc.cfg
+    setup = make_grasp_setup(sc)
+    sc.hand.check_experiment(cfg, "manipulate", setup)
     names = cfg.manipulation.controllers
     if not runs:
-        runs = simulate_manipulations(cfg, names, setup) if meshcat is None else {
-            n: simulate_manipulation(cfg, n, meshcat, replay_path(out, meshcat, n), setup)
+        runs = simulate_manipulations(sc, names, setup) if meshcat is None else {
+            n: simulate_manipulation(sc, n, meshcat, replay_path(out, meshcat, n), setup)
             for n in names}
     copy_first_replay(out, meshcat, names)
     if out is None:

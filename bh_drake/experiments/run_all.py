@@ -6,9 +6,9 @@ import time
 from pathlib import Path
 
 from ..config import Config, to_dict
-from ..hands import hand_of
 from ..parallel import run_tasks
 from ..report import print_side_by_side
+from ..scenario import Scenario
 from .common import ExperimentFailed
 from .joint_studies import run_with_studies
 from .pipeline import run_pipeline
@@ -38,10 +38,10 @@ def simulate_all(presets: dict, workers: int | None = None) -> dict:
     tasks = []
     for name in ORDER:
         exp = EXPERIMENTS[name]
-        for label, cfg in presets.items():
-            names = exp.controllers(cfg)
+        for label, sc in presets.items():
+            names = exp.controllers(sc.cfg)
             groups = [names] if exp.simulate_group is not None else [[c] for c in names]
-            tasks += [(label, name, group, to_dict(cfg)) for group in groups]
+            tasks += [(label, name, group, to_dict(sc.cfg)) for group in groups]
     results = run_tasks("bh_drake.experiments.table:run_plain",
                         [(name, config, group, None, None, True)
                          for _, name, group, config in tasks], workers)
@@ -51,7 +51,7 @@ def simulate_all(presets: dict, workers: int | None = None) -> dict:
     return runs
 
 
-def _run_preset(cfg: Config, out: Path, meshcat, label: str,
+def _run_preset(scenario: Scenario, out: Path, meshcat, label: str,
                 simulated: dict | None) -> tuple[dict, dict, list]:
     """The three experiments of one preset, written (from ``simulated`` runs if
     given): (metrics docs, runs, failures)."""
@@ -61,7 +61,7 @@ def _run_preset(cfg: Config, out: Path, meshcat, label: str,
         start = time.perf_counter()
         given = None if simulated is None else simulated[(label, name)]
         try:
-            runs[name] = run_with_studies(exp, cfg, out / name, meshcat, runs=given)
+            runs[name] = run_with_studies(exp, scenario, out / name, meshcat, runs=given)
             _finished(f"{label} {name}", start, out / name, done=done)
         except ExperimentFailed as e:
             failures.append(f"{name}: {e}")
@@ -70,7 +70,8 @@ def _run_preset(cfg: Config, out: Path, meshcat, label: str,
     return docs, runs, failures
 
 
-def run_all(cfg: Config, out: Path, meshcat=None, paper: Config | None = None,
+def run_all(cfg: Scenario | Config, out: Path, meshcat=None,
+            paper: Scenario | Config | None = None,
             workers: int | None = None) -> dict:
     """Writes DIR/{joints,grasp,manipulate,pipeline}/ for ``cfg`` and, with
     ``paper`` (the paper preset), DIR/paper/{joints,grasp,manipulate}/; then
@@ -82,22 +83,24 @@ def run_all(cfg: Config, out: Path, meshcat=None, paper: Config | None = None,
     the others; only the tuned preset's failures are raised at the end: the
     paper preset dropping the object is one of its results."""
     out = Path(out)
-    presets = {"tuned": cfg, **({"paper": paper} if paper is not None else {})}
+    presets = {"tuned": Scenario.of(cfg),
+               **({"paper": Scenario.of(paper)} if paper is not None else {})}
     simulated = None
     if meshcat is None:
         start = time.perf_counter()
         simulated = simulate_all(presets, workers)
         _finished(f"{sum(len(r) for r in simulated.values())} runs", start, out)
-    results, runs, failures = _run_preset(cfg, out, meshcat, "tuned", simulated)
-    results["pipeline"] = _pipeline(cfg, out, meshcat, runs, failures)
+    results, runs, failures = _run_preset(presets["tuned"], out, meshcat, "tuned", simulated)
+    results["pipeline"] = _pipeline(presets["tuned"], out, meshcat, runs, failures)
     paper_docs = None
     if paper is not None:
-        paper_docs, _, paper_failures = _run_preset(paper, out / "paper", meshcat, "paper",
+        paper_docs, _, paper_failures = _run_preset(presets["paper"], out / "paper", meshcat,
+                                                    "paper",
                                                     simulated)
         results["paper"] = paper_docs
         results["paper_status"] = paper_failures or "ok"
     # The peak torque's note names the hands' effort limit only when both presets share it.
-    limits = {hand_of(c).effort_limit() for c in presets.values()}
+    limits = {sc.hand.effort_limit() for sc in presets.values()}
     limit = limits.pop() if len(limits) == 1 else None
     for name, exp in EXPERIMENTS.items():
         print(f"== {exp.title} ==")
@@ -115,13 +118,13 @@ def run_all(cfg: Config, out: Path, meshcat=None, paper: Config | None = None,
     return results
 
 
-def _pipeline(cfg, out, meshcat, all_runs, failures) -> dict:
+def _pipeline(scenario: Scenario, out, meshcat, all_runs, failures) -> dict:
     """The pipeline is the manipulate experiment's HOSM diagram: that run is reused."""
     hosm = all_runs.get("manipulate", {}).get("hosm")
     start = time.perf_counter()
     done = "done" if hosm is None else "written"
     try:
-        run_pipeline(cfg, out / "pipeline", meshcat, run=hosm)
+        run_pipeline(scenario, out / "pipeline", meshcat, run=hosm)
         _finished("tuned pipeline", start, out / "pipeline", done=done)
     except ExperimentFailed as e:
         failures.append(f"pipeline: {e}")

@@ -17,6 +17,7 @@ from typing import Callable
 from .. import report
 from ..config import Config, from_dict
 from ..registry import SPACES
+from ..scenario import Scenario
 from ..simulation import set_quiet
 from ..validation import validate
 from .common import ExperimentFailed, replay_path
@@ -31,13 +32,13 @@ class Experiment:
     title: str                  # the heading of its summary table in ``bh-drake run``
     space: str                  # the registry space of its controllers
     metrics: tuple[str, ...]    # metrics.json's per-controller keys (a sweep's columns)
-    # (cfg, controller, meshcat=None, replay_path=None) -> its typed run
+    # (scenario or cfg, controller, meshcat=None, replay_path=None) -> its typed run
     simulate: Callable
-    # (cfg, out=None, meshcat=None, runs=None) -> {controller: run}, outputs written
+    # (scenario or cfg, out=None, meshcat=None, runs=None) -> {controller: run}, written
     run: Callable
     # ({controller: metrics}, effort_limit=None) -> None: the console table
     print_table: Callable
-    # (cfg, controllers) -> {controller: run}, each equal to its own ``simulate``
+    # (scenario or cfg, controllers) -> {controller: run}, each equal to its ``simulate``
     # (None: one ``simulate`` each)
     simulate_group: Callable | None = None
 
@@ -57,12 +58,14 @@ class Experiment:
         setattr(getattr(cfg, section), field, list(controllers))
         return cfg
 
-    def simulate_all(self, cfg: Config, controllers, meshcat=None, out=None) -> dict:
+    def simulate_all(self, scenario: Scenario | Config, controllers, meshcat=None,
+                     out=None) -> dict:
         """{controller: run}; with a Meshcat each is shown and its replay written
         where ``run`` would write it."""
+        sc = Scenario.of(scenario)
         if meshcat is None and self.simulate_group is not None:
-            return self.simulate_group(cfg, list(controllers))
-        return {c: self.simulate(cfg, c, meshcat, replay_path(out, meshcat, c))
+            return self.simulate_group(sc, list(controllers))
+        return {c: self.simulate(sc, c, meshcat, replay_path(out, meshcat, c))
                 for c in controllers}
 
 
@@ -103,10 +106,11 @@ def run_plain(experiment: str, config: dict, controllers=None, out=None, meshcat
     cfg = exp.with_controllers(cfg, exp.controllers(cfg) if controllers is None
                                else controllers)
     validate(cfg)
-    runs = exp.simulate_all(cfg, exp.controllers(cfg), meshcat, out)
+    sc = Scenario.of(cfg)
+    runs = exp.simulate_all(sc, exp.controllers(cfg), meshcat, out)
     if out is not None:
         try:
-            exp.run(cfg, out, meshcat, runs=runs)
+            exp.run(sc, out, meshcat, runs=runs)
         except ExperimentFailed:      # its outputs are written; the runs say why
             pass
     return runs

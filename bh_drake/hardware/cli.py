@@ -14,8 +14,9 @@ from pathlib import Path
 
 from ..checks import check_out
 from ..config import ConfigError
-from ..hands import hand_of, lcm_preset
+from ..hands import lcm_preset
 from ..load import load_config
+from ..scenario import Scenario
 from .control import run_grasp_lcm, run_joints_lcm
 from .driver_sim import WORLDS, run_driver_sim
 from .interface import hand_lcm
@@ -111,8 +112,9 @@ def lcm_config(args, rate_key: str, experiment: str):
         if getattr(cfg.loop, key) != 0.0:
             raise ConfigError(f"loop.{key}", getattr(cfg.loop, key),
                               "0 with --lcm (the loop over LCM is the real one: lcm.control_rate)")
-    wiring = hand_lcm(cfg)
-    hand_of(cfg).check_runs(cfg, experiment)
+    scenario = Scenario.of(cfg)
+    wiring = hand_lcm(scenario)
+    scenario.hand.check_runs(cfg, experiment)
     if experiment not in wiring.experiments:
         raise ConfigError("hand.model", cfg.hand.model,
                           f"a hand whose driver over LCM runs {experiment} (this one's runs "
@@ -164,7 +166,7 @@ def study_main(args) -> int:
                 raise ConfigError("--delays", d, "delays >= 0 ms")
     except ConfigError as e:
         return _error(e)
-    lcm = hand_of(cfg).lcm()
+    lcm = Scenario.of(cfg).hand.lcm()
     run_study(cfg, [p * 1e-3 for p in args.periods], [d * 1e-3 for d in args.delays],
               args.out, lcm.retuned_preset if lcm is not None else None)
     print(f"outputs in {args.out}")

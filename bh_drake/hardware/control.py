@@ -29,6 +29,7 @@ from ..experiments.common import write_metrics
 from ..experiments.grasp import grip_window_end
 from ..grasp_setup import make_grasp_setup
 from ..metrics import finger_force_errors, grasp_metrics, joint_metrics
+from ..scenario import Scenario
 from ..hands.base import utime_of
 from ..systems.loop_clock import LoopClock
 from .interface import hand_lcm, interface_adder
@@ -86,9 +87,10 @@ class _Loop:
     """The controller's side of the loop: its pace (and LCM), its LoopClock
     and a listener to the status's echo of the commands (the round trip)."""
 
-    def __init__(self, cfg: Config, pace):
+    def __init__(self, scenario: Scenario, pace):
+        cfg = scenario.cfg
         self.pace, self.period = pace, 1.0 / cfg.lcm.control_rate
-        wiring = hand_lcm(cfg)
+        wiring = hand_lcm(scenario)
         pace.listen(wiring.status_channel(cfg), wiring)
         self._add = interface_adder(pace.lcm)
 
@@ -124,11 +126,12 @@ def run_grasp_lcm(cfg: Config, url: str, out: Path, law: str | None = None,
 
 def grasp_over_lcm(cfg: Config, pace, out: Path, law: str | None = None) -> dict:
     """run_grasp_lcm at ``pace`` (RealTimePace, lockstep.LockstepPace)."""
+    sc = Scenario.of(cfg)
     law = law or cfg.grasp.controllers[0]
-    setup = make_grasp_setup(cfg)
-    loop = _Loop(cfg, pace)
+    setup = make_grasp_setup(sc)
+    loop = _Loop(sc, pace)
     cfg = controller_config(cfg)
-    gd = build_grasp_diagram(cfg, setup, law, log=GRASP_LOGS, add_station=loop.add_station)
+    gd = build_grasp_diagram(sc.with_config(cfg), setup, law, log=GRASP_LOGS, add_station=loop.add_station)
     context, timing, driver = loop.run(gd.diagram, gd.t_end, out)
     logs = {name: lg.FindLog(context) for name, lg in gd.loggers.items()}
     t, fn = logs["normal_forces"].sample_times(), logs["normal_forces"].data().T
@@ -157,10 +160,11 @@ def run_joints_lcm(cfg: Config, url: str, out: Path, controller: str | None = No
 
 def joints_over_lcm(cfg: Config, pace, out: Path, controller: str | None = None) -> dict:
     """run_joints_lcm at ``pace`` (RealTimePace, lockstep.LockstepPace)."""
+    sc = Scenario.of(cfg)
     controller = controller or cfg.joints.controllers[0]
-    loop = _Loop(cfg, pace)
+    loop = _Loop(sc, pace)
     cfg = controller_config(cfg)
-    jd = build_joint_tracking_diagram(cfg, controller, log=("state", "desired_state"),
+    jd = build_joint_tracking_diagram(sc.with_config(cfg), controller, log=("state", "desired_state"),
                                       add_station=loop.add_station)
     context, timing, driver = loop.run(jd.diagram, cfg.duration, out)
     logs = {name: lg.FindLog(context) for name, lg in jd.loggers.items()}

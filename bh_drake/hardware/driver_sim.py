@@ -25,6 +25,7 @@ from ..compiled import warm_up
 from ..config import Config
 from ..diagrams import add_loggers
 from ..grasp_setup import GraspSetup, make_grasp_setup
+from ..scenario import Scenario
 from ..station import AddHandStation, ObjectPlacement
 from ..trajectories import quintic_rise
 from .interface import hand_lcm
@@ -48,19 +49,21 @@ class DriverDiagram:
 WORLDS = ("grasp", "free")
 
 
-def build_driver(cfg: Config, lcm, world: str = "grasp") -> DriverDiagram:
+def build_driver(scenario: Scenario | Config, lcm, world: str = "grasp") -> DriverDiagram:
     """The station, with the grasp experiment's object and pedestal (``world``
     "grasp") or the hand alone ("free", for the joints experiment), the
     hand's LCM driver (Hand.lcm().AddDriver) and an LcmInterfaceSystem on
     ``lcm``; every port of TRUTH it has and the driver's logged at the status
     period."""
-    setup = make_grasp_setup(cfg) if world == "grasp" else None   # free: no object, no plan
+    sc = Scenario.of(scenario)
+    cfg = sc.cfg
+    setup = make_grasp_setup(sc) if world == "grasp" else None   # free: no object, no plan
     builder = DiagramBuilder()
     builder.AddNamedSystem("lcm", LcmInterfaceSystem(lcm))
     placement = ObjectPlacement(setup.object_size, setup.plan.p_WO, setup.pedestal_height) \
         if world == "grasp" else None
-    station = AddHandStation(builder, cfg, placement)
-    driver = hand_lcm(cfg).AddDriver(builder, cfg, station, lcm)
+    station = AddHandStation(builder, sc, placement)
+    driver = hand_lcm(sc).AddDriver(builder, cfg, station, lcm)
     ports = {**{name: station.port(name) for name in TRUTH + station.measured()
                 if station.has_port(name)}, **driver}
     loggers = add_loggers(builder, ports, ports, 1.0 / cfg.lcm.status_rate)

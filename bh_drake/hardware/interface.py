@@ -9,7 +9,8 @@ from dataclasses import dataclass
 from pydrake.systems.lcm import LcmInterfaceSystem
 
 from ..config import Config, ConfigError
-from ..hands import hand_names, hand_of
+from ..hands import hand_names
+from ..scenario import Scenario
 from ..hands.base import Hand
 
 
@@ -41,11 +42,12 @@ class HandInterface:
         return tuple(n for n in self.model.measured_outputs if self.has_port(n))
 
 
-def hand_lcm(cfg: Config):
+def hand_lcm(scenario: Scenario | Config):
     """The hand's LCM wiring (Hand.lcm); ConfigError (hand.model) if it has none."""
-    wiring = hand_of(cfg).lcm()
+    sc = Scenario.of(scenario)
+    wiring = sc.hand.lcm()
     if wiring is None:
-        raise ConfigError("hand.model", cfg.hand.model,
+        raise ConfigError("hand.model", sc.cfg.hand.model,
                           "a hand with a driver over LCM: "
                           + ", ".join(hand_names(lambda h: h.lcm() is not None)))
     return wiring
@@ -54,8 +56,10 @@ def hand_lcm(cfg: Config):
 def interface_adder(lcm):
     """An ``add_station`` for bh_drake.diagrams' builders: the LcmInterfaceSystem
     on ``lcm`` (a DrakeLcm) and the hand's interface, as a HandInterface."""
-    def add(builder, cfg: Config, placement=None, meshcat=None) -> HandInterface:
+    def add(builder, scenario: Scenario | Config, placement=None,
+            meshcat=None) -> HandInterface:
+        sc = Scenario.of(scenario)
         builder.AddNamedSystem("lcm", LcmInterfaceSystem(lcm))
-        system = hand_lcm(cfg).AddInterface(builder, cfg, lcm)
-        return HandInterface(system, hand_of(cfg))
+        system = hand_lcm(sc).AddInterface(builder, sc.cfg, lcm)
+        return HandInterface(system, sc.hand)
     return add

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pydrake.systems.primitives import DiscreteTimeDelay, ZeroOrderHold
 
 from ..config import Config
+from ..scenario import Scenario, loop_period
 from ..station import AddHandStation, HandStation
 
 # The station's ports that controllers read (held at the loop's instants), with
@@ -65,12 +66,14 @@ class SampledStation:
         return self.station.measured()
 
 
-def AddSampledStation(builder, cfg: Config, placement, meshcat, period: float,
-                      delay: float) -> SampledStation:
+def AddSampledStation(builder, scenario: Scenario | Config, placement, meshcat,
+                      period: float, delay: float) -> SampledStation:
     """AddHandStation (``cfg``: the plant's own step), a ZeroOrderHold of
     ``period`` s on each MEASURED port, and a DiscreteTimeDelay of ``delay``
     s (rounded to plant steps; none at 0) before the actuation."""
-    station = AddHandStation(builder, cfg, placement, meshcat)
+    sc = Scenario.of(scenario)
+    cfg = sc.cfg
+    station = AddHandStation(builder, sc, placement, meshcat)
     held = {}
     for name in MEASURED + station.measured():
         if station.has_port(name):
@@ -88,35 +91,30 @@ def AddSampledStation(builder, cfg: Config, placement, meshcat, period: float,
     return SampledStation(station, held, actuation, period, steps * cfg.plant.time_step)
 
 
-def sampled_adder(cfg: Config, period: float, delay: float):
+def sampled_adder(scenario: Scenario | Config, period: float, delay: float):
     """An ``add_station`` for bh_drake.diagrams' builders: AddSampledStation
-    on ``cfg`` (the station's config, whatever config the builder is given)."""
-    def add(builder, _cfg, placement=None, meshcat=None):
-        return AddSampledStation(builder, cfg, placement, meshcat, period, delay)
+    on ``scenario`` (the station's, whatever scenario the builder is given)."""
+    sc = Scenario.of(scenario)
+
+    def add(builder, _scenario, placement=None, meshcat=None):
+        return AddSampledStation(builder, sc, placement, meshcat, period, delay)
     return add
 
 
-def _loop_period(cfg: Config) -> float | None:
-    """cfg.loop's control period (s; 0 means the plant's step), or None for the
-    default loop (0 and 0: no sampling, no delay)."""
-    if cfg.loop.period == 0.0 and cfg.loop.delay == 0.0:
-        return None
-    return cfg.loop.period or cfg.plant.time_step
-
-
-def loop_setup(cfg: Config):
-    """(the controllers' config, an ``add_station`` or None) of cfg.loop: None
-    and ``cfg`` itself for the default loop, so that a run without a loop
+def loop_setup(scenario: Scenario | Config):
+    """(the controllers' scenario, an ``add_station`` or None) of its loop: None
+    and the scenario itself for the default loop, so that a run without a loop
     builds the diagram it always has."""
-    period = _loop_period(cfg)
-    if period is None:
-        return cfg, None
-    return loop_config(cfg, period), sampled_adder(cfg, period, cfg.loop.delay)
+    sc = Scenario.of(scenario)
+    if sc.period is None:
+        return sc, None
+    return sc.with_config(loop_config(sc.cfg, sc.period)), \
+        sampled_adder(sc, sc.period, sc.delay)
 
 
 def loop_label(cfg: Config) -> str:
     """' T=3.3 ms d=3 ms' for a run's progress label ('' for the default loop)."""
-    period = _loop_period(cfg)
+    period = loop_period(cfg)
     return "" if period is None else f" T={period * 1e3:g} ms d={cfg.loop.delay * 1e3:g} ms"
 
 
