@@ -32,7 +32,7 @@ from pydrake.systems.analysis import Simulator
 from bh_drake.config import from_dict, to_dict
 from bh_drake.diagrams import build_grasp_diagram
 from bh_drake.grasp_setup import make_grasp_setup
-from bh_drake.hardware.sampling import loop_setup
+from bh_drake.sampled_station import loop_setup
 from bh_drake.hands.paper.kinematics import FINGERS
 from bh_drake.sweep.sampling import draw_sample, sample_config
 from bh_drake.sweep.spec import load_spec

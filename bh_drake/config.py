@@ -299,7 +299,7 @@ class LcmConfig:
 @dc.dataclass
 class LoopConfig:
     """A sampled, delayed control loop in one process, deterministic
-    (bh_drake.hardware.sampling; docs/hardware.md, the period x delay map):
+    (bh_drake.sampled_station; docs/hardware.md, the period x delay map):
     the controllers update every ``period`` s on the measurements held at
     those instants, and their command reaches the plant ``delay`` s later, in
     whole plant steps. 0 and 0: the controllers at the plant's own step, no

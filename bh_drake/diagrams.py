@@ -41,7 +41,7 @@ from .hands.base import MAP_STATE_INPUT
 from .plant import make_controller_plant
 from .scenario import Scenario
 from .split import AddJoinedLogger, AddSplit
-from .station import AddHandStation, HandStation, ObjectPlacement
+from .station import AddHandStation, ObjectPlacement, Station
 from .systems.expected_contact_torque import ExpectedContactTorque
 from .systems.impedance_filter import ImpedanceFilter
 from .systems.phase_supervisor import PhaseSupervisor
@@ -84,7 +84,7 @@ def AddJointReference(builder, name: str, traj):
 
 
 def AddJointServo(builder, scenario: Scenario | Config, name: str, controller_plant,
-                  station: HandStation, desired_state, desired_acceleration,
+                  station: Station, desired_state, desired_acceleration,
                   setup: GraspSetup | None = None):
     """The registry's joint controller ``name`` on the station's hand_state, in
     the hand's actuator space; its torque port. The driver's state that
@@ -98,7 +98,7 @@ def AddJointServo(builder, scenario: Scenario | Config, name: str, controller_pl
     return ctrl.GetOutputPort("generalized_force")
 
 
-def ConnectActuatorMapState(builder, station: HandStation, system) -> None:
+def ConnectActuatorMapState(builder, station: Station, system) -> None:
     """The station's port that selects the hand's actuator map
     (ActuatorMap.state_port) into ``system``'s MAP_STATE_INPUT, if it has one."""
     if system.HasInputPort(MAP_STATE_INPUT):
@@ -109,7 +109,7 @@ def ConnectActuatorMapState(builder, station: HandStation, system) -> None:
 @dataclass
 class JointDiagram:
     diagram: object
-    station: HandStation
+    station: Station
     controller_plant: object
     loggers: dict = field(default_factory=dict)
     q_target: np.ndarray = None
@@ -132,7 +132,7 @@ def build_joint_tracking_diagram(scenario: Scenario | Config, controller: str | 
     disturbance) and ``controller_torque`` (what the controller asked for, in
     the actuator space). ``add_station(builder, scenario, placement, meshcat)``
     stands in for AddHandStation: what the controllers act on (a sampled,
-    delayed station, bh_drake.hardware.sampling; a hand over LCM,
+    delayed station, bh_drake.sampled_station; a hand over LCM,
     bh_drake.hardware.interface), with the station's port names.
     """
     sc = Scenario.of(scenario)
@@ -185,7 +185,7 @@ class GripChain:
 
 
 def AddGripForceChain(builder, scenario: Scenario | Config, setup: GraspSetup, law: str,
-                      station: HandStation, controller_plant) -> GripChain:
+                      station: Station, controller_plant) -> GripChain:
     """X_d law -> ImpedanceFilter (eq. 32) -> the hand's fingertip reference
     (Hand.AddFingertipReference), and the ExpectedContactTorque feed-forward of
     the grip the filter asks for (the hand's contact-torque model)."""
@@ -245,7 +245,7 @@ def AddInternalForceProjection(builder, setup: GraspSetup, normal_forces):
     return proj.get_output_port()
 
 
-def AddPedestalWithdrawal(builder, cfg: Config, setup: GraspSetup, station: HandStation | None,
+def AddPedestalWithdrawal(builder, cfg: Config, setup: GraspSetup, station: Station | None,
                           manipulation: bool, grip_feedforward=None) -> None:
     """The pedestal's desired height: raised (0) until the hold ends, then lowered
     grasp.withdraw_depth m by a quintic of grasp.withdraw_time s; the grip's
@@ -272,7 +272,7 @@ class GraspWiring:
     whether the object moves (the manipulate experiment)."""
     scenario: Scenario
     setup: GraspSetup
-    station: HandStation
+    station: Station
     controller_plant: object
     supervisor: object
     moving: bool
@@ -365,7 +365,7 @@ def AddObjectController(builder, w: GraspWiring, laws, grip: GripChain, previous
 @dataclass
 class GraspDiagram:
     diagram: object
-    station: HandStation
+    station: Station
     controller_plant: object
     setup: GraspSetup
     loggers: dict

@@ -37,7 +37,7 @@ class Scenario:
 
     def with_config(self, cfg: Config) -> Scenario:
         """The same hand and loop on ``cfg`` (the controllers' copy of the
-        config in a sampled loop, bh_drake.hardware.sampling)."""
+        config in a sampled loop, bh_drake.sampled_station)."""
         return Scenario(cfg, self.hand, self.period, self.delay)
 
 

@@ -7,7 +7,6 @@ import time
 from dataclasses import dataclass
 from typing import Callable
 
-import numpy as np
 from pydrake.systems.analysis import (
     ApplySimulatorConfig,
     InitializeParams,
@@ -55,21 +54,19 @@ def _monitor(station, checks, check_every: int, bar, count=None):
     # count: the monitor's calls so far, one per step and one at Initialize (a
     # branch carries its prefix's on, so the checks fall on the same steps).
     count = [0] if count is None else count
-    plant, after_step = station.plant, station.after_step
+    plant, step = station.plant, station.step_monitor()
 
     def monitor(root_context):
-        if after_step is not None:
-            after_step(root_context)
-        pc = plant.GetMyContextFromRoot(root_context)
-        x = plant.GetPositionsAndVelocities(pc)
-        t = root_context.get_time()
-        if not np.isfinite(x).all():     # the method: np.all costs ~10x more a step
-            return EventStatus.Failed(plant, f"non-finite plant state at t={t:.4f} s")
+        why = step(root_context)
+        if why:
+            return EventStatus.Failed(plant, why)
         count[0] += 1
         if count[0] % check_every:
             return _SUCCEEDED
+        t = root_context.get_time()
         if bar is not None and count[0] % (5 * check_every) == 0:
             bar.update(round(t - bar.n, 3))
+        pc = plant.GetMyContextFromRoot(root_context)
         for check in checks:
             why = check(plant, pc)
             if why:
@@ -82,7 +79,7 @@ def simulate(diagram, duration: float, station, checks: list[Callable] = (),
              context=None, check_every: int = 10,
              config: SimulatorConfig | None = None, label: str = "") -> SimResult:
     """Advances ``diagram``, which holds the hand ``station``
-    (bh_drake.station.HandStation), to ``duration`` s.
+    (a bh_drake.station.Station with a plant), to ``duration`` s.
 
     Every step the plant state must be finite, and every ``check_every`` steps
     each ``checks`` item, called as ``check(plant, plant_context)``, may return
@@ -90,10 +87,11 @@ def simulate(diagram, duration: float, station, checks: list[Callable] = (),
     that time with ``ok=False`` and the message; loggers keep what they
     recorded up to it. ``config`` (Drake's SimulatorConfig) is applied to the
     simulator; ``label`` names the progress bar (experiment and controller).
-    The station's driver's ``after_step(root_context)``, if it has one, is
-    called after every step (and at initialization) before the checks: it may
+    The station's ``step_monitor()`` runs after every step (and at
+    initialization) before the checks: the driver's after_step, which may
     change the plant's locks and constraints for the next step
-    (bh_drake.hands.base.Driver).
+    (bh_drake.hands.base.Driver), and the finite-state check
+    (bh_drake.station.Station).
     """
     run = _Run(diagram, station, checks, check_every, config, context)
     return run.advance(duration, label)

@@ -22,6 +22,7 @@ limit it; the controllers' torque is limited before it reaches the plant.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable, Protocol, runtime_checkable
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
@@ -44,6 +45,39 @@ class ObjectPlacement:
     size: tuple
     p_WO: np.ndarray
     pedestal_height: float | None
+
+
+@runtime_checkable
+class Station(Protocol):
+    """What the experiments' wiring (bh_drake.diagrams) and the simulator
+    (bh_drake.simulation) ask of a station, by port name. Three kinds have it:
+    the simulated HandStation (AddHandStation), the SampledStation behind a
+    sampled, delayed loop (bh_drake.sampled_station) and a hand's interface
+    over LCM (bh_drake.hardware.interface.HandInterface)."""
+    system: object                # the Diagram, as added to the outer builder
+    model: Hand                   # the hand (bh_drake.hands)
+    plant: object                 # the simulated plant, or None (a hand over LCM)
+
+    def port(self, name: str):
+        """The output port ``name``, as the controllers read it."""
+
+    def log_port(self, name: str):
+        """The output port ``name``, as the experiments log it."""
+
+    def has_port(self, name: str) -> bool: ...
+
+    def torque_input(self):
+        """The actuation input, in the hand's actuator space."""
+
+    def has_pedestal(self) -> bool: ...
+
+    def measured(self) -> tuple:
+        """The driver's outputs the controllers read (Hand.measured_outputs)."""
+
+    def step_monitor(self) -> Callable | None:
+        """What the simulator must do after every step, outside the diagram:
+        a callable(root_context) returning '' or why the run must stop (None:
+        nothing, this process simulates no plant)."""
 
 
 @dataclass
@@ -78,6 +112,22 @@ class HandStation:
     def measured(self) -> tuple:
         """The driver's outputs the controllers read (Hand.measured_outputs)."""
         return self.model.measured_outputs
+
+    def step_monitor(self) -> Callable:
+        """After every step (and at initialization): the driver's
+        ``after_step(root_context)``, which may change the plant's locks and
+        constraints for the next step (bh_drake.hands.base.Driver); then the
+        plant's state must be finite. Returns '' or why the run must stop."""
+        plant, after_step = self.plant, self.after_step
+
+        def step(root_context) -> str:
+            if after_step is not None:
+                after_step(root_context)
+            x = plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(root_context))
+            if not np.isfinite(x).all():     # the method: np.all costs ~10x more a step
+                return f"non-finite plant state at t={root_context.get_time():.4f} s"
+            return ""
+        return step
 
 
 def AddHandStation(builder, scenario: Scenario | Config, placement: ObjectPlacement | None = None,

@@ -25,7 +25,7 @@ from bh_drake.hardware.driver_sim import _Monitor, build_driver
 from bh_drake.hardware.interface import hand_lcm
 from bh_drake.hardware.network import DEFAULT_URL, check_url
 from bh_drake.hardware.report import hardware_blocks, study_block
-from bh_drake.hardware.sampling import AddSampledStation, loop_setup
+from bh_drake.sampled_station import AddSampledStation, loop_setup
 from bh_drake.hardware.timing import loop_metrics, round_trip_metrics
 from bh_drake.load import load_config
 

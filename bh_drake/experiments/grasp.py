@@ -11,7 +11,7 @@ from ..config import Config
 from ..diagrams import build_grasp_diagram
 from ..grasp_setup import GraspSetup, make_grasp_setup
 from ..hands.base import Hand
-from ..hardware.sampling import loop_label, loop_setup
+from ..sampled_station import loop_label, loop_setup
 from ..scenario import Scenario
 from ..metrics import (contact_slip, drift_metrics, grasp_metrics, object_motion_in_hand,
                        torque_metrics)

@@ -10,7 +10,7 @@ from .. import plots
 from ..config import Config
 from ..diagrams import build_joint_tracking_diagram
 from ..scenario import Scenario
-from ..hardware.sampling import loop_label, loop_setup
+from ..sampled_station import loop_label, loop_setup
 from ..metrics import joint_metrics, torque_metrics
 from ..simulation import simulate
 from ..station import effort_limits

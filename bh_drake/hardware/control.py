@@ -34,7 +34,7 @@ from ..hands.base import utime_of
 from ..systems.loop_clock import LoopClock
 from .interface import hand_lcm, interface_adder
 from .lockstep import LockstepPace, echo, is_lockstep
-from .sampling import loop_config
+from ..sampled_station import loop_config
 from .sockets import network_record
 from .timing import loop_metrics, round_trip_metrics
 
@@ -110,7 +110,7 @@ class _Loop:
 def controller_config(cfg: Config) -> Config:
     """The controllers' config: their discrete updates (and the logs) once per
     command, every 1 / lcm.control_rate s, as a real hand's controller runs
-    (sampling.loop_config; there is no plant on this side, the driver's keeps
+    (sampled_station.loop_config; there is no plant on this side, the driver's keeps
     its own step)."""
     return loop_config(cfg, 1.0 / cfg.lcm.control_rate)
 

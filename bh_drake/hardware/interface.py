@@ -41,6 +41,10 @@ class HandInterface:
     def measured(self) -> tuple:
         return tuple(n for n in self.model.measured_outputs if self.has_port(n))
 
+    def step_monitor(self):
+        """None: the plant is the driver's, and so is its monitor."""
+        return None
+
 
 def hand_lcm(scenario: Scenario | Config):
     """The hand's LCM wiring (Hand.lcm); ConfigError (hand.model) if it has none."""

@@ -1,5 +1,5 @@
 """``bh-drake loop-study``: the grasp and joints experiments under a fixed
-control period and a fixed delay (cfg.loop: sampling.AddSampledStation), over a grid,
+control period and a fixed delay (cfg.loop: sampled_station.AddSampledStation), over a grid,
 in one process; the robustness map of AFIM and HOSM beside the baselines."""
 from __future__ import annotations
 

@@ -17,9 +17,9 @@ from dataclasses import dataclass, field
 
 from pydrake.systems.primitives import DiscreteTimeDelay, ZeroOrderHold
 
-from ..config import Config
-from ..scenario import Scenario, loop_period
-from ..station import AddHandStation, HandStation
+from .config import Config
+from .scenario import Scenario, loop_period
+from .station import AddHandStation, HandStation
 
 # The station's ports that controllers read (held at the loop's instants), with
 # those its hand's driver names (HandStation.measured()).
@@ -64,6 +64,9 @@ class SampledStation:
 
     def measured(self) -> tuple:
         return self.station.measured()
+
+    def step_monitor(self):
+        return self.station.step_monitor()
 
 
 def AddSampledStation(builder, scenario: Scenario | Config, placement, meshcat,
