@@ -53,14 +53,17 @@ def test_the_object_really_left_the_pedestal(manip_runs):
     assert set(np.unique(run.phase)) == {0.0, 1.0, 2.0}
 
 
-def test_the_shared_prefix_runs_equal_each_laws_own_diagram():
+@pytest.mark.parametrize("loop", [[], ["loop.period=0.002", "loop.delay=0.001"]])
+def test_the_shared_prefix_runs_equal_each_laws_own_diagram(loop):
     """simulate_manipulations (one diagram with both laws behind a switch, one
     simulation until just before the hand-over, then one per law) gives each
-    law's simulate_manipulation run to the bit: every log, metric and status.
-    The fast preset with a short motion keeps it cheap; the fork is the same."""
+    law's simulate_manipulation run to the bit: every log, metric and status,
+    also in a sampled, delayed loop (cfg.loop; it once ran the shared diagram
+    without it). The fast preset with a short motion keeps it cheap; the fork
+    is the same."""
     import dataclasses
     cfg = load_config("fast", overrides=["manipulation.move_time=0.3",
-                                         "manipulation.hold_time=0.1"])
+                                         "manipulation.hold_time=0.1", *loop])
     shared = simulate_manipulations(cfg, ("hosm", "ctc"))
     for law in ("hosm", "ctc"):
         own = simulate_manipulation(cfg, law)

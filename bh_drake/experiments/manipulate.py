@@ -13,6 +13,7 @@ from ..diagrams import build_grasp_diagram
 from ..grasp_setup import GraspSetup, make_grasp_setup
 from ..metrics import (contact_slip, manipulation_metrics, object_tracking_errors,
                        torque_metrics)
+from ..sampled_station import loop_label, loop_setup
 from ..scenario import Scenario
 from ..simulation import SharedPrefix
 from .common import (
@@ -61,19 +62,23 @@ def simulate_manipulations(scenario: Scenario | Config, controllers,
     hand-over simulated once: until phase 2 the torque switch does not read the
     object law, so every law's run is the same up to there. One diagram holds
     all the laws behind a switch (build_grasp_diagram); the run forks a step
-    before phase 2 (simulation.SharedPrefix). A single law runs on its own."""
+    before phase 2 (simulation.SharedPrefix), in cfg.loop's control loop as
+    simulate_manipulation's. A single law runs on its own."""
     sc = Scenario.of(scenario)
     cfg = sc.cfg
     controllers = list(dict.fromkeys(controllers))
     setup = setup or make_grasp_setup(sc)
     if len(controllers) < 2:
         return {c: simulate_manipulation(sc, c, setup=setup) for c in controllers}
-    gd = build_grasp_diagram(sc, setup, "afim", manipulation=tuple(controllers))
+    controllers_scenario, add_station = loop_setup(sc)
+    gd = build_grasp_diagram(controllers_scenario, setup, "afim",
+                             manipulation=tuple(controllers), add_station=add_station)
     dt = cfg.plant.time_step
     t_fork = dt * (math.floor(setup.takeover(True) / dt + 1e-6) - 1)
     select = {c: (lambda context, c=c: gd.select_law(context, c)) for c in controllers}
     prefix = SharedPrefix(gd.diagram, t_fork, gd.station, select[controllers[0]],
-                          [drop_check(cfg, gd)], config=cfg.simulator, label="manipulate")
+                          [drop_check(cfg, gd)], config=cfg.simulator,
+                          label=f"manipulate{loop_label(cfg)}")
     runs = {c: _manipulation_run(cfg, c, grasp_run(cfg, gd, "afim", prefix.branch(
         gd.t_end, select[c], label=f"manipulate {c}"))) for c in controllers}
     first = runs[controllers[0]].grasp
