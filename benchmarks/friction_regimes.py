@@ -32,7 +32,7 @@ from pydrake.systems.analysis import Simulator
 from bh_drake.config import from_dict, to_dict
 from bh_drake.diagrams import build_grasp_diagram
 from bh_drake.grasp_setup import make_grasp_setup
-from bh_drake.sampled_station import loop_setup
+from bh_drake.sampled_station import loop_adder
 from bh_drake.hands.paper.kinematics import FINGERS
 from bh_drake.sweep.sampling import draw_sample, sample_config
 from bh_drake.sweep.spec import load_spec
@@ -92,9 +92,7 @@ def sample_rows(spec, sample, preset: str, overrides=()):
         _set(config, key, value)
     cfg = from_dict(config)
     setup = make_grasp_setup(cfg)
-    controllers_cfg, add_station = loop_setup(cfg)
-    gd = build_grasp_diagram(controllers_cfg, setup, "afim", None, None,
-                             add_station=add_station)
+    gd = build_grasp_diagram(cfg, setup, "afim", None, None, add_station=loop_adder(cfg))
     simulator = Simulator(gd.diagram)
     rows = []
     for t in setup.t_grasp + np.arange(EVERY, WINDOW + EVERY / 2, EVERY):

@@ -97,7 +97,7 @@ def _load(args) -> tuple[Scenario, Scenario | None]:
         direct = hand_names(lambda h: h.actuator_map() is None)
         raise ConfigError("hand.model", cfg.hand.model,
                           f"{' or '.join(direct)} for bench (a hand with one actuator per "
-                          "joint: its torque-replay floor drives the 8 joints)")
+                          "joint: its torque-replay floor drives the joints directly)")
     paper = None
     if args.command == "run" and args.config != "paper":
         paper = Scenario.of(load_config("paper", args.overrides))

@@ -126,8 +126,8 @@ def build_joint_tracking_diagram(scenario: Scenario | Config, controller: str | 
     its actuator space. ``controller=None`` applies
     zero actuation, or with ``replay=(t, u)`` the logged actuation from a C++
     ``TrajectorySource`` (zero-order hold): the same motion without the
-    controller, the benchmark's floor. Loggable (every plant step): ``state``
-    [q; v], ``desired_state`` [q_d; v_d] (joint space), ``torque`` (what the
+    controller, the benchmark's floor. Loggable (every control step, the
+    scenario's: the plant's, or the loop's period): ``state`` [q; v], ``desired_state`` [q_d; v_d] (joint space), ``torque`` (what the
     joint actuators apply, within the effort limits, N m, without the
     disturbance) and ``controller_torque`` (what the controller asked for, in
     the actuator space). ``add_station(builder, scenario, placement, meshcat)``
@@ -157,7 +157,7 @@ def build_joint_tracking_diagram(scenario: Scenario | Config, controller: str | 
         torque = AddJointServo(builder, sc, controller, controller_plant, station, ref, acc)
         ports["controller_torque"] = torque
     builder.Connect(torque, torque_in)
-    loggers = add_loggers(builder, ports, log, cfg.plant.time_step)
+    loggers = add_loggers(builder, ports, log, sc.control_step)
     return JointDiagram(builder.Build(), station, controller_plant, loggers, q_target)
 
 
@@ -191,7 +191,7 @@ def AddGripForceChain(builder, scenario: Scenario | Config, setup: GraspSetup, l
     the grip the filter asks for (the hand's contact-torque model)."""
     sc = Scenario.of(scenario)
     cfg = sc.cfg
-    g, imp, dt = cfg.grasp, cfg.impedance, cfg.plant.time_step
+    g, imp, dt = cfg.grasp, cfg.impedance, sc.control_step
     hand = station.model
     fn = AddInternalForceProjection(builder, setup, station.port("normal_forces"))
     xd_law = builder.AddNamedSystem(f"grasp_{law}", registry.make(
@@ -435,7 +435,7 @@ def build_grasp_diagram(scenario: Scenario | Config, setup: GraspSetup, grasp: s
     moving = manipulation is not None
     starts = [0.0, setup.t_grasp] + ([setup.takeover(moving)] if object_law else [])
     supervisor = builder.AddNamedSystem("phase_supervisor",
-                                        PhaseSupervisor(starts, cfg.plant.time_step))
+                                        PhaseSupervisor(starts, sc.control_step))
     controller_plant = make_controller_plant(sc)
     grip = AddGripForceChain(builder, sc, setup, grasp, station, controller_plant)
     wiring = GraspWiring(sc, setup, station, controller_plant, supervisor, moving)
@@ -457,6 +457,6 @@ def build_grasp_diagram(scenario: Scenario | Config, setup: GraspSetup, grasp: s
     logged = station_ports(station, ("hand_state", "actuator_torque"))
     ports.update(state=logged["hand_state"], torque=logged.get("actuator_torque"))
     # The driver's measured outputs are logged with the rest (GraspRun.driver_state).
-    loggers = add_loggers(builder, ports, (*log, *station.measured()), cfg.plant.time_step)
+    loggers = add_loggers(builder, ports, (*log, *station.measured()), sc.control_step)
     return GraspDiagram(builder.Build(), station, controller_plant, setup, loggers,
                         manipulation, laws=laws if len(laws) > 1 else ())

@@ -21,9 +21,11 @@ Three spaces, each with its own ports (checked on every factory's system):
 
 A user's factory is called as ``factory(controller_plant, cfg, setup)``: the
 controllers' own hand plant (masses scaled by uncertainty.mass_scale), the
-config and the grasp setup (bh_drake.grasp_setup.GraspSetup, computed once
-before wiring; None in the joints experiment). The built-in ones also take the
-hand (bh_drake.scenario.Scenario.hand), resolved once with the config. A factory of the old form
+config (its plant.time_step the controllers' step: behind a sampled loop its
+period, over LCM 1 / lcm.control_rate; Scenario.controllers_config) and the
+grasp setup (bh_drake.grasp_setup.GraspSetup, computed once before wiring;
+None in the joints experiment). The built-in ones are built from the
+scenario itself (bh_drake.scenario.Scenario: the hand, ``control_step``). A factory of the old form
 ``factory(controller_plant, cfg)`` is refused with one line.
 
 A user's own controller is named by a dotted path ``package.module:factory``
@@ -34,7 +36,7 @@ from __future__ import annotations
 
 import importlib
 import inspect
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import numpy as np
@@ -84,43 +86,43 @@ class ControllerEntry:
     color: str = "k"
     linestyle: str = "-"
     one_actuator_per_joint: bool = False   # only on a hand without an actuator map
-    build: Callable | None = None          # a built-in's build(controller_plant, cfg, setup, hand)
+    build: Callable | None = None          # a built-in's build(controller_plant, scenario, setup)
 
 
 def _sliding(law: str | None, alpha: float | None = None):
-    def factory(controller_plant, cfg: Config, setup, hand: Hand):
-        coordinates = hand.actuator_map()
-        ctrl = SlidingModeJointController(controller_plant, cfg.joint_hosm, law,
-                                          cfg.plant.time_step, alpha=alpha,
+    def build(controller_plant, sc: Scenario, setup):
+        coordinates = sc.hand.actuator_map()
+        ctrl = SlidingModeJointController(controller_plant, sc.cfg.joint_hosm, law,
+                                          sc.control_step, alpha=alpha,
                                           coordinates=coordinates)
         # In joint coordinates its torque is Drake's inverse dynamics, in C++.
         return ctrl if coordinates is not None else InverseDynamicsServo(ctrl, controller_plant)
-    return factory
+    return build
 
 
-def _computed_torque(controller_plant, cfg: Config, setup, hand: Hand):
+def _computed_torque(controller_plant, sc: Scenario, setup):
     """Drake's InverseDynamicsController (computed torque, no integral) with
     kp = lam k and kd = lam + k: the poles -lam, -k of the sliding-mode
     controllers' nominal error dynamics, so the only difference is the robust term.
     On a hand's motors (an actuator map, which Drake's controller cannot
     express) it is the sliding-mode controller's nominal law, the same poles,
     alpha = 0."""
-    if hand.actuator_map() is not None:
-        return _sliding("first_order", alpha=0.0)(controller_plant, cfg, setup, hand)
-    h = cfg.joint_hosm
+    if sc.hand.actuator_map() is not None:
+        return _sliding("first_order", alpha=0.0)(controller_plant, sc, setup)
+    h = sc.cfg.joint_hosm
     n = controller_plant.num_velocities()
     return InverseDynamicsController(
         controller_plant, kp=np.full(n, h.lam * h.k), ki=np.zeros(n),
         kd=np.full(n, h.lam + h.k), has_reference_acceleration=True)
 
 
-def _computed_torque_integral(controller_plant, cfg: Config, setup, hand: Hand):
+def _computed_torque_integral(controller_plant, sc: Scenario, setup):
     """Drake's InverseDynamicsController with its integral term: the error
     dynamics e''' + kd e'' + kp e' + ki e = 0 (e' = de/dt) have the poles -lam, -k
     and -c (c = joint_hosm.integral_pole): kd = lam + k + c, kp = lam k + c (lam
     + k), ki = c lam k. The baseline that has an integral, as the super-twisting's
     z is, and no robust term; with c = 0 it is ``ctc``."""
-    h = cfg.joint_hosm
+    h = sc.cfg.joint_hosm
     lam, k, c = h.lam, h.k, h.integral_pole
     n = controller_plant.num_velocities()
     return InverseDynamicsController(
@@ -128,37 +130,40 @@ def _computed_torque_integral(controller_plant, cfg: Config, setup, hand: Hand):
         kd=np.full(n, lam + k + c), has_reference_acceleration=True)
 
 
-def _afim(controller_plant, cfg: Config, setup: GraspSetup, hand: Hand):
-    return AdaptiveForceTrajectory(setup.force_targets, setup.stiffness_estimate, cfg.afim,
-                                   cfg.plant.time_step, setup.t_grasp)
+def _afim(controller_plant, sc: Scenario, setup: GraspSetup):
+    return AdaptiveForceTrajectory(setup.force_targets, setup.stiffness_estimate, sc.cfg.afim,
+                                   sc.control_step, setup.t_grasp)
 
 
-def _imc(controller_plant, cfg: Config, setup: GraspSetup, hand: Hand):
+def _imc(controller_plant, sc: Scenario, setup: GraspSetup):
     """X_d at the controller's model penetration at each target: the same
     knowledge of the stiffness that AFIM's a(0) = F_d / k_est starts from."""
     return ImpedanceSetpoint(setup.imc_setpoint)
 
 
-def _imc_surface(controller_plant, cfg: Config, setup: GraspSetup, hand: Hand):
+def _imc_surface(controller_plant, sc: Scenario, setup: GraspSetup):
     return ImpedanceSetpoint(np.zeros_like(setup.force_targets))
 
 
 def _object_law(law: str | None):
-    def factory(controller_plant, cfg: Config, setup: GraspSetup, hand: Hand):
+    def build(controller_plant, sc: Scenario, setup: GraspSetup):
+        cfg = sc.cfg
         scale = cfg.manipulation.object_mass_scale
         inertia = object_inertia(cfg.object, setup.object_size).CalcRotationalInertia()
         model = (scale * cfg.object.mass, scale * inertia.CopyToFullMatrix3())
         return ObjectSlidingModeController(controller_plant, model, cfg.manipulation, law,
-                                           cfg.plant.time_step, setup,
-                                           hand.object_contacts)
-    return factory
+                                           sc.control_step, setup,
+                                           sc.hand.object_contacts)
+    return build
 
 
 def _public(build):
     """A built-in's ``factory(controller_plant, cfg, setup=None)``, the users'
-    form (a plug-in may wrap a built-in): the hand resolved from cfg."""
+    form (a plug-in may wrap a built-in), on the scenario of cfg (its
+    plant.time_step the controllers' step, as a user's factory is given it)."""
     def factory(controller_plant, cfg, setup=None):
-        return build(controller_plant, cfg, setup, Scenario.of(cfg).hand)
+        sc = Scenario.of(cfg)
+        return build(controller_plant, replace(sc, control_step=cfg.plant.time_step), setup)
     return factory
 
 
@@ -282,17 +287,18 @@ def _takes_setup(factory) -> bool:
 def make(space: str, name: str, controller_plant, scenario: Scenario | Config,
          setup: GraspSetup | None = None):
     """The controller ``name`` of ``space`` as a Drake System (ports checked),
-    from ``factory(controller_plant, cfg, setup)`` (a built-in's ``build``
-    also takes the scenario's hand)."""
+    from ``factory(controller_plant, cfg, setup)`` (a built-in's
+    ``build(controller_plant, scenario, setup)``)."""
     sc = Scenario.of(scenario)
     e = entry(space, name)
     if e.build is not None:
-        system = e.build(controller_plant, sc.cfg, setup, sc.hand)
+        system = e.build(controller_plant, sc, setup)
     elif not _takes_setup(e.factory):
         raise ConfigError(SPACES[space], name, "a factory(controller_plant, cfg, setup): "
                           "this one takes 2 arguments, the form before bh_drake 0.3")
     else:
-        system = _make_plugin(space, name, e.factory, (controller_plant, sc.cfg, setup))
+        system = _make_plugin(space, name, e.factory,
+                              (controller_plant, sc.controllers_config(), setup))
     problem = port_problem(system, space, sc.hand)
     if problem:
         raise ConfigError(SPACES[space], name, f"a System with the {space} ports: {problem}")

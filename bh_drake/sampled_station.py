@@ -12,7 +12,6 @@ ports (``log_port``), not the held copies.
 """
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass, field
 
 from pydrake.systems.primitives import DiscreteTimeDelay, ZeroOrderHold
@@ -104,15 +103,12 @@ def sampled_adder(scenario: Scenario | Config, period: float, delay: float):
     return add
 
 
-def loop_setup(scenario: Scenario | Config):
-    """(the controllers' scenario, an ``add_station`` or None) of its loop: None
-    and the scenario itself for the default loop, so that a run without a loop
-    builds the diagram it always has."""
+def loop_adder(scenario: Scenario | Config):
+    """The ``add_station`` of the scenario's loop (its controllers step at
+    ``control_step``, the period), or None for the default loop, so that a run
+    without a loop builds the diagram it always has."""
     sc = Scenario.of(scenario)
-    if sc.period is None:
-        return sc, None
-    return sc.with_config(loop_config(sc.cfg, sc.period)), \
-        sampled_adder(sc, sc.period, sc.delay)
+    return None if sc.period is None else sampled_adder(sc, sc.period, sc.delay)
 
 
 def loop_label(cfg: Config) -> str:
@@ -120,10 +116,3 @@ def loop_label(cfg: Config) -> str:
     period = loop_period(cfg)
     return "" if period is None else f" T={period * 1e3:g} ms d={cfg.loop.delay * 1e3:g} ms"
 
-
-def loop_config(cfg: Config, period: float) -> Config:
-    """The controllers' config in a loop of ``period`` s: plant.time_step is
-    the period (their discrete updates and the logs once per loop)."""
-    cfg = copy.deepcopy(cfg)
-    cfg.plant.time_step = float(period)
-    return cfg

@@ -6,10 +6,15 @@ and delay once. The value then passes down to every builder (the plant, the
 station, the controllers' registry, the grasp planner, the diagrams), so none
 of them looks the hand up again. The builders that users and notebooks call
 accept a Config as well and resolve it here, at that one entry.
+
+The controllers' discrete step is the scenario's ``control_step``, not a
+config key: ``plant.time_step`` is the plant's step everywhere, also behind a
+sampled loop or over LCM.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+import copy
+from dataclasses import dataclass, replace
 
 from .config import Config
 from .hands import hand_of
@@ -22,23 +27,38 @@ class Scenario:
     hand: Hand                    # the hand cfg.hand.model names (bh_drake.hands)
     period: float | None          # s, the control loop's period; None: no sampled loop
     delay: float                  # s, the command's latency (loop.delay)
+    # s, the controllers' discrete step (their updates and the logs): the loop's
+    # period, 1 / lcm.control_rate over LCM (over_lcm), else the plant's step
+    control_step: float
 
     @classmethod
     def of(cls, cfg: Config | Scenario) -> Scenario:
         """``cfg`` resolved (a Scenario is returned as it is)."""
         if isinstance(cfg, Scenario):
             return cfg
-        return cls(cfg, hand_of(cfg), loop_period(cfg), cfg.loop.delay)
+        period = loop_period(cfg)
+        return cls(cfg, hand_of(cfg), period, cfg.loop.delay,
+                   cfg.plant.time_step if period is None else period)
+
+    def over_lcm(self) -> Scenario:
+        """The controllers' side of a run over LCM: their step 1 / lcm.control_rate,
+        as a real hand's controller runs (the plant is the driver's)."""
+        return replace(self, control_step=1.0 / self.cfg.lcm.control_rate)
+
+    def controllers_config(self) -> Config:
+        """The config a user's controller factory is given
+        (bh_drake.registry): plant.time_step is its step, ``control_step``
+        (a copy when they differ; the built-in controllers read control_step)."""
+        if self.control_step == self.cfg.plant.time_step:
+            return self.cfg
+        cfg = copy.deepcopy(self.cfg)
+        cfg.plant.time_step = float(self.control_step)
+        return cfg
 
     @property
     def driver(self):
         """The driver's config (its type is the hand's, bh_drake.validation)."""
         return self.cfg.hand.driver
-
-    def with_config(self, cfg: Config) -> Scenario:
-        """The same hand and loop on ``cfg`` (the controllers' copy of the
-        config in a sampled loop, bh_drake.sampled_station)."""
-        return Scenario(cfg, self.hand, self.period, self.delay)
 
 
 def loop_period(cfg: Config) -> float | None:

@@ -25,7 +25,8 @@ from bh_drake.hardware.driver_sim import _Monitor, build_driver
 from bh_drake.hardware.interface import hand_lcm
 from bh_drake.hardware.network import DEFAULT_URL, check_url
 from bh_drake.hardware.report import hardware_blocks, study_block
-from bh_drake.sampled_station import AddSampledStation, loop_setup
+from bh_drake.sampled_station import AddSampledStation, loop_adder
+from bh_drake.scenario import Scenario
 from bh_drake.hardware.timing import loop_metrics, round_trip_metrics
 from bh_drake.load import load_config
 
@@ -288,10 +289,15 @@ def test_a_loop_is_refused_over_lcm(tmp_path, capsys):
 
 def test_the_default_loop_builds_the_experiments_own_diagram():
     cfg = load_config("bh8_280", [])
-    scenario, add = loop_setup(cfg)
-    assert scenario.cfg is cfg and add is None
-    sampled, add = loop_setup(load_config("bh8_280", ["loop.delay=0.003"]))
-    assert add is not None and sampled.cfg.plant.time_step == cfg.plant.time_step   # T = step
+    assert loop_adder(cfg) is None
+    delayed = Scenario.of(load_config("bh8_280", ["loop.delay=0.003"]))
+    assert loop_adder(delayed) is not None
+    assert delayed.control_step == delayed.cfg.plant.time_step == cfg.plant.time_step  # T = step
+    assert delayed.controllers_config() is delayed.cfg           # no copy: nothing differs
+    sampled = Scenario.of(load_config("bh8_280", ["loop.period=0.005"]))
+    assert sampled.control_step == 0.005 and sampled.cfg.plant.time_step == cfg.plant.time_step
+    # A user's factory is given its step as plant.time_step (a copy), the run's config not.
+    assert sampled.controllers_config().plant.time_step == 0.005
 
 
 def test_a_loop_in_the_config_is_the_sampled_station(tmp_path):

@@ -11,7 +11,7 @@ from ..config import Config
 from ..diagrams import build_grasp_diagram
 from ..grasp_setup import GraspSetup, make_grasp_setup
 from ..hands.base import Hand
-from ..sampled_station import loop_label, loop_setup
+from ..sampled_station import loop_adder, loop_label
 from ..scenario import Scenario
 from ..metrics import (contact_slip, drift_metrics, grasp_metrics, object_motion_in_hand,
                        torque_metrics)
@@ -93,9 +93,8 @@ def simulate_grasp(scenario: Scenario | Config, mode: str, meshcat=None, replay_
     sc = Scenario.of(scenario)
     cfg = sc.cfg
     setup = setup or make_grasp_setup(sc)
-    controllers, add_station = loop_setup(sc)
-    gd = build_grasp_diagram(controllers, setup, mode, meshcat, manipulation,
-                             add_station=add_station)
+    gd = build_grasp_diagram(sc, setup, mode, meshcat, manipulation,
+                             add_station=loop_adder(sc))
     start_recording(meshcat)
     label = f"grasp {mode}" if manipulation is None else f"manipulate {manipulation}"
     label += loop_label(cfg)

@@ -10,7 +10,7 @@ from .. import plots
 from ..config import Config
 from ..diagrams import build_joint_tracking_diagram
 from ..scenario import Scenario
-from ..sampled_station import loop_label, loop_setup
+from ..sampled_station import loop_adder, loop_label
 from ..metrics import joint_metrics, torque_metrics
 from ..simulation import simulate
 from ..station import effort_limits
@@ -47,9 +47,8 @@ def simulate_joint_controller(scenario: Scenario | Config, controller: str | Non
     Meshcat the run is shown live, recorded, and written to ``replay_path``."""
     sc = Scenario.of(scenario)
     cfg = sc.cfg
-    controllers, add_station = loop_setup(sc)
-    jd = build_joint_tracking_diagram(controllers, controller, meshcat=meshcat,
-                                      add_station=add_station)
+    jd = build_joint_tracking_diagram(sc, controller, meshcat=meshcat,
+                                      add_station=loop_adder(sc))
     start_recording(meshcat)
     res = simulate(jd.diagram, cfg.duration, jd.station, config=cfg.simulator,
                    label=f"joints {controller}{loop_label(cfg)}")

@@ -13,7 +13,7 @@ from ..diagrams import build_grasp_diagram
 from ..grasp_setup import GraspSetup, make_grasp_setup
 from ..metrics import (contact_slip, manipulation_metrics, object_tracking_errors,
                        torque_metrics)
-from ..sampled_station import loop_label, loop_setup
+from ..sampled_station import loop_adder, loop_label
 from ..scenario import Scenario
 from ..simulation import SharedPrefix
 from .common import (
@@ -70,9 +70,8 @@ def simulate_manipulations(scenario: Scenario | Config, controllers,
     setup = setup or make_grasp_setup(sc)
     if len(controllers) < 2:
         return {c: simulate_manipulation(sc, c, setup=setup) for c in controllers}
-    controllers_scenario, add_station = loop_setup(sc)
-    gd = build_grasp_diagram(controllers_scenario, setup, "afim",
-                             manipulation=tuple(controllers), add_station=add_station)
+    gd = build_grasp_diagram(sc, setup, "afim", manipulation=tuple(controllers),
+                             add_station=loop_adder(sc))
     dt = cfg.plant.time_step
     t_fork = dt * (math.floor(setup.takeover(True) / dt + 1e-6) - 1)
     select = {c: (lambda context, c=c: gd.select_law(context, c)) for c in controllers}

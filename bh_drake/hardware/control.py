@@ -34,7 +34,6 @@ from ..hands.base import utime_of
 from ..systems.loop_clock import LoopClock
 from .interface import hand_lcm, interface_adder
 from .lockstep import LockstepPace, echo, is_lockstep
-from ..sampled_station import loop_config
 from .sockets import network_record
 from .timing import loop_metrics, round_trip_metrics
 
@@ -107,14 +106,6 @@ class _Loop:
         return simulator.get_context(), metrics, self.pace.driver_outcome(out)
 
 
-def controller_config(cfg: Config) -> Config:
-    """The controllers' config: their discrete updates (and the logs) once per
-    command, every 1 / lcm.control_rate s, as a real hand's controller runs
-    (sampled_station.loop_config; there is no plant on this side, the driver's keeps
-    its own step)."""
-    return loop_config(cfg, 1.0 / cfg.lcm.control_rate)
-
-
 def run_grasp_lcm(cfg: Config, url: str, out: Path, law: str | None = None,
                   stop_at: float | None = None) -> dict:
     """The grasp experiment's approach and grip (law: the first of
@@ -126,12 +117,13 @@ def run_grasp_lcm(cfg: Config, url: str, out: Path, law: str | None = None,
 
 def grasp_over_lcm(cfg: Config, pace, out: Path, law: str | None = None) -> dict:
     """run_grasp_lcm at ``pace`` (RealTimePace, lockstep.LockstepPace)."""
-    sc = Scenario.of(cfg)
+    # The controllers' discrete updates (and the logs) once per command, as a
+    # real hand's controller runs; the plant, and its step, are the driver's.
+    sc = Scenario.of(cfg).over_lcm()
     law = law or cfg.grasp.controllers[0]
     setup = make_grasp_setup(sc)
     loop = _Loop(sc, pace)
-    cfg = controller_config(cfg)
-    gd = build_grasp_diagram(sc.with_config(cfg), setup, law, log=GRASP_LOGS, add_station=loop.add_station)
+    gd = build_grasp_diagram(sc, setup, law, log=GRASP_LOGS, add_station=loop.add_station)
     context, timing, driver = loop.run(gd.diagram, gd.t_end, out)
     logs = {name: lg.FindLog(context) for name, lg in gd.loggers.items()}
     t, fn = logs["normal_forces"].sample_times(), logs["normal_forces"].data().T
@@ -160,11 +152,10 @@ def run_joints_lcm(cfg: Config, url: str, out: Path, controller: str | None = No
 
 def joints_over_lcm(cfg: Config, pace, out: Path, controller: str | None = None) -> dict:
     """run_joints_lcm at ``pace`` (RealTimePace, lockstep.LockstepPace)."""
-    sc = Scenario.of(cfg)
+    sc = Scenario.of(cfg).over_lcm()       # as grasp_over_lcm's
     controller = controller or cfg.joints.controllers[0]
     loop = _Loop(sc, pace)
-    cfg = controller_config(cfg)
-    jd = build_joint_tracking_diagram(sc.with_config(cfg), controller, log=("state", "desired_state"),
+    jd = build_joint_tracking_diagram(sc, controller, log=("state", "desired_state"),
                                       add_station=loop.add_station)
     context, timing, driver = loop.run(jd.diagram, cfg.duration, out)
     logs = {name: lg.FindLog(context) for name, lg in jd.loggers.items()}
