@@ -60,13 +60,18 @@ def pressure_depth(shape: str, size) -> float:
 
 def balanced_force_ratio(p_WC, p_WO, n_W, tol: float = 1e-9):
     """(ratio (n,), friction needed): normal-force magnitudes m (smallest 1)
-    with G N m = 0, pushes only, if the contacts admit them; otherwise equal
-    magnitudes and the friction the internal-force solve then needs."""
+    with G N m = 0, pushes only, if the contacts admit them (of several such
+    patterns, two opposed pairs say, the one nearest equal magnitudes);
+    otherwise equal magnitudes and the friction the internal-force solve then
+    needs."""
     G = grasp_matrix(p_WC, p_WO)
     n = len(n_W)
     GN = np.column_stack([G[:, 3 * i:3 * i + 3] @ n_W[i] for i in range(n)])
-    _, sv, Vt = np.linalg.svd(GN)
+    _, sv, Vt = np.linalg.svd(GN, full_matrices=True)
     m = Vt[-1] * np.sign(Vt[-1].sum())
+    null = Vt[int(np.sum(sv >= tol * max(sv[0], 1.0))):]
+    if len(null) > 1:
+        m = null.T @ (null @ np.ones(n))
     if sv[-1] < tol * max(sv[0], 1.0) and np.all(m > tol):
         ratio = m / m.min()
     else:

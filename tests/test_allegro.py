@@ -179,12 +179,61 @@ def test_its_contact_stiffness_is_its_own_tips_not_the_paper_hands():
                                R * cfg.grasp.stiffness_scale ** 2, rtol=1e-12)
 
 
-def test_the_allegro_grasps_a_sphere_with_afim_to_the_end(tmp_path):
+def _afim_grasp(tmp_path, overrides=()) -> dict:
+    """AFIM's grasp metrics from the command line on the allegro preset (with
+    ``overrides``), after checking it ran to the end, held the object, and
+    held F_d within 5% with the hand alone holding it within 5 mm."""
+    sets = [a for kv in overrides for a in ("--set", kv)]
     p = subprocess.run([sys.executable, "-m", "bh_drake", "grasp", "--config", "allegro",
-                        "--set", "grasp.controllers=[afim]", "--out", str(tmp_path),
+                        *sets, "--set", "grasp.controllers=[afim]", "--out", str(tmp_path),
                         "--quiet"], cwd=ROOT, capture_output=True, text=True, timeout=1800)
     assert p.returncode == 0, p.stderr[-2000:]
     doc = json.loads((tmp_path / "metrics.json").read_text())
     m, f_d = doc["controllers"]["afim"], doc["config"]["grasp"]["desired_force"]
     assert doc["status"]["afim"] == "ok" and not m["object_dropped"], m
     assert m["force_ss_error_n"] < 0.05 * f_d and m["support_removed_drift_mm"] < 5.0, m
+    return m
+
+
+def test_the_allegro_grasps_a_sphere_with_afim_to_the_end(tmp_path):
+    _afim_grasp(tmp_path)
+
+
+CYLINDER = ["object.shape=cylinder", "object.size=[0.02,0.06]"]
+
+
+def test_its_grasp_plan_puts_four_balanced_tips_on_an_upright_cylinder():
+    """Every tip on the cylinder's side (its radius from the axis, clear of
+    the ends), each push horizontal along its radius, the pushes and their
+    moments balanced at equal magnitudes, the COM between the tips' heights."""
+    from bh_drake.grasp_setup import make_grasp_setup
+    from bh_drake.load import load_config
+    cfg = load_config("allegro", CYLINDER)
+    plan = make_grasp_setup(cfg).plan
+    radius, length = cfg.object.size
+    d = plan.p_WC - plan.p_WO
+    np.testing.assert_allclose(np.linalg.norm(d[:, :2], axis=1), radius, atol=1e-9)
+    tip = hand("allegro").tip_radii()
+    assert np.all(np.abs(d[:, 2]) <= length / 2 - tip + 1e-9)
+    assert d[:, 2].min() < 0.0 < d[:, 2].max()
+    np.testing.assert_allclose(plan.n_W[:, 2], 0.0, atol=1e-12)
+    np.testing.assert_allclose(plan.n_W[:, :2], -d[:, :2] / radius, atol=1e-9)
+    np.testing.assert_allclose(plan.force_ratio, 1.0, rtol=1e-7)
+    assert plan.friction_needed < 1e-7            # no moment left for friction either
+    # Its pushes span the plane (not two pinches along one line).
+    assert np.linalg.svd(plan.n_W[:, :2].T, compute_uv=False).min() > 0.5
+
+
+def test_a_cylinder_held_below_its_com_or_beyond_its_reach_is_refused_naming_its_size(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "bh_drake", "grasp", "--config", "allegro",
+                        "--set", "object.shape=cylinder", "--set", "object.size=[0.025,0.1]",
+                        "--out", str(tmp_path / "out")], cwd=ROOT, capture_output=True,
+                       text=True, timeout=120)
+    lines = p.stderr.strip().splitlines()
+    assert p.returncode == 2 and len(lines) == 1 and "object.size=[0.025, 0.1]" in lines[0]
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_allegro_grasps_an_upright_cylinder_with_afim_to_the_end(tmp_path):
+    m = _afim_grasp(tmp_path, CYLINDER)
+    assert m["contact_slip_mm"] < 2.0 and m["object_rotation_deg"] < 2.0, m

@@ -1,6 +1,8 @@
-"""The Allegro's grasp planner: a fingertip grasp of a sphere with the thumb
-opposed to the three fingers, each tip pushing along the sphere's radius,
-the four pushes balanced (equal magnitudes, no friction needed).
+"""The Allegro's grasp planner: a fingertip grasp of a sphere, or of an
+upright cylinder, by the four tips with the thumb opposed to the fingers, each
+tip pushing along the object's radius (a cylinder's: horizontal), the four
+pushes balanced (equal magnitudes, no friction needed; on a cylinder also
+their moments, which its axis does not take).
 
 The tips' common workspace lies in front of the palm (+x) around the
 knuckles' height, where the thumb reaches; the hand is mounted high enough
@@ -20,6 +22,7 @@ FINGERS = ("index", "middle", "ring", "thumb")      # every tip grasps
 SEEDS = (np.array([0.0, 0.9, 0.9, 0.4] * 3 + [1.1, 0.4, 0.9, 0.9]),
          np.array([0.0, 1.2, 0.6, 0.6] * 3 + [1.2, 0.4, 0.8, 1.1]))
 STEPS, TOL, MARGIN = 80, 1e-9, 0.02          # -, m, rad inside the limits
+MIN_PEDESTAL = 0.005       # m, the least pedestal an upright cylinder is planned on
 
 
 def _residual(hand, q, c, rho, rows):
@@ -29,15 +32,28 @@ def _residual(hand, q, c, rho, rows):
     return np.r_[norm - rho, (d / norm[:, None]).sum(axis=0)]
 
 
-def _solve(hand, seed, rho, joints, rows, limits):
-    """(q, c) with the grasping tips on the sphere of radius rho about c and
-    their radial pushes balanced, from ``seed``; None if it does not converge."""
+def _cylinder_residual(hand, q, c, rho, rows):
+    """Per grasping tip its horizontal distance from the axis through c less
+    rho, then the sum of their unit horizontal pushes and of their moments
+    about c's height (x, y; equal pushes: independent of c's height)."""
+    t = hand.tip_centers(q)[rows]
+    d = (t - c)[:, :2]
+    norm = np.linalg.norm(d, axis=1)
+    n = -d / norm[:, None]
+    z = t[:, 2] - t[:, 2].mean()
+    return np.r_[norm - rho, n.sum(axis=0), (z[:, None] * n).sum(axis=0)]
+
+
+def _solve(hand, seed, residual, joints, limits):
+    """(q, c) with ``residual(q, c)`` zero (the tips on the object of centre c,
+    their pushes balanced), from ``seed``; None if it does not converge."""
     q = hand.home_positions().copy()
     q[joints] = seed
+    rows = _rows(hand)
     c = hand.tip_centers(q)[rows].mean(axis=0)
     lo, hi = limits[joints, 0] + MARGIN, limits[joints, 1] - MARGIN
     for _ in range(STEPS):
-        r = _residual(hand, q, c, rho, rows)
+        r = residual(q, c)
         if np.max(np.abs(r)) < TOL:
             return q, c
         x0, J = np.r_[q[joints], c], np.zeros((r.size, len(joints) + 3))
@@ -46,47 +62,115 @@ def _solve(hand, seed, rho, joints, rows, limits):
             x[k] += 1e-7
             qk = q.copy()
             qk[joints] = x[:len(joints)]
-            J[:, k] = (_residual(hand, qk, x[len(joints):], rho, rows) - r) / 1e-7
+            J[:, k] = (residual(qk, x[len(joints):]) - r) / 1e-7
         x = x0 + 0.7 * np.linalg.lstsq(J, -r, rcond=None)[0]
         q[joints], c = np.clip(x[:len(joints)], lo, hi), x[len(joints):]
     return None
 
 
-def plan_sphere(hand, cfg: Config, size, palm_top: float) -> tuple[GraspPlan, float]:
-    """(plan, pedestal height) of cfg's sphere (radius size[0]) held by the
-    four tips; the pedestal height puts the sphere's centre
-    where the plan grasps it (its base at ``palm_top``, m)."""
-    o, g = cfg.object, cfg.grasp
-    if o.shape != "sphere":
-        raise ConfigError("object.shape", o.shape, "sphere (the Allegro's planner)")
-    radius, tip = size[0], hand.fingers()[0].tip_radius
+def _rows(hand) -> list[int]:
     names = [f.name for f in hand.fingers()]
-    rows = [names.index(f) for f in FINGERS]
-    joints = [j for f in FINGERS for j in hand.finger_joints()[f]]
-    limits = hand.joint_limits()
+    return [names.index(f) for f in FINGERS]
+
+
+def _sphere_touch(hand, size, joints, limits, palm_top):
+    """The (q, centre, inward normals) of the four tips on the sphere from the
+    first seed that converges (only that one: the second seed's grasp of a
+    60 mm sphere, which the first cannot open from, dropped it)."""
+    rows, rho = _rows(hand), size[0] + hand.fingers()[0].tip_radius
     for seed in SEEDS:
-        found = _solve(hand, seed, radius + tip, joints, rows, limits)
+        found = _solve(hand, seed, lambda q, c: _residual(hand, q, c, rho, rows), joints,
+                       limits)
         if found is not None:
-            break
-    else:
-        raise ConfigError("object.size", list(size), "a sphere the Allegro's four tips "
-                          "reach around")
-    q_touch, c = found
-    touch = hand.tip_centers(q_touch)[rows]
-    n_W = (c - touch) / np.linalg.norm(c - touch, axis=1)[:, None]
-    p_WC = touch + tip * n_W
-    height = c[2] - radius - palm_top
+            q, c = found
+            touch = hand.tip_centers(q)[rows]
+            yield q, c, (c - touch) / np.linalg.norm(c - touch, axis=1)[:, None]
+            return
+
+
+def _cylinder_touch(hand, size, joints, limits, palm_top):
+    """Each (q, centre, inward normals) of the four tips on the upright
+    cylinder's side, one a seed: each tip's sphere clear of its ends by one tip
+    radius, its centre (the COM) between the tips' heights (a cylinder held
+    below its COM topples once the support goes: 25 mm x 100 mm did), the
+    cylinder as low as that allows above MIN_PEDESTAL."""
+    rows, tip = _rows(hand), hand.fingers()[0].tip_radius
+    radius, reach = size[0], size[1] / 2 - tip
+    for seed in CYLINDER_SEEDS:
+        found = _solve(hand, seed, lambda q, c: _cylinder_residual(
+            hand, q, c, radius + tip, rows), joints, limits)
+        if found is None:
+            continue
+        q, c = found
+        touch = hand.tip_centers(q)[rows]
+        lo = max(touch[:, 2].max() - reach, touch[:, 2].min())
+        hi = min(touch[:, 2].min() + reach, touch[:, 2].max())
+        if lo > hi:
+            continue
+        c = np.r_[c[:2], np.clip(palm_top + size[1] / 2 + MIN_PEDESTAL, lo, hi)]
+        d = np.c_[(c - touch)[:, :2], np.zeros(len(rows))]
+        yield q, c, d / np.linalg.norm(d, axis=1)[:, None]
+
+
+TOUCH = {"sphere": _sphere_touch, "cylinder": _cylinder_touch}
+# The cylinder's seeds (rad, as SEEDS): converged grasps of a 20 mm x 60 mm
+# cylinder whose pushes span the plane most evenly (the smallest singular
+# value of their horizontal directions): in each the thumb is opposed to one
+# finger and the other two to each other.
+CYLINDER_SEEDS = (
+    np.array([-0.084, 1.282, 1.331, 0.406, -0.381, 1.33, 1.261, 0.328, 0.302, 1.08, 0.737,
+              0.427, 1.358, 0.155, 1.304, 0.495]),
+    np.array([-0.302, 1.402, 1.297, 0.652, -0.391, 1.08, 1.05, 0.743, -0.032, 1.363, 1.447,
+              0.72, 1.193, 0.347, 1.136, 1.332]),
+    np.array([-0.225, 1.407, 1.072, 0.798, -0.416, 1.525, 0.871, 0.204, 0.45, 1.317, 1.343,
+              1.13, 1.304, 0.759, 0.514, 0.681]))
+
+
+def plan_tips(hand, cfg: Config, size, palm_top: float) -> tuple[GraspPlan, float]:
+    """(plan, pedestal height) of cfg's sphere (radius size[0]) or upright
+    cylinder (radius, length) held by the four tips; the pedestal height puts
+    the object's centre where the plan grasps it (its base at ``palm_top``, m).
+    The first touch that opens to the pre-grasp and whose grip the hand's
+    actuators carry (Hand.check_grip) is the plan; else the first refusal."""
+    o = cfg.object
+    if o.shape not in TOUCH:
+        raise ConfigError("object.shape", o.shape, f"{' or '.join(TOUCH)} (the Allegro's "
+                          "planner: its four tips on a curved surface)")
+    joints = [j for f in FINGERS for j in hand.finger_joints()[f]]
+    refusal = None
+    for touch in TOUCH[o.shape](hand, size, joints, hand.joint_limits(), palm_top):
+        try:
+            plan, height = _plan(hand, cfg, size, palm_top, touch, joints)
+            hand.check_grip(cfg, plan, cfg.grasp.desired_force * plan.force_ratio)
+            return plan, height
+        except ConfigError as e:
+            refusal = refusal or e
+    raise refusal or ConfigError("object.size", list(size),
+                                 f"a {o.shape} the Allegro's four tips reach around")
+
+
+def _plan(hand, cfg: Config, size, palm_top: float, touch, joints) -> tuple[GraspPlan, float]:
+    """The plan of one touch (q, centre, inward normals): the pre-grasp pose
+    grasp.pregrasp_gap back along each normal, the force ratio."""
+    o, g = cfg.object, cfg.grasp
+    rows, tip, limits = _rows(hand), hand.fingers()[0].tip_radius, hand.joint_limits()
+    q_touch, c, n_W = touch
+    tips = hand.tip_centers(q_touch)[rows]
+    p_WC = tips + tip * n_W
+    height = c[2] - (size[0] if o.shape == "sphere" else size[1] / 2) - palm_top
     if height <= 0:
-        raise ConfigError("object.size", list(size), "a sphere held above the pedestal's base")
-    pre = touch - g.pregrasp_gap * n_W
+        raise ConfigError("object.size", list(size),
+                          f"a {o.shape} held above the pedestal's base")
+    pre = tips - g.pregrasp_gap * n_W
     q_pre, opened = tip_ik(hand.tip_centers, hand.tip_jacobians, q_touch, pre, limits, rows,
                            joints, STEPS, TOL)
     if not opened:
         # The approach would come from a pose short of the pre-grasp, its tips
         # not clear of the sphere (a 60 mm sphere was knocked off its pedestal).
         raise ConfigError("object.size", list(size),
-                          f"a sphere the Allegro's four tips reach around and open from by "
-                          f"grasp.pregrasp_gap={g.pregrasp_gap} m within their joints' limits")
+                          f"a {o.shape} the Allegro's four tips reach around and open from "
+                          f"by grasp.pregrasp_gap={g.pregrasp_gap} m within their joints' "
+                          "limits")
     ratio, friction = balanced_force_ratio(p_WC, c, n_W)
-    return GraspPlan(c, p_WC, n_W, touch, pre, q_pre, q_touch, pressure_depth("sphere", size),
+    return GraspPlan(c, p_WC, n_W, tips, pre, q_pre, q_touch, pressure_depth(o.shape, size),
                      "fingertip", ratio, friction), float(height)
