@@ -184,14 +184,22 @@ def _object_hold_start(runs):
     return None
 
 
-def fig8(runs, setup, out: Path):
+def _finger_label(i: int, name: str) -> str:
+    """F1, F2, ... (the paper's), and the hand's name of the finger if it is another."""
+    return f"F{i + 1}" if name.lower() in ("", f"f{i + 1}") else f"F{i + 1} ({name})"
+
+
+def fig8(runs, setup, out: Path, finger_names=()):
     """Fig 8: normal contact force of each finger vs time for each grasp law,
     each finger's target F_d,i, the object controller's hold on the support
     (phase 2) and the pedestal's withdrawal marked; each
     panel's legend (right of it) gives each law's |F_n - F_d| of that finger in
     force_ss_error_n (bh_drake.metrics.finger_force_errors, over the grip law's
-    window: the metric's max is over these)."""
+    window: the metric's max is over these). Finger i is F_i, the paper's name,
+    with the hand's name for it when that says more (``finger_names``)."""
     n = len(setup.force_targets)                   # one panel per finger
+    names = [_finger_label(i, finger_names[i] if i < len(finger_names) else "")
+             for i in range(n)]
     fig, axes = _panels(n, 8.0 * n / 3, width=10.0)
     for i, ax in enumerate(axes):
         for name, run in runs.items():
@@ -201,7 +209,7 @@ def fig8(runs, setup, out: Path):
             hold = run.t < getattr(run, "force_window_end", setup.t_withdraw)
             err = finger_force_errors(run.t[hold], run.normal_forces[hold],
                                       setup.force_targets, setup.t_grasp)[i]
-            style["label"] += f"\n(force_ss_error_n, F{i + 1}: {err:.4g} N)"
+            style["label"] += f"\n(force_ss_error_n, {names[i]}: {err:.4g} N)"
             status = getattr(run, "status", None)
             if status is not None and not status.ok:    # its line ends where it stopped
                 style["label"] += "\n" + "\n".join(textwrap.wrap(
@@ -219,7 +227,7 @@ def fig8(runs, setup, out: Path):
                        "pedestal still up (phase 2)")
         ax.axvspan(setup.t_withdraw - setup.t_grasp, t_end - setup.t_grasp,
                    color="0.92", zorder=0, label="pedestal withdrawn")
-        ax.set_ylabel(f"F{i + 1} normal force (N)")
+        ax.set_ylabel(f"{names[i]} normal force (N)")
         ax.grid(alpha=0.3)
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
     _say_missing(axes[0], {} if runs else {"grasp.controllers": "empty"}, "grasp", not runs)

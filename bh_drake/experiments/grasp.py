@@ -213,7 +213,7 @@ def run_grasp(scenario: Scenario | Config, out: Path | str | None = None, meshca
              "object_position_m": setup.plan.p_WO.tolist(), "setup": setup_summary(setup)}
     write_metrics(out, "grasp", cfg, {k: r.metrics for k, r in runs.items()}, extra)
     save_logs(out, runs, GRASP_SAVED, t_grasp=setup.t_grasp)
-    plots.fig8(runs, setup, out)
+    plots.fig8(runs, setup, out, [f.name for f in sc.hand.fingers()])
     raise_if_failed(runs)
     return runs
 
