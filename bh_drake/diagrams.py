@@ -397,6 +397,16 @@ def _object_laws(cfg: Config, manipulation) -> tuple[tuple, object]:
     return laws, None if cfg.grasp.hold_controller == "none" else cfg.grasp.hold_controller
 
 
+def _station_log_ports(station: Station) -> dict:
+    """The grasp diagram's loggable ports the station has: the object, the
+    contacts, the driver's measured outputs, ``state`` (hand_state) and
+    ``torque`` (actuator_torque, None on a station without it)."""
+    ports = station_ports(station, ("object_state", "normal_forces", "contact_forces",
+                                    "contact_normals", *station.measured()))
+    logged = station_ports(station, ("hand_state", "actuator_torque"))
+    return {**ports, "state": logged["hand_state"], "torque": logged.get("actuator_torque")}
+
+
 def build_grasp_diagram(scenario: Scenario | Config, setup: GraspSetup, grasp: str = "afim",
                         meshcat=None,
                         manipulation: str | tuple | None = None, log=GRASP_LOGS,
@@ -452,10 +462,7 @@ def build_grasp_diagram(scenario: Scenario | Config, setup: GraspSetup, grasp: s
                                 (torque, torque, obj_torque))
     builder.Connect(torque, station.torque_input())
     ports.update(phase=supervisor.get_output_port_phase(), actuation=torque,
-                 **station_ports(station, ("object_state", "normal_forces", "contact_forces",
-                                           "contact_normals", *station.measured())))
-    logged = station_ports(station, ("hand_state", "actuator_torque"))
-    ports.update(state=logged["hand_state"], torque=logged.get("actuator_torque"))
+                 **_station_log_ports(station))
     # The driver's measured outputs are logged with the rest (GraspRun.driver_state).
     loggers = add_loggers(builder, ports, (*log, *station.measured()), sc.control_step)
     return GraspDiagram(builder.Build(), station, controller_plant, setup, loggers,
