@@ -252,28 +252,6 @@ class ManipulationConfig:
 
 
 @dc.dataclass
-class BreakawayConfig:
-    """The breakaway demonstration (a hand with breakaway clutches): the three flexion motors
-    close on a cylinder welded across the palm (axis along x, cfg.object's contact
-    material), hold, and reopen, the motors on a joint controller in motor coordinates."""
-    radius: float = 0.045                   # m
-    length: float = 0.12                    # m, along x
-    gap: float = 0.005                      # m, from the palm top to the cylinder
-    target: float = 2.4                     # rad, the flexion motors' closed angle
-    spread: float = 0.0                     # rad, the spread motor's, on the same schedule
-    close_time: float = 1.0                 # s, quintic close, hold, quintic reopen: 3x this
-    # The motors' PD in motor angles (the hand's firmware servos its motors; no
-    # model). After breakaway a motor drives the distal alone, ~1/130 of the
-    # coupled finger's inertia in motor angles (no rotor inertia is modelled), and
-    # an explicit PD stiff enough to squeeze needs a 0.1 ms plant step there.
-    kp: float = 2.0                         # N m/rad, at the proximal-joint-equivalent
-    kd: float = 0.05                        # N m s/rad
-    time_step: float = 1e-4                 # s, the plant's step in this experiment
-    # N m, the motors' limit: x 3 at the distal after breakaway is the 3 N m effort limit.
-    max_torque: float = 1.0
-
-
-@dc.dataclass
 class LcmConfig:
     """The hand over LCM (``bh-drake driver-sim``, ``grasp --lcm``, ``joints
     --lcm``; docs/hardware.md): the channels, the rates, the driver's watchdog
@@ -325,9 +303,35 @@ class Config:
     impedance: ImpedanceConfig = dc.field(default_factory=ImpedanceConfig)
     afim: AfimConfig = dc.field(default_factory=AfimConfig)
     manipulation: ManipulationConfig = dc.field(default_factory=ManipulationConfig)
-    breakaway: BreakawayConfig = dc.field(default_factory=BreakawayConfig)
     lcm: LcmConfig = dc.field(default_factory=LcmConfig)
     loop: LoopConfig = dc.field(default_factory=LoopConfig)
+
+
+# What dataclass generates from the fields, and keeps if already present.
+_GENERATED = ("__init__", "__repr__", "__eq__", "__match_args__")
+
+
+def register_section(name: str, cls: type) -> type:
+    """Add ``name`` (keys ``name.*``, defaults ``cls()``) to Config's sections:
+    the parameters of an experiment only some hands run, registered by that
+    hand's module when it is imported (as register_driver_config; load_config
+    imports the table's hands first). Config is re-decorated in place, so every
+    reference to it sees the section; a Config made before the registration
+    has none. A name taken by another type is refused."""
+    fields = Config.__dataclass_fields__
+    if name in fields:
+        if fields[name].type is not cls:
+            raise ValueError(f"config section {name!r} is already {fields[name].type!r}")
+        return cls
+    for f in fields.values():
+        setattr(Config, f.name, f)      # the field, defaults and all, as dataclass reads it
+    for attr in _GENERATED:
+        if attr in Config.__dict__:
+            delattr(Config, attr)
+    Config.__annotations__[name] = cls
+    setattr(Config, name, dc.field(default_factory=cls))
+    dc.dataclass(Config)
+    return cls
 
 
 def preset_yaml(name_or_path: str) -> tuple[str, str]:

@@ -53,3 +53,23 @@ def test_another_hands_driver_parameters_are_refused_not_ignored():
     assert e.value.key == "hand.driver" and "!DirectDriver" in e.value.allowed
     # The BH8-280 takes its own type, or DirectDriver's: its driver's defaults.
     assert load_config(overrides=["hand.model=bh8_280"]).hand.model == "bh8_280"
+
+
+def test_a_hands_own_section_is_registered_by_its_module_not_written_in_config():
+    import dataclasses as dc
+    from pathlib import Path
+
+    import bh_drake.config as config
+    from bh_drake.config import Config, register_section, to_dict
+    from bh_drake.hands.bh8_280.breakaway_config import BreakawayConfig
+
+    assert "breakaway" not in Path(config.__file__).read_text().lower()
+    assert Config.__dataclass_fields__["breakaway"].type is BreakawayConfig
+    cfg = load_config(overrides=["breakaway.close_time=0.5"])
+    assert cfg.breakaway.close_time == 0.5 and to_dict(cfg)["breakaway"]["close_time"] == 0.5
+    assert dc.replace(cfg, duration=1.0).breakaway.close_time == 0.5   # __init__ knows it
+    assert register_section("breakaway", BreakawayConfig) is BreakawayConfig
+    with pytest.raises(ValueError, match="'breakaway' is already"):
+        register_section("breakaway", DirectDriver)
+    with pytest.raises(ConfigError, match="breakaway.radius"):
+        load_config(overrides=["breakaway.radius=a"])

@@ -30,6 +30,7 @@ from ...trajectories import quintic_there_and_back
 from ...visualization import start_recording, write_replay
 from .. import hand_of
 from . import transmission as bh8
+from .breakaway_config import BreakawayConfig
 
 
 @dataclass
@@ -52,7 +53,7 @@ def build_breakaway_diagram(cfg: Config, cylinder: bool = True, meshcat=None):
     if "breakaway" not in hand_of(cfg).experiments:
         raise ConfigError("hand.model", cfg.hand.model,
                           "a hand with breakaway clutches (hand.model=bh8_280)")
-    b_cfg = cfg.breakaway
+    b_cfg: BreakawayConfig = cfg.breakaway   # the section its module registers
     builder = DiagramBuilder()
     size = (b_cfg.radius, b_cfg.length)
     X_WF = RigidTransform(RotationMatrix.MakeYRotation(np.pi / 2),
