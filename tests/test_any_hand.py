@@ -135,3 +135,27 @@ def test_the_controllers_plant_has_the_hand_s_joints(on_path):
     hand(FOUR).add_to_plant(plant)
     plant.Finalize()
     assert plant.num_velocities() == 12 and plant.num_actuators() == 12
+
+
+def test_the_interface_is_four_jobs_and_the_model_is_a_leaf():
+    """Hand is its model, its driver, its grasp planner and its experiments,
+    each job's defaults in its own module; the model imports nothing of
+    bh_drake, so the interface sits at the bottom of the house."""
+    import ast
+    import inspect
+
+    from bh_drake.hands import base, model
+
+    jobs = [c.__module__ for c in Hand.__mro__[1:] if c.__module__.startswith("bh_drake")]
+    assert jobs == ["bh_drake.hands.model", "bh_drake.hands.driving",
+                    "bh_drake.hands.grasping", "bh_drake.hands.hand_experiments"]
+    own = {name for name in vars(Hand) if not name.startswith("__")}
+    assert own <= {"check_interface", "_abc_impl"}, own
+    imports = [n for n in ast.walk(ast.parse(inspect.getsource(model)))
+               if isinstance(n, (ast.Import, ast.ImportFrom))]
+    roots = {(n.module or "").split(".")[0] if isinstance(n, ast.ImportFrom) and not n.level
+             else "." if isinstance(n, ast.ImportFrom) else n.names[0].name.split(".")[0]
+             for n in imports}
+    assert roots <= {"__future__", "abc", "functools", "xml", "dataclasses", "typing",
+                     "numpy", "pydrake"}, roots
+    assert set(base.__all__) <= set(vars(base))
