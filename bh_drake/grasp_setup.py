@@ -174,9 +174,16 @@ def check_carry(cfg: Config, plan: GraspPlan, hand) -> None:
 
 def make_grasp_setup(scenario: Scenario | Config) -> GraspSetup:
     """The typed value the grasp diagram is built from (see the module
-    docstring). Computed once per run, before wiring, and handed to whatever
+    docstring). Computed once per scenario, before wiring (kept in its
+    ``memo``: a Config is resolved, and planned, anew), and handed to whatever
     needs it (the diagram builders, the controllers' factories)."""
     sc = Scenario.of(scenario)
+    if "grasp_setup" not in sc.memo:
+        sc.memo["grasp_setup"] = _grasp_setup(sc)
+    return sc.memo["grasp_setup"]
+
+
+def _grasp_setup(sc: Scenario) -> GraspSetup:
     cfg, hand = sc.cfg, sc.hand
     o, g = cfg.object, cfg.grasp
     size = object_size(o.shape, o.size)

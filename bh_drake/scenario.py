@@ -10,11 +10,16 @@ accept a Config as well and resolve it here, at that one entry.
 The controllers' discrete step is the scenario's ``control_step``, not a
 config key: ``plant.time_step`` is the plant's step everywhere, also behind a
 sampled loop or over LCM.
+
+The grasp setup is planned once per scenario: bh_drake.grasp_setup's
+``make_grasp_setup(scenario)`` keeps it in the scenario's ``memo``, so the
+command line's check of the object before a run and the run itself share one
+plan. A scenario is a resolved value: change its config and resolve again.
 """
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 from .config import Config
 from .hands import hand_of
@@ -30,6 +35,9 @@ class Scenario:
     # s, the controllers' discrete step (their updates and the logs): the loop's
     # period, 1 / lcm.control_rate over LCM (over_lcm), else the plant's step
     control_step: float
+    # What is computed once from the scenario ({"grasp_setup": GraspSetup});
+    # shared by over_lcm's copy, whose controllers grasp the same plan.
+    memo: dict = field(default_factory=dict, compare=False, repr=False)
 
     @classmethod
     def of(cls, cfg: Config | Scenario) -> Scenario:

@@ -65,3 +65,26 @@ def test_the_loop_is_read_once_into_the_scenario():
     assert Scenario.of(sc) is sc
     default = Scenario.of(load_config())
     assert default.period is None and default.delay == 0.0
+
+
+def test_the_grasp_is_planned_once_per_scenario(monkeypatch):
+    """The command line's check of the object and the run share one plan: the
+    scenario keeps its grasp setup (and over_lcm's copy shares it); a Config is
+    resolved, and planned, anew."""
+    cfg = load_config()
+    sc = Scenario.of(cfg)
+    plans = []
+    real = type(sc.hand).plan_grasp
+
+    def counted(self, *args):
+        plans.append(1)
+        return real(self, *args)
+    monkeypatch.setattr(type(sc.hand), "plan_grasp", counted)
+    setup = make_grasp_setup(sc)
+    assert make_grasp_setup(sc) is setup and make_grasp_setup(sc.over_lcm()) is setup
+    assert len(plans) == 1
+    build_grasp_diagram(sc, make_grasp_setup(sc), "afim")
+    assert len(plans) == 1
+    other = make_grasp_setup(cfg)
+    assert len(plans) == 2 and other is not setup
+    assert (other.plan.q_touch == setup.plan.q_touch).all()
