@@ -35,7 +35,7 @@ from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import LeafSystem
 
-from bh_drake.compiled import warm_up
+from bh_drake.hand_interface.table import warm_up
 from bh_drake.hardware.driver_sim import _Monitor, build_driver
 from bh_drake.hardware.interface import hand_lcm
 from bh_drake.load import load_config

@@ -301,12 +301,13 @@ def machine_speed(repeats: int = 3) -> dict:
 def bench_compile() -> dict:
     """What the compiled kernels cost before they are fast: a fresh process
     importing bh_drake (``import_s``) and calling each kernel once
-    (bh_drake.compiled.warm_up) with NUMBA_CACHE_DIR an empty directory
+    (bh_drake.hand_interface.table.warm_up) with NUMBA_CACHE_DIR an empty directory
     (``cold_s``: numba's compile, once per install) and then with that cache
     (``warm_s``: what every later process pays, a sweep worker's first task
     among them)."""
-    code = ("import time; t = time.perf_counter(); import bh_drake.compiled as c; "
-            "i = time.perf_counter() - t; print(i, c.warm_up())")
+    code = ("import time; t = time.perf_counter(); import bh_drake.compiled; "
+            "i = time.perf_counter() - t; from bh_drake.hand_interface.table import warm_up; "
+            "print(i, warm_up())")
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)
         runs = [subprocess.run([sys.executable, "-c", code], env=env, check=True,

@@ -13,18 +13,18 @@ from .bench import run_bench
 from .checks import check_out
 from .config import ConfigError
 from .experiments.common import ExperimentFailed
-from .experiments.joint_studies import run_with_studies
-from .experiments.run_all import run_all
 from .experiments.table import EXPERIMENTS
 from .grasp_setup import make_grasp_setup
-from .hands import hand_names, own_experiments
+from .hand_interface.table import hand_names, own_experiments
 from .hardware.cli import HELP as HARDWARE_HELP
 from .hardware.cli import LCM_EXPERIMENTS, add_hardware_commands, add_lcm_flags, run_over_lcm
 from .load import load_config
+from .run_all import run_all
 from .scenario import Scenario
 from .simulation import set_quiet
 from .sweep.cli import HELP as SWEEP_HELP
 from .sweep.cli import add_sweep_commands
+from .sweep.joint_studies import run_with_studies
 from .tune.cli import HELP as TUNE_HELP
 from .tune.cli import add_tune_commands
 from .visualization import start_meshcat

@@ -1,6 +1,7 @@
 """The compiled kernels, called once: numba compiles a kernel (or loads it from
 its cache, bh_drake/__pycache__) on its first call, and a real-time loop or a
-timed run must not pay that inside a step. ``warm_up`` is called before a
+timed run must not pay that inside a step. ``warm_up`` (of the core and
+every hand: bh_drake.hand_interface.table.warm_up) is called before a
 run over LCM starts its clock, and ``bh-drake bench`` times it cold and warm.
 The sizes of the arrays here are any: numba compiles a kernel for its
 arguments' types (float64, C-contiguous, read-only or not), not their shapes."""
@@ -12,7 +13,6 @@ from . import object_kinematics as ok
 from .afim_law import ROWS, afim_update
 from .contact_summary import contact_summary
 from .grasp_analysis import _grasp_matrix, grasp_matrix
-from .hands import unchecked_hands
 from .joint_law import LAW_CODES, commanded_acceleration, integral_update
 from .object_law import integral_step, law_parameters, object_law
 
@@ -61,9 +61,10 @@ def _object_law(p_tips):
                    contacts, np.ones(_N), params)
 
 
-def warm_up() -> float:
-    """Calls every compiled kernel once, the core's and each hand's of the
-    table (Hand.warm_up); the seconds it took."""
+def warm_up(hands=()) -> float:
+    """Calls every compiled kernel once, the core's and each of ``hands``'s
+    own (Hand.warm_up; every hand of the table's: hand_interface.table.warm_up);
+    the seconds it took."""
     start = time.perf_counter()
     p = np.array([[0.05, 0.0, 0.1], [-0.05, 0.0, 0.1], [0.0, 0.05, 0.1]])
     ok.rotation_log(ok.rotation_exp(np.array([0.1, 0.2, 0.3])))
@@ -78,6 +79,6 @@ def warm_up() -> float:
     # AFIM's state is its discrete state (read-only).
     afim_update(read_only(np.zeros(3 * ROWS)), np.ones(3), np.ones(3), np.ones(3), np.ones(3),
                 np.ones(12), 1e-3)
-    for _, made in unchecked_hands():
+    for made in hands:
         made.warm_up()
     return time.perf_counter() - start

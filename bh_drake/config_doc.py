@@ -11,7 +11,7 @@ import tokenize
 import typing
 
 from .config import Config, ConfigError, allowed_for, apply_override, driver_variants, to_dict
-from .hands import import_hands
+from .hand_interface.table import import_hands
 from .validation import validate
 
 HEADER = """# Config keys

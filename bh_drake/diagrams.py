@@ -37,7 +37,7 @@ from pydrake.trajectories import PiecewisePolynomial
 from . import registry
 from .config import Config
 from .grasp_setup import GraspSetup, object_motion
-from .hands.base import MAP_STATE_INPUT
+from .actuator_map import MAP_STATE_INPUT
 from .plant import make_controller_plant
 from .scenario import Scenario
 from .split import AddJoinedLogger, AddSplit

@@ -30,7 +30,7 @@ from pathlib import Path
 from . import config_doc, report
 from .docs_sweeps import SWEEPS_MD, load_sweeps, sweep_blocks, write_sweep
 from .docs_tuning import TUNING_MD, load_tuning, tuned_cell, tuning_md, write_tuning
-from .hands import unchecked_hands
+from .hand_interface.table import unchecked_hands
 from .hardware.report import hardware_blocks, write_loop_tune
 
 RESULTS = Path("docs/results.json")

@@ -3,7 +3,7 @@ checks it (bh_drake.validation) before anything is built or simulated."""
 from __future__ import annotations
 
 from .config import Config, read_config
-from .hands import import_hands
+from .hand_interface.table import import_hands
 from .validation import validate
 
 

@@ -44,7 +44,8 @@ from pydrake.systems.controllers import InverseDynamicsController
 
 from .config import Config, ConfigError
 from .grasp_setup import GraspSetup
-from .hands.base import MAP_STATE_INPUT, Hand
+from .actuator_map import MAP_STATE_INPUT
+from .hand_interface.base import Hand
 from .plant import make_controller_plant, object_inertia
 from .scenario import Scenario
 from .systems.adaptive_force_trajectory import AdaptiveForceTrajectory

@@ -22,8 +22,8 @@ import copy
 from dataclasses import dataclass, field, replace
 
 from .config import Config
-from .hands import hand_of
-from .hands.base import Hand
+from .hand_interface.base import Hand
+from .hand_interface.table import hand_of
 
 
 @dataclass(frozen=True)

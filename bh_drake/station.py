@@ -29,7 +29,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain, Saturation, Sine
 
 from .config import Config
-from .hands.base import Hand
+from .hand_interface.base import Hand
 from .plant import add_plant
 from .scenario import Scenario
 from .split import AddSplit

@@ -13,7 +13,7 @@ from .checks import choice, positive
 from .config import JOINT_STUDY_SPECS, Config, ConfigError, DirectDriver
 from .grasp_planning import GEOMETRIES, object_size
 from .grasp_setup import make_grasp_setup
-from .hands import hand_of
+from .hand_interface.table import hand_of
 
 CONTACT_MODELS = ("hydroelastic", "point", "hydroelastic_with_fallback")
 APPROXIMATIONS = ("sap", "tamsi", "similar", "lagged")

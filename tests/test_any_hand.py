@@ -139,23 +139,32 @@ def test_the_controllers_plant_has_the_hand_s_joints(on_path):
 
 def test_the_interface_is_four_jobs_and_the_model_is_a_leaf():
     """Hand is its model, its driver, its grasp planner and its experiments,
-    each job's defaults in its own module; the model imports nothing of
-    bh_drake, so the interface sits at the bottom of the house."""
+    each job's defaults in its own module of bh_drake.hand_interface; the model
+    imports nothing of bh_drake but the actuator map (a leaf), and no module of
+    the interface imports a hand: the interface sits below the builders that
+    ask a hand, the hands above them."""
     import ast
     import inspect
 
-    from bh_drake.hands import base, model
+    from bh_drake.hand_interface import model
+    from bh_drake.hands import base
 
     jobs = [c.__module__ for c in Hand.__mro__[1:] if c.__module__.startswith("bh_drake")]
-    assert jobs == ["bh_drake.hands.model", "bh_drake.hands.driving",
-                    "bh_drake.hands.grasping", "bh_drake.hands.hand_experiments"]
+    assert jobs == ["bh_drake.hand_interface.model", "bh_drake.hand_interface.driving",
+                    "bh_drake.hand_interface.grasping",
+                    "bh_drake.hand_interface.hand_experiments"]
     own = {name for name in vars(Hand) if not name.startswith("__")}
     assert own <= {"check_interface", "_abc_impl"}, own
     imports = [n for n in ast.walk(ast.parse(inspect.getsource(model)))
                if isinstance(n, (ast.Import, ast.ImportFrom))]
-    roots = {(n.module or "").split(".")[0] if isinstance(n, ast.ImportFrom) and not n.level
-             else "." if isinstance(n, ast.ImportFrom) else n.names[0].name.split(".")[0]
+    roots = {"." * n.level + (n.module or "") if isinstance(n, ast.ImportFrom) and n.level
+             else (n.module if isinstance(n, ast.ImportFrom) else n.names[0].name).split(".")[0]
              for n in imports}
-    assert roots <= {"__future__", "abc", "functools", "xml", "dataclasses", "typing",
-                     "numpy", "pydrake"}, roots
+    assert roots <= {"__future__", "abc", "functools", "xml", "dataclasses", "numpy",
+                     "pydrake", "..actuator_map"}, roots
     assert set(base.__all__) <= set(vars(base))
+    hands_imported = [f"{p.name}:{n.lineno}"
+                      for p in (ROOT / "bh_drake" / "hand_interface").glob("*.py")
+                      for n in ast.walk(ast.parse(p.read_text()))
+                      if isinstance(n, ast.ImportFrom) and "hands" in (n.module or "").split(".")]
+    assert hands_imported == []

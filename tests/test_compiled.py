@@ -1,6 +1,7 @@
 """The compiled kernels: warm_up meets every array type a run hands them, so a
 real-time loop warmed up never compiles inside a step."""
-from bh_drake.compiled import KERNELS, warm_up
+from bh_drake.compiled import KERNELS
+from bh_drake.hand_interface.table import warm_up
 from bh_drake.hands.paper.compiled import KERNELS as PAPER_KERNELS
 from bh_drake.diagrams import build_grasp_diagram
 from bh_drake.grasp_setup import make_grasp_setup

@@ -23,7 +23,7 @@ from pathlib import Path
 import lcm
 import pytest
 
-from bh_drake.compiled import warm_up
+from bh_drake.hand_interface.table import warm_up
 from bh_drake.hands.bh8_280.lcmtypes import bh8_command, bh8_status
 from bh_drake.load import load_config
 

@@ -211,7 +211,7 @@ def test_no_gain_drives_an_actuator_past_its_effort_limit():
 def test_the_joint_envelope_holds_over_model_error_and_disturbance_frequency(tmp_path):
     """Envelopes, not points: HOSM's final error < 1e-3 rad with its torque TV
     <= 0.05 x SMC's at every point of mass_scale {0.5..2} x {0.5..10} Hz."""
-    from bh_drake.experiments import joint_studies as js
+    from bh_drake.sweep import joint_studies as js
     cfg = load_config()
     doc = js.envelope(cfg, tmp_path, workers=2, controllers=("hosm", "hosm_fixed", "smc"))
     err = np.array(doc["final_error_rad"]["hosm"])

@@ -76,7 +76,7 @@ def test_installed_wheel_runs_the_paper_preset_from_elsewhere(wheel, tmp_path):
     doc = json.loads((elsewhere / "out" / "metrics.json").read_text())
     assert doc["config"]["preset"] == "paper"
     # The joint studies' sweep specs travel too (not looked up in a checkout).
-    study = subprocess.run([sys.executable, "-c", "from bh_drake.experiments.joint_studies "
+    study = subprocess.run([sys.executable, "-c", "from bh_drake.sweep.joint_studies "
                             "import study_spec; from bh_drake.load import load_config; "
                             "print(study_spec('envelope', load_config()).samples)"],
                            cwd=elsewhere, env=env, capture_output=True, text=True, timeout=120)

@@ -3,7 +3,7 @@ and equal to the same runs done one after another."""
 import json
 
 from bh_drake.load import load_config
-from bh_drake.experiments.run_all import run_all
+from bh_drake.run_all import run_all
 
 SHORT = ["duration=0.6", "joints.ramp_time=0.2", "joints.controllers=[hosm, ctc]",
          "grasp.approach_time=0.5", "grasp.settle_time=0.1", "grasp.hold_time=1.0",

@@ -15,7 +15,7 @@ from bh_drake.scenario import Scenario
 PACKAGE = Path(__file__).resolve().parents[1] / "bh_drake"
 # Where a config may be resolved: the table of hands, the scenario itself and
 # the config's checks (bh_drake.validation, part of loading it).
-RESOLVERS = {"scenario.py", "validation.py"}
+RESOLVERS = {"hand_interface/table.py", "scenario.py", "validation.py"}
 
 
 @pytest.fixture
@@ -33,7 +33,8 @@ def lookups(monkeypatch):
 def test_no_builder_looks_the_hand_up():
     """``hand_of(`` appears in no module outside bh_drake/hands/ but the resolvers."""
     found = [f"{p.relative_to(PACKAGE)}:{i}" for p in PACKAGE.rglob("*.py")
-             if "hands" not in p.relative_to(PACKAGE).parts and p.name not in RESOLVERS
+             if "hands" not in p.relative_to(PACKAGE).parts
+             and p.relative_to(PACKAGE).as_posix() not in RESOLVERS
              for i, line in enumerate(p.read_text().splitlines(), 1)
              if re.search(r"\bhand_of\(", line.split("#")[0])]
     assert found == []

@@ -10,7 +10,7 @@ from .. import plots
 from ..config import Config
 from ..diagrams import build_grasp_diagram
 from ..grasp_setup import GraspSetup, make_grasp_setup
-from ..hands.base import Hand
+from ..hand_interface.base import Hand
 from ..sampled_station import loop_adder, loop_label
 from ..scenario import Scenario
 from ..metrics import (contact_slip, drift_metrics, grasp_metrics, object_motion_in_hand,

@@ -80,7 +80,7 @@ def run_joints(scenario: Scenario | Config, out: Path | str | None = None, meshc
     Raises ExperimentFailed (after writing what it has) if a run diverged.
     ``runs`` ({name: JointRun}, e.g. simulated elsewhere) are written instead
     of simulating. ``joints.studies`` are not run here but by
-    joint_studies.run_with_studies (they run on the sweep engine, which reads
+    bh_drake.sweep.joint_studies.run_with_studies (they run on the sweep engine, which reads
     the experiment table, which holds this function).
     """
     sc = Scenario.of(scenario)

@@ -9,7 +9,7 @@ import numpy as np
 from .paper import kinematics as kin
 from ..config import Config, ConfigError
 from ..resources import model_text
-from .base import Finger, Hand, check_targets
+from ..hand_interface.base import Finger, Hand, check_targets
 
 
 class BarrettFamilyHand(Hand):

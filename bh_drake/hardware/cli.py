@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ..checks import check_out
 from ..config import ConfigError
-from ..hands import lcm_preset
+from ..hand_interface.table import lcm_preset
 from ..load import load_config
 from ..scenario import Scenario
 from .control import run_grasp_lcm, run_joints_lcm

@@ -22,7 +22,7 @@ import numpy as np
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 
-from ..compiled import warm_up
+from ..hand_interface.table import warm_up
 from ..config import Config
 from ..diagrams import build_grasp_diagram, build_joint_tracking_diagram
 from ..experiments.common import write_metrics
@@ -30,7 +30,7 @@ from ..experiments.grasp import grip_window_end
 from ..grasp_setup import make_grasp_setup
 from ..metrics import finger_force_errors, grasp_metrics, joint_metrics
 from ..scenario import Scenario
-from ..hands.base import utime_of
+from ..hand_interface.lcm_interface import utime_of
 from ..systems.loop_clock import LoopClock
 from .interface import hand_lcm, interface_adder
 from .lockstep import LockstepPace, echo, is_lockstep

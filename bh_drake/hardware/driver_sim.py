@@ -21,7 +21,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.lcm import LcmInterfaceSystem
 
-from ..compiled import warm_up
+from ..hand_interface.table import warm_up
 from ..config import Config
 from ..diagrams import add_loggers
 from ..grasp_setup import GraspSetup, make_grasp_setup

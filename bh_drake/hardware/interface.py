@@ -9,9 +9,9 @@ from dataclasses import dataclass
 from pydrake.systems.lcm import LcmInterfaceSystem
 
 from ..config import Config, ConfigError
-from ..hands import hand_names
+from ..hand_interface.table import hand_names
 from ..scenario import Scenario
-from ..hands.base import Hand
+from ..hand_interface.base import Hand
 
 
 @dataclass

@@ -21,7 +21,7 @@ from typing import Callable
 
 from pydrake.lcm import DrakeLcm
 
-from ..compiled import warm_up
+from ..hand_interface.table import warm_up
 from ..config import Config
 from .driver_sim import driver_metrics, start_driver, write_driver_outputs
 from .timing import round_trip_metrics

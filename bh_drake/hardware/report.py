@@ -12,7 +12,7 @@ from pathlib import Path
 import yaml
 
 from ..docs_tuning import gains_text, rate, study_entry
-from ..hands import unchecked_hands
+from ..hand_interface.table import unchecked_hands
 from ..report import format_value as v
 
 HARDWARE = Path("docs/hardware")

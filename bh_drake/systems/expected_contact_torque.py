@@ -2,7 +2,7 @@
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from ..hands.base import MAP_STATE_INPUT
+from ..actuator_map import MAP_STATE_INPUT
 
 
 class ExpectedContactTorque(LeafSystem):

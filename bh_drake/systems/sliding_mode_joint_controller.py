@@ -5,7 +5,7 @@ import numpy as np
 from pydrake.multibody.tree import MultibodyForces
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from ..hands.base import MAP_STATE_INPUT
+from ..actuator_map import MAP_STATE_INPUT
 from ..joint_law import LAW_CODES, commanded_acceleration, integral_update, robust_term
 
 LAWS = ("super_twisting", "adaptive_super_twisting", "quasi_continuous", "first_order",

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 from drake import lcmt_allegro_command
-from ..driver_rules import WatchdogCommandReceiver
+from ...hand_interface.driver_rules import WatchdogCommandReceiver
 from .geometry import NUM_JOINTS
 
 # motor_mode's values (0 idle is what the hardware path's driver metrics read).

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...resources import model_text
-from ..base import Finger, Hand
+from ...hand_interface.base import Finger, Hand
 from . import claims_doc, geometry
 from .grasp import plan_tips
 from .lcm_wiring import AllegroLcm

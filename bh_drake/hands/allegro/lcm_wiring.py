@@ -11,7 +11,7 @@ from drake import lcmt_allegro_command, lcmt_allegro_status, lcmt_scope
 from pydrake.systems.lcm import LcmPublisherSystem
 
 from ...config import Config
-from ..base import HandLcm, Subscription
+from ...hand_interface.base import HandLcm, Subscription
 from .command_receiver import AllegroCommandReceiver, malformed
 from .command_sender import AllegroCommandSender
 from .geometry import EFFORT_LIMIT, FINGERS

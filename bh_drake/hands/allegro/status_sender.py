@@ -4,7 +4,7 @@ from drake import lcmt_allegro_status
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from ..base import utime_of
+from ...hand_interface.base import utime_of
 from .geometry import NUM_JOINTS
 
 _N = NUM_JOINTS

@@ -28,7 +28,7 @@ from ...simulation import simulate
 from ...station import AddHandStation
 from ...trajectories import quintic_there_and_back
 from ...visualization import start_recording, write_replay
-from .. import hand_of
+from ...hand_interface.table import hand_of
 from . import transmission as bh8
 from .breakaway_config import BreakawayConfig
 

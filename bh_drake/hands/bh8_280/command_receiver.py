@@ -3,7 +3,7 @@ with the watchdog and the refusal of malformed commands."""
 import math
 
 import numpy as np
-from ..driver_rules import WatchdogCommandReceiver
+from ...hand_interface.driver_rules import WatchdogCommandReceiver
 from . import transmission as bh8
 from .lcmtypes import bh8_command
 

@@ -3,7 +3,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from ..base import utime_of
+from ...hand_interface.base import utime_of
 from . import transmission as bh8
 from .lcmtypes import bh8_command
 

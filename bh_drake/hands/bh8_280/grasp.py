@@ -23,7 +23,7 @@ from ...grasp_analysis import coupled_manipulable_subspace, grasp_matrix, intern
 from ...grasp_planning import GraspPlan, balanced_force_ratio, object_half_height, \
     pressure_depth
 from ...grip import describe_twists, motion_outside
-from ..base import EFFORT_SHARE
+from ...hand_interface.base import EFFORT_SHARE
 from ..paper import kinematics as kin
 from . import transmission as bh8
 

@@ -8,7 +8,7 @@ import numpy as np
 from ...checks import positive
 from ...config import Config, ConfigError
 from ..barrett import BarrettFamilyHand
-from ..base import ActuatorMap, Driver, HandExperiment, check_targets
+from ...hand_interface.base import ActuatorMap, Driver, HandExperiment, check_targets
 from . import claims_doc, grasp
 from . import transmission as bh8
 from .breakaway import check_breakaway, print_breakaway_table, run_breakaway

@@ -10,7 +10,7 @@ import numpy as np
 from pydrake.systems.primitives import ConstantVectorSource
 
 from ...config import Config
-from ..base import HandLcm, Subscription
+from ...hand_interface.base import HandLcm, Subscription
 from .command_receiver import Bh8CommandReceiver, malformed
 from .command_sender import Bh8CommandSender
 from .geometry import BH8_280

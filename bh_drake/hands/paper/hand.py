@@ -14,7 +14,7 @@ from ...grasp_planning import GEOMETRIES, GraspPlan, penetration_at, pressure_de
 from ...grip import MIN_FRICTION_MARGIN, friction_margin, max_desired_force, object_motion, \
     press_depth
 from ..barrett import BarrettFamilyHand
-from ..base import EFFORT_SHARE
+from ...hand_interface.base import EFFORT_SHARE
 from .contacts import analyze_grasp, paper_object_contacts
 from .fingertip_reference import FingertipReference
 from .planner import PEDESTAL_HEIGHTS, MotionOutOfReach, plan_grasp

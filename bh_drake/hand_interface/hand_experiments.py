@@ -1,5 +1,5 @@
 """The experiments a hand supports, the interface's fourth job
-(bh_drake.hands.base): which it lists, its joint targets by role, the joints
+(bh_drake.hand_interface.base): which it lists, its joint targets by role, the joints
 its figures show, what it refuses of a config, and the experiments only it
 runs (HandExperiment)."""
 from __future__ import annotations

@@ -9,7 +9,7 @@ the cells are the config's points), run by the sweep engine into
 DIR/<study>/ (a sweep folder: rows, summary, figures, ``sweep-replay``). The
 study's JSON and figure are made from those rows.
 
-This module sits above the sweeps (which read the experiment table), so the
+This module is the sweep engine's (which reads the experiment table), so the
 joints experiment cannot call it: whoever runs an experiment for a user
 (the CLI, ``bh-drake run``) calls ``run_with_studies``.
 """
@@ -27,11 +27,11 @@ from ..config import JOINT_STUDY_SPECS, Config, ConfigError, to_dict
 from ..load import load_config
 from ..resources import sweep_spec
 from ..scenario import Scenario
-from ..sweep.results import load_results
-from ..sweep.run import SweepOptions, run_sweep
-from ..sweep.spec import parse_spec
-from .common import ExperimentFailed
-from .table import Experiment
+from ..experiments.common import ExperimentFailed
+from ..experiments.table import Experiment
+from .results import load_results
+from .run import SweepOptions, run_sweep
+from .spec import parse_spec
 
 TV_BUDGET = 1e3        # N m/s, the chattering budget of the gain study
 TV_SHARE = 0.05        # the envelope's torque-TV limit, as a share of SMC's

@@ -5,14 +5,14 @@ import sys
 import time
 from pathlib import Path
 
-from ..config import Config, to_dict
-from ..parallel import run_tasks
-from ..report import print_side_by_side
-from ..scenario import Scenario
-from .common import ExperimentFailed
-from .joint_studies import run_with_studies
-from .pipeline import run_pipeline
-from .table import EXPERIMENTS
+from .config import Config, to_dict
+from .experiments.common import ExperimentFailed
+from .experiments.pipeline import run_pipeline
+from .experiments.table import EXPERIMENTS
+from .parallel import run_tasks
+from .report import print_side_by_side
+from .scenario import Scenario
+from .sweep.joint_studies import run_with_studies
 
 # The longest tasks go first.
 ORDER = ("manipulate", "grasp", "joints")

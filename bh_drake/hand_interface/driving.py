@@ -1,4 +1,4 @@
-"""A hand's driver, the interface's second job (bh_drake.hands.base): what
+"""A hand's driver, the interface's second job (bh_drake.hand_interface.base): what
 it adds inside the station between the actuation and the plant's joint
 torques, its config type, the outputs the controllers read, and its driver
 over LCM."""

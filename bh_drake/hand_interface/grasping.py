@@ -1,5 +1,5 @@
 """A hand's grasp planner and grip, the interface's third job
-(bh_drake.hands.base): the plan of an object, the grip's checks against the
+(bh_drake.hand_interface.base): the plan of an object, the grip's checks against the
 actuators, the manipulable twists, the manipulate motion's check, and the grip
 chain's fingertip reference and contact feed-forward (their defaults from the
 hand's plant, one actuator per joint). Forces in N, torques in N m, W."""
@@ -21,7 +21,7 @@ EFFORT_SHARE = 0.8
 class HandGrasping:
     """A hand's grasping: ``object_space`` whether the object-space
     controllers (manipulate, grasp.hold_controller) drive it; ``plan_grasp``
-    is required by the experiments that grasp (bh_drake.hands.base.REQUIRED_BY)."""
+    is required by the experiments that grasp (bh_drake.hand_interface.base.REQUIRED_BY)."""
 
     object_space = True
 

@@ -1,17 +1,16 @@
-"""A hand's model, the first of the interface's jobs (bh_drake.hands.base):
+"""A hand's model, the first of the interface's jobs (bh_drake.hand_interface.base):
 its SDF and fingers, how it is added to a plant, and what is read from that
 plant (joint names, limits, effort limits, each finger's joints and links, the
 tip-sphere centres p_WT (n x 3, m, W) and their Jacobians (n x 3 x nq, m/rad),
 the object law's contact Jacobians), and its actuators' map to the joints.
 Sizes come from the hand: n fingers (one contact each), nq joints, m actuators.
-A leaf: numpy and pydrake only."""
+It imports numpy, pydrake and bh_drake.actuator_map (a leaf) only."""
 from __future__ import annotations
 
 import abc
 import functools
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 from pydrake.math import RigidTransform
@@ -19,29 +18,9 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from ..actuator_map import ActuatorMap
+
 SDF_NS = "{http://drake.mit.edu}"
-
-
-# The input a system on an actuator map with a state declares for that state
-# (ActuatorMap.state_port's value; ConnectActuatorMapState wires it).
-MAP_STATE_INPUT = "actuator_map_state"
-
-
-@dataclass(frozen=True)
-class ActuatorMap:
-    """Actuator coordinates w of a hand whose actuators are not its joints:
-    ``map_of(state)`` -> T (nq x m), v = T w', for the value of the driver's
-    output ``state_port`` (``state_size`` entries; None: the map at the
-    driver's reset; no state_port: T constant), and ``projection`` P (m x nq),
-    w = P q, with P T = I."""
-    map_of: Callable
-    projection: np.ndarray
-    state_port: str = ""
-    state_size: int = 0
-
-    @property
-    def size(self) -> int:
-        return self.projection.shape[0]
 
 
 @dataclass
