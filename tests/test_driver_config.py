@@ -73,3 +73,28 @@ def test_a_hands_own_section_is_registered_by_its_module_not_written_in_config()
         register_section("breakaway", DirectDriver)
     with pytest.raises(ConfigError, match="breakaway.radius"):
         load_config(overrides=["breakaway.radius=a"])
+
+
+def test_a_fresh_worker_reads_a_config_with_the_hands_own_section_and_driver(tmp_path):
+    """A sweep's worker process gets the config as plain data, its hands'
+    sections (breakaway) and driver types (ClutchDriver) in it, before it has
+    imported any hand: run_plain registers them first (the CI of 12-25 saw
+    every sweep row fail on "fields ['breakaway'] unknown to the schema")."""
+    import json
+
+    from bh_drake.config import to_dict
+
+    data = to_dict(load_config("bh8_280", ["duration=0.05", "joints.ramp_time=0.02",
+                                           "joints.controllers=[ctc]"]))
+    (tmp_path / "cfg.json").write_text(json.dumps(data))
+    code = textwrap.dedent(f"""
+        import json, sys
+        from bh_drake.experiments.table import run_plain
+        assert not any(m.startswith("bh_drake.hands.bh8_280") for m in sys.modules)
+        runs = run_plain("joints", json.load(open({str(tmp_path / 'cfg.json')!r})), quiet=True)
+        print(sorted(runs), runs["ctc"].status.ok)
+    """)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.split() == ["['ctc']", "True"]

@@ -16,6 +16,7 @@ from typing import Callable
 
 from .. import report
 from ..config import Config, from_dict
+from ..hand_interface.table import import_hands
 from ..registry import SPACES
 from ..scenario import Scenario
 from ..simulation import set_quiet
@@ -102,6 +103,7 @@ def run_plain(experiment: str, config: dict, controllers=None, out=None, meshcat
     if quiet:
         set_quiet(True)
     exp = EXPERIMENTS[experiment]
+    import_hands()      # the sections and driver types the hands register, in a worker too
     cfg = from_dict(config)
     cfg = exp.with_controllers(cfg, exp.controllers(cfg) if controllers is None
                                else controllers)
