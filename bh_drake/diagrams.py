@@ -45,7 +45,7 @@ from .station import AddHandStation, ObjectPlacement, Station
 from .systems.expected_contact_torque import ExpectedContactTorque
 from .systems.impedance_filter import ImpedanceFilter
 from .systems.phase_supervisor import PhaseSupervisor
-from .trajectories import quintic_rise
+from .trajectories import quintic_rise, quintic_through
 
 PHASES = ("approach", "grasp", "manipulate")
 
@@ -294,9 +294,9 @@ def AddGripServo(builder, w: GraspWiring, grip: GripChain):
     n = station.torque_input().size()
     hand_state = station.port("hand_state")
     model = station.model
-    traj = quintic_rise(model.actuator_positions(model.home_positions()),
-                        model.actuator_positions(setup.plan.q_pregrasp),
-                        cfg.grasp.approach_time, setup.t_end(w.moving) + 1.0)
+    traj = quintic_through([model.actuator_positions(q)
+                            for q in setup.plan.approach(model.home_positions())],
+                           cfg.grasp.approach_time, setup.t_end(w.moving) + 1.0)
     approach, approach_acc = AddJointReference(builder, "approach_reference", traj)
     states, accelerations = [approach, grip.desired_state], \
         [approach_acc, grip.desired_acceleration]

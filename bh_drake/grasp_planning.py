@@ -10,7 +10,7 @@ object's compliant hydroelastic field (modulus E, Pa; pressure depth h, m).
 ``GEOMETRIES`` names the grasp geometries of ``grasp.geometry`` by shape (the
 paper's hand's planner, bh_drake/hands/paper/planner.py, describes each).
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -34,6 +34,14 @@ class GraspPlan:
     geometry: str              # one of GEOMETRIES[shape]
     force_ratio: np.ndarray    # (n,) normal-force targets / the smallest one (G f = 0)
     friction_needed: float     # largest |tangential| / normal force of the balanced grip
+    # (k, nq) joint poses the approach passes through, at rest, from the hand's home
+    # to q_pregrasp (none: straight there in joint space), rad
+    approach_via: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+
+    def approach(self, home) -> list:
+        """The approach's joint poses (rad), from ``home`` through approach_via
+        to q_pregrasp (trajectories.quintic_through runs through them)."""
+        return [np.asarray(home, float), *self.approach_via, self.q_pregrasp]
 
 
 def object_size(shape: str, size) -> tuple:

@@ -40,6 +40,28 @@ def quintic_rise(q0, q1, rise_time: float, hold_until: float,
                                [0.0, start_time, start_time + T, end])
 
 
+def quintic_through(points, rise_time: float, hold_until: float) -> PiecewisePolynomial:
+    """q(t) through ``points`` (k >= 2 vectors) in ``rise_time`` s: a minimum-jerk
+    quintic from each to the next, at rest at each, the segments equally long,
+    then constant at the last until ``hold_until`` s. Two points: quintic_rise."""
+    points = [np.asarray(p, float) for p in points]
+    if len(points) == 2:
+        return quintic_rise(points[0], points[1], rise_time, hold_until)
+    T = rise_time / (len(points) - 1)
+    segments = []
+    for q_start, q_end in zip(points[:-1], points[1:]):
+        seg = np.empty((q_start.size, 1), dtype=object)
+        for i, (a, c) in enumerate(zip(q_start, q_end - q_start)):
+            seg[i, 0] = Polynomial([a, 0.0, 0.0, 10 * c / T**3, -15 * c / T**4, 6 * c / T**5])
+        segments.append(seg)
+    hold = np.empty((points[-1].size, 1), dtype=object)
+    for i, a in enumerate(points[-1]):
+        hold[i, 0] = Polynomial([a])
+    breaks = [k * T for k in range(len(points))]
+    return PiecewisePolynomial(segments + [hold],
+                               breaks + [max(hold_until, breaks[-1] + T)])
+
+
 def quintic_there_and_back(q1, rise_time: float, hold_time: float,
                            hold_until: float) -> PiecewisePolynomial:
     """q(t) from 0 to q1 in ``rise_time`` s (minimum jerk), held ``hold_time`` s,

@@ -1,8 +1,9 @@
 # The Allegro hand's grasp force control (four tips on a sphere, the allegro
 # preset) over the object and the controller's knowledge of it: mass (kg),
 # contact modulus (Pa, log-uniform), friction, the desired normal force a tip
-# (N) and the stiffness estimate's error (x true, log-uniform). Its planner
-# grasps spheres only (hands/allegro/grasp.py), at the preset's 25 mm radius.
+# (N) and the stiffness estimate's error (x true, log-uniform), on the preset's
+# 25 mm sphere (its planner also grasps upright cylinders and boxes,
+# hands/allegro/grasp.py; they are not sampled here).
 # The ranges are the Barrett study's scaled to the Allegro's 0.7 N m motors and
 # its 1 N preset grip: F_d from 0.6 to 1.5 N a tip (the grip check refuses more
 # at this grasp), masses up to 0.1 kg (four tips at 0.6 N and friction 0.5 carry

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 from pydrake.multibody.plant import MultibodyPlant
 
 from bh_drake.hands import hand
@@ -224,16 +225,60 @@ def test_its_grasp_plan_puts_four_balanced_tips_on_an_upright_cylinder():
     assert np.linalg.svd(plan.n_W[:, :2].T, compute_uv=False).min() > 0.5
 
 
-def test_a_cylinder_held_below_its_com_or_beyond_its_reach_is_refused_naming_its_size(tmp_path):
+@pytest.mark.parametrize("shape, size, said", [
+    ("cylinder", "[0.025,0.1]", "[0.025, 0.1]"),        # held below its COM, or beyond reach
+    ("box", "[0.06,0.06,0.05]", "[0.06, 0.06, 0.05]")])  # its fingers do not reach around
+def test_an_object_it_cannot_hold_or_reach_is_refused_naming_its_size(tmp_path, shape, size,
+                                                                     said):
     p = subprocess.run([sys.executable, "-m", "bh_drake", "grasp", "--config", "allegro",
-                        "--set", "object.shape=cylinder", "--set", "object.size=[0.025,0.1]",
+                        "--set", f"object.shape={shape}", "--set", f"object.size={size}",
                         "--out", str(tmp_path / "out")], cwd=ROOT, capture_output=True,
-                       text=True, timeout=120)
+                       text=True, timeout=300)
     lines = p.stderr.strip().splitlines()
-    assert p.returncode == 2 and len(lines) == 1 and "object.size=[0.025, 0.1]" in lines[0]
+    assert p.returncode == 2 and len(lines) == 1 and f"object.size={said}" in lines[0]
     assert not (tmp_path / "out").exists()
 
 
 def test_the_allegro_grasps_an_upright_cylinder_with_afim_to_the_end(tmp_path):
     m = _afim_grasp(tmp_path, CYLINDER)
     assert m["contact_slip_mm"] < 2.0 and m["object_rotation_deg"] < 2.0, m
+
+
+BOX = ["object.shape=box", "object.size=[0.03,0.03,0.05]"]
+
+
+def test_its_box_plan_puts_each_tip_on_a_side_face_with_its_links_clear():
+    """Each tip sphere touching its face (BOX_FACES) near the face's vertical
+    midline and inside its top and bottom edges, each push into its face, the
+    pairs opposed at equal magnitudes; at the touch no link is within
+    BOX_CLEARANCE of the box (signed distances on a plant of both), and on the
+    approach (through its via pose) no link and no tip enters it."""
+    from bh_drake.grasp_setup import make_grasp_setup
+    from bh_drake.hands.allegro.box_grasp import (BOX_CENTRING, BOX_CLEARANCE, BOX_FACES,
+                                                  BoxScene)
+    from bh_drake.load import load_config
+    cfg = load_config("allegro", BOX)
+    plan, h = make_grasp_setup(cfg).plan, hand("allegro")
+    half, tip = np.array(cfg.object.size) / 2, h.fingers()[0].tip_radius
+    names = [f.name for f in h.fingers()]
+    N = np.array([BOX_FACES[f] for f in names], float)
+    r = plan.p_WT_touch - plan.p_WO
+    np.testing.assert_allclose(np.sum(r * N, axis=1), np.abs(N) @ half + tip, atol=1e-5)
+    assert np.all(np.abs(np.sum(r * (1 - np.abs(N)) * [1, 1, 0], axis=1)) <= BOX_CENTRING + 1e-5)
+    assert np.all(np.abs(r[:, 2]) <= half[2] - tip + 1e-5)
+    np.testing.assert_allclose(plan.n_W, -N)
+    np.testing.assert_allclose(plan.force_ratio, 1.0, rtol=1e-7)
+    scene = BoxScene(h, cfg.object.size)
+    assert scene.link_clearance(plan.q_touch, plan.p_WO) >= BOX_CLEARANCE - 1e-6
+    assert len(plan.approach_via) == 1
+    poses = plan.approach(h.home_positions())
+    for a, b in zip(poses[:-1], poses[1:]):
+        for s in np.linspace(0, 1, 41):
+            q = (1 - s) * a + s * b
+            assert min(scene.link_clearance(q, plan.p_WO), scene.tip_clearance(q, plan.p_WO)) > 0
+
+
+def test_the_allegro_grasps_an_upright_box_with_afim_to_the_end(tmp_path):
+    m = _afim_grasp(tmp_path, BOX)
+    assert m["contact_slip_mm"] < 2.0 and m["object_rotation_deg"] < 2.0, m
+

@@ -7,7 +7,7 @@ from .. import plots
 from ..config import Config
 from ..scenario import Scenario
 from ..metrics import joint_metrics, torque_metrics
-from ..trajectories import quintic_rise
+from ..trajectories import quintic_through
 from .common import ExperimentFailed, write_metrics
 from .manipulate import ManipulationRun, simulate_manipulation
 
@@ -21,8 +21,8 @@ def pipeline_metrics(run: ManipulationRun, scenario: Scenario | Config) -> dict:
     q = g.hand_state[approach, :hand.num_joints()]
     plan = g.setup.plan
     # From the hand's home posture, where the approach starts (the plant's default).
-    traj = quintic_rise(hand.home_positions(), plan.q_pregrasp, cfg.grasp.approach_time,
-                        g.setup.t_grasp)
+    traj = quintic_through(plan.approach(hand.home_positions()), cfg.grasp.approach_time,
+                           g.setup.t_grasp)
     q_des = np.array([traj.value(ti).ravel() for ti in g.t[approach]])
     metrics = joint_metrics(g.t[approach], q, plan.q_pregrasp, q_des, g.torque[approach])
     metrics.update(torque_metrics(g.torque[approach], g.effort_limits))

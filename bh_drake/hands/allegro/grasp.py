@@ -1,8 +1,9 @@
-"""The Allegro's grasp planner: a fingertip grasp of a sphere, or of an
-upright cylinder, by the four tips with the thumb opposed to the fingers, each
-tip pushing along the object's radius (a cylinder's: horizontal), the four
-pushes balanced (equal magnitudes, no friction needed; on a cylinder also
-their moments, which its axis does not take).
+"""The Allegro's grasp planner: a fingertip grasp of a sphere, of an upright
+cylinder or of an upright box, by the four tips with the thumb opposed to the
+fingers, each tip pushing along the object's radius (a cylinder's:
+horizontal) or into a side face (a box's, box_grasp.py), the four pushes
+balanced (equal magnitudes, no friction needed; on a cylinder also their
+moments, which its axis does not take).
 
 The tips' common workspace lies in front of the palm (+x) around the
 knuckles' height, where the thumb reaches; the hand is mounted high enough
@@ -10,11 +11,16 @@ knuckles' height, where the thumb reaches; the hand is mounted high enough
 """
 from __future__ import annotations
 
+import dataclasses
+import functools
+
 import numpy as np
 
 from ...config import Config, ConfigError
-from ...grasp_planning import GraspPlan, balanced_force_ratio, pressure_depth
+from ...grasp_planning import (GraspPlan, balanced_force_ratio, object_half_height,
+                               pressure_depth)
 from ...tip_ik import tip_ik
+from .box_grasp import BOX_FACES, BoxScene
 
 FINGERS = ("index", "middle", "ring", "thumb")      # every tip grasps
 # Seeds of the planner (rad, the grasping fingers' joints in order) and its
@@ -22,7 +28,11 @@ FINGERS = ("index", "middle", "ring", "thumb")      # every tip grasps
 SEEDS = (np.array([0.0, 0.9, 0.9, 0.4] * 3 + [1.1, 0.4, 0.9, 0.9]),
          np.array([0.0, 1.2, 0.6, 0.6] * 3 + [1.2, 0.4, 0.8, 1.1]))
 STEPS, TOL, MARGIN = 80, 1e-9, 0.02          # -, m, rad inside the limits
-MIN_PEDESTAL = 0.005       # m, the least pedestal an upright cylinder is planned on
+MIN_PEDESTAL = 0.005       # m, the least pedestal an upright cylinder or box is planned on
+# m: a box's approach passes through a pose with each tip this far off its
+# face (straight from home the thumb's tip crossed the box's near face).
+BOX_APPROACH_GAP = 0.015
+APPROACH_SAMPLES = 20      # poses checked on each segment of a box's approach
 
 
 def _residual(hand, q, c, rho, rows):
@@ -66,6 +76,10 @@ def _solve(hand, seed, residual, joints, limits):
         x = x0 + 0.7 * np.linalg.lstsq(J, -r, rcond=None)[0]
         q[joints], c = np.clip(x[:len(joints)], lo, hi), x[len(joints):]
     return None
+
+
+def _joints(hand) -> list[int]:
+    return [j for f in FINGERS for j in hand.finger_joints()[f]]
 
 
 def _rows(hand) -> list[int]:
@@ -112,7 +126,47 @@ def _cylinder_touch(hand, size, joints, limits, palm_top):
         yield q, c, d / np.linalg.norm(d, axis=1)[:, None]
 
 
-TOUCH = {"sphere": _sphere_touch, "cylinder": _cylinder_touch}
+def _box_touch(hand, size, joints, limits, palm_top):
+    """Each (q, centre, inward normals) of the four tips on the upright box's
+    side faces (box_grasp.BOX_FACES) that the IK of the hand and the box
+    together (box_grasp.BoxScene) finds from a seed, the cylinder's first."""
+    rows, scene = _rows(hand), _scene(hand, tuple(size))
+    inward = -np.array([BOX_FACES[f] for f in FINGERS], dtype=float)
+    for seed in CYLINDER_SEEDS + SEEDS:
+        q0 = hand.home_positions().copy()
+        q0[joints] = seed
+        found = scene.touch(q0, rows, FINGERS, palm_top + size[2] / 2 + MIN_PEDESTAL)
+        if found is not None:
+            yield found[0], found[1], inward
+
+
+@functools.lru_cache(maxsize=4)
+def _scene(hand, size: tuple) -> BoxScene:
+    return BoxScene(hand, size)
+
+
+def _box_approach(hand, cfg: Config, size, plan: GraspPlan) -> GraspPlan:
+    """``plan`` whose approach passes each tip BOX_APPROACH_GAP off its face
+    first; ConfigError naming object.size if a link or a tip crosses the box
+    on the way (APPROACH_SAMPLES poses a segment, joint space)."""
+    rows, scene = _rows(hand), _scene(hand, tuple(size))
+    far = plan.p_WT_touch - BOX_APPROACH_GAP * plan.n_W
+    q_far, ok = tip_ik(hand.tip_centers, hand.tip_jacobians, plan.q_pregrasp, far,
+                       hand.joint_limits(), rows, _joints(hand), STEPS, TOL)
+    plan = dataclasses.replace(plan, approach_via=np.array([q_far]))
+    poses = plan.approach(hand.home_positions())
+    for a, b in zip(poses[:-1], poses[1:]):
+        for s in np.linspace(0.0, 1.0, APPROACH_SAMPLES + 1):
+            q = (1 - s) * a + s * b
+            if min(scene.link_clearance(q, plan.p_WO), scene.tip_clearance(q, plan.p_WO)) < 0:
+                raise ConfigError("object.size", list(size), "a box the Allegro's fingers "
+                                  "reach without crossing it on their approach")
+    return plan
+
+
+TOUCH = {"sphere": _sphere_touch, "cylinder": _cylinder_touch, "box": _box_touch}
+# A shape's approach beyond the straight one in joint space (the plan's own).
+APPROACH = {"box": _box_approach}
 # The cylinder's seeds (rad, as SEEDS): converged grasps of a 20 mm x 60 mm
 # cylinder whose pushes span the plane most evenly (the smallest singular
 # value of their horizontal directions): in each the thumb is opposed to one
@@ -127,20 +181,23 @@ CYLINDER_SEEDS = (
 
 
 def plan_tips(hand, cfg: Config, size, palm_top: float) -> tuple[GraspPlan, float]:
-    """(plan, pedestal height) of cfg's sphere (radius size[0]) or upright
-    cylinder (radius, length) held by the four tips; the pedestal height puts
+    """(plan, pedestal height) of cfg's sphere (radius size[0]), upright
+    cylinder (radius, length) or upright box (edges x, y, z) held by the four
+    tips; the pedestal height puts
     the object's centre where the plan grasps it (its base at ``palm_top``, m).
     The first touch that opens to the pre-grasp and whose grip the hand's
     actuators carry (Hand.check_grip) is the plan; else the first refusal."""
     o = cfg.object
     if o.shape not in TOUCH:
         raise ConfigError("object.shape", o.shape, f"{' or '.join(TOUCH)} (the Allegro's "
-                          "planner: its four tips on a curved surface)")
-    joints = [j for f in FINGERS for j in hand.finger_joints()[f]]
+                          "planner's shapes)")
+    joints = _joints(hand)
     refusal = None
     for touch in TOUCH[o.shape](hand, size, joints, hand.joint_limits(), palm_top):
         try:
             plan, height = _plan(hand, cfg, size, palm_top, touch, joints)
+            if o.shape in APPROACH:
+                plan = APPROACH[o.shape](hand, cfg, size, plan)
             hand.check_grip(cfg, plan, cfg.grasp.desired_force * plan.force_ratio)
             return plan, height
         except ConfigError as e:
@@ -157,7 +214,7 @@ def _plan(hand, cfg: Config, size, palm_top: float, touch, joints) -> tuple[Gras
     q_touch, c, n_W = touch
     tips = hand.tip_centers(q_touch)[rows]
     p_WC = tips + tip * n_W
-    height = c[2] - (size[0] if o.shape == "sphere" else size[1] / 2) - palm_top
+    height = c[2] - object_half_height(o.shape, size) - palm_top
     if height <= 0:
         raise ConfigError("object.size", list(size),
                           f"a {o.shape} held above the pedestal's base")

@@ -3,7 +3,8 @@
 motor each (no transmission: B = I), its model models/allegro.sdf. Its tip
 kinematics, contact Jacobians, joint names, limits and figure panels come
 from its plant (the base's defaults). It runs ``joints``, ``grasp`` (its four
-tips on a sphere or an upright cylinder, grasp.plan_tips; the grip chain's plant-based defaults)
+tips on a sphere, an upright cylinder or an upright box, grasp.plan_tips; the grip chain's
+plant-based defaults)
 and ``manipulate`` (the object-space laws on its plant's contact Jacobians,
 the motion checked against its joints' reach by the base's check_motion)."""
 from __future__ import annotations
@@ -40,8 +41,8 @@ class AllegroHand(Hand):
                      for name, chain in geometry.FINGERS.items())
 
     def plan_grasp(self, cfg, size):
-        """A fingertip grasp of a sphere or an upright cylinder by the four
-        tips (grasp.plan_tips)."""
+        """A fingertip grasp of a sphere, an upright cylinder or an upright box
+        by the four tips (grasp.plan_tips)."""
         return plan_tips(self, cfg, size, self.palm_top)
 
     def claims_block(self, doc: dict) -> str:
