@@ -105,14 +105,19 @@ def test_a_lift_beyond_the_thumbs_reach_is_refused_in_one_line_naming_the_lift(t
     assert "at most about" in line and not (tmp_path / "metrics.json").exists()
 
 
-def test_object_space_hosm_lifts_and_rolls_the_sphere_in_its_four_tips(tmp_path):
-    """To the end on the preset: the sphere tracked within the manipulation
-    study's bounds, and really lifted and rolled (its pose at the motion's end
-    against its pose when the motion began)."""
+@pytest.mark.parametrize("objects", [(), ("object.shape=box", "object.size=[0.03,0.03,0.05]")],
+                         ids=["sphere", "box"])
+def test_object_space_hosm_lifts_and_rolls_the_object_in_its_four_tips(tmp_path, objects):
+    """To the end on the preset's motion, its sphere or an upright box: the
+    object tracked within the manipulation study's bounds, and really lifted
+    and rolled (its pose at the motion's end against its pose when the motion
+    began)."""
     from bh_drake.object_kinematics import quaternion_to_rotation, rotation_log
+    sets = [a for kv in objects for a in ("--set", kv)]
     p = subprocess.run([sys.executable, "-m", "bh_drake", "manipulate", "--config", "allegro",
-                        "--set", "manipulation.controllers=[hosm]", "--out", str(tmp_path),
-                        "--quiet"], cwd=ROOT, capture_output=True, text=True, timeout=1800)
+                        *sets, "--set", "manipulation.controllers=[hosm]", "--out",
+                        str(tmp_path), "--quiet"], cwd=ROOT, capture_output=True, text=True,
+                       timeout=1800)
     assert p.returncode == 0, p.stderr[-2000:]
     doc = json.loads((tmp_path / "metrics.json").read_text())
     m, c = doc["controllers"]["hosm"], doc["config"]["manipulation"]
