@@ -3,10 +3,14 @@
 come from its model, it runs joints with HOSM to the end from the command
 line, and a hand that lacks a member or whose sizes do not fit is refused
 when it is selected, in one line naming what is missing."""
+import ast
+import io
 import json
 import os
+import re
 import subprocess
 import sys
+import tokenize
 from pathlib import Path
 
 import numpy as np
@@ -168,3 +172,35 @@ def test_the_interface_is_four_jobs_and_the_model_is_a_leaf():
                       for n in ast.walk(ast.parse(p.read_text()))
                       if isinstance(n, ast.ImportFrom) and "hands" in (n.module or "").split(".")]
     assert hands_imported == []
+
+
+# A hand's name or part (case-insensitive), or the paper's hand's constant.
+# The word "paper" alone names the publication (a claim, the `paper` preset of
+# its gains, the default `hand.model`), so only the constant's spelling counts.
+HAND_NAMES = re.compile(r"bh8|clutch|breakaway|barrett|allegro|(?-i:\bPAPER\b)", re.I)
+
+
+def _code_lines_naming_a_hand(path: Path) -> list[int]:
+    """Lines of ``path`` whose code tokens (strings included, comments and
+    docstrings not) match HAND_NAMES."""
+    src = path.read_text()
+    docs = {line for n in ast.walk(ast.parse(src))
+            if isinstance(n, ast.Expr) and isinstance(n.value, ast.Constant)
+            and isinstance(n.value.value, str)
+            for line in range(n.lineno, n.end_lineno + 1)}
+    return sorted({t.start[0] for t in tokenize.generate_tokens(io.StringIO(src).readline)
+                   if t.type != tokenize.COMMENT and t.start[0] not in docs
+                   and HAND_NAMES.search(t.string)})
+
+
+def test_no_code_outside_the_hands_names_a_hand():
+    """Outside bh_drake/hands/ and the table of hands, no code line names a
+    hand or a hand's part (issue 35): what differs between hands is asked of
+    the hand. The rule itself is checked on a line it must catch."""
+    pkg = ROOT / "bh_drake"
+    table = pkg / "hand_interface" / "table.py"
+    found = [f"{p.relative_to(pkg)}:{n}" for p in sorted(pkg.rglob("*.py"))
+             if p.relative_to(pkg).parts[0] != "hands" and p != table
+             for n in _code_lines_naming_a_hand(p)]
+    assert found == []
+    assert _code_lines_naming_a_hand(table)                       # the rule sees the table's names

@@ -151,8 +151,10 @@ def _box_approach(hand, cfg: Config, size, plan: GraspPlan) -> GraspPlan:
     on the way (APPROACH_SAMPLES poses a segment, joint space)."""
     rows, scene = _rows(hand), _scene(hand, tuple(size))
     far = plan.p_WT_touch - BOX_APPROACH_GAP * plan.n_W
-    q_far, ok = tip_ik(hand.tip_centers, hand.tip_jacobians, plan.q_pregrasp, far,
-                       hand.joint_limits(), rows, _joints(hand), STEPS, TOL)
+    # A waypoint need not converge to the IK's tolerance: the clearance check
+    # below is what keeps the approach off the box.
+    q_far, _ = tip_ik(hand.tip_centers, hand.tip_jacobians, plan.q_pregrasp, far,
+                      hand.joint_limits(), rows, _joints(hand), STEPS, TOL)
     plan = dataclasses.replace(plan, approach_via=np.array([q_far]))
     poses = plan.approach(hand.home_positions())
     for a, b in zip(poses[:-1], poses[1:]):
