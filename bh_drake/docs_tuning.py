@@ -54,13 +54,19 @@ def study_entry(summary: dict) -> dict:
                         "default": h.get("default"), "tuned": h.get("tuned")}}
 
 
-def _tied(trials: Path, summary: dict) -> int | None:
-    """How many complete feasible trials scored the best trial's objective."""
+def _tied(trials: Path, summary: dict) -> tuple[int | None, dict | None]:
+    """How many complete feasible trials scored the best trial's objective, and
+    the span of each searched gain over them ({key: [least, largest]}): a
+    tuned gain at a range's end among ties spread far from it is the
+    tie-break's pick, not a best the range cut off."""
     best = (summary.get("best") or {}).get("objective")
     if best is None or not trials.exists():
-        return None
+        return None, None
     t = pd.read_parquet(trials)
-    return int(((t["state"] == "COMPLETE") & t["feasible"] & (t["objective"] == best)).sum())
+    tied = t[(t["state"] == "COMPLETE") & t["feasible"] & (t["objective"] == best)]
+    spans = {k: [float(tied[k].min()), float(tied[k].max())]
+             for k in (summary.get("search") or {}) if k in tied}
+    return int(len(tied)), spans
 
 
 def collect_tuning(dirs, docs: Path = Path("docs")) -> dict:
@@ -75,7 +81,7 @@ def collect_tuning(dirs, docs: Path = Path("docs")) -> dict:
         entry = study_entry(summary)
         if (d / "spec.yaml").exists():      # the criterion it was judged by
             entry["success"] = yaml.safe_load((d / "spec.yaml").read_text()).get("success")
-        entry["tied_trials"] = _tied(d / "trials.parquet", summary)
+        entry["tied_trials"], entry["tied_spans"] = _tied(d / "trials.parquet", summary)
         out[f"{summary['experiment']}/{summary['controller']}"] = entry
         for fig in ("history", "pareto"):
             src = d / "figures" / f"{fig}.png"
@@ -226,8 +232,14 @@ def ranges_note(entries: dict, experiment: str, specs: Path = Path("sweeps/tune"
 
 def _ties_text(e: dict) -> str:
     n = e.get("tied_trials")
-    return (f" ({n} trials tie at the best score on the study's draws, and the tuned gains "
-            "are one of them)") if n and n > 1 else ""
+    if not n or n < 2:
+        return ""
+    spans = e.get("tied_spans") or {}
+    over = ", ".join(f"`{k.split('.', 1)[1]}` {v(lo)}-{v(hi)}" for k, (lo, hi) in spans.items())
+    return (f" ({n} trials tie at the best score on the study's draws"
+            + (f", over {over}" if over else "")
+            + "; the tuned gains are the tie-break's pick: the most margin to the "
+            "constraints, then to the success bounds)")
 
 
 def tuning_md(tuning: dict) -> str:

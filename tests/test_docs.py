@@ -203,10 +203,13 @@ def test_a_collected_study_records_its_criterion_and_its_ties(tmp_path):
     (study / "spec.yaml").write_text("success:\n  pos_final_mm: {max: 1.0}\n")
     best = summary["best"]["objective"]
     pd.DataFrame({"state": ["COMPLETE"] * 4, "feasible": [True, True, False, True],
-                  "objective": [best, best, best, 0.1]}).to_parquet(study / "trials.parquet")
+                  "objective": [best, best, best, 0.1],
+                  "manipulation.k": [30.0, 199.0, 5.0, 100.0]}).to_parquet(study / "trials.parquet")
     entry = docs_tuning.collect_tuning([study], tmp_path)["manipulate/ctc"]
     assert entry["success"] == {"pos_final_mm": {"max": 1.0}} and entry["tied_trials"] == 2
-    assert "2 trials tie at the best score" in docs_tuning.tuning_md({"manipulate/ctc": entry})
+    assert entry["tied_spans"] == {"manipulation.k": [30.0, 199.0]}   # the infeasible tie not
+    assert "2 trials tie at the best score on the study's draws, over `k` 30-199;" \
+        in docs_tuning.tuning_md({"manipulate/ctc": entry})
 
 
 @pytest.mark.parametrize("k, said", [(199.0, "`k` at the upper end (200)"),
