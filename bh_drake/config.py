@@ -89,7 +89,8 @@ def driver_variants() -> tuple:
 class ObjectConfig:
     shape: str = "box"                      # box | sphere | cylinder
     # box: [x, y, z] edge lengths; sphere: [radius]; cylinder: [radius, length] (m).
-    # Empty: the shape's default (grasp_planning.DEFAULT_SIZES).
+    # Empty: the hand's for the shape (Hand.object_sizes; the Barretts': 70 x 40 x 40 mm
+    # box, 35 mm sphere, 35 mm x 60 mm cylinder).
     size: list[float] = dc.field(default_factory=list)
     mass: float = 0.1                       # kg
     hydroelastic_modulus: float = 1e6       # Pa

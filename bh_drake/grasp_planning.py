@@ -44,9 +44,12 @@ class GraspPlan:
         return [np.asarray(home, float), *self.approach_via, self.q_pregrasp]
 
 
-def object_size(shape: str, size) -> tuple:
-    """The object's dimensions (m): ``size`` as given, or the shape's default if empty."""
-    return tuple(float(x) for x in (size if len(size) else DEFAULT_SIZES[shape]))
+def object_size(shape: str, size, defaults=None) -> tuple:
+    """The object's dimensions (m): ``size`` as given, or if empty the shape's
+    of ``defaults`` ({shape: size}: the hand's, Hand.object_sizes; DEFAULT_SIZES
+    if None)."""
+    return tuple(float(x) for x in (size if len(size) else
+                                    (DEFAULT_SIZES if defaults is None else defaults)[shape]))
 
 
 def object_half_height(shape: str, size) -> float:

@@ -77,7 +77,7 @@ def plan_for(scenario: Scenario | Config) -> tuple[GraspPlan, float]:
     sc = Scenario.of(scenario)
     cfg, hand = sc.cfg, sc.hand
     o = cfg.object
-    size = object_size(o.shape, o.size)
+    size = object_size(o.shape, o.size, hand.object_sizes())
     hand.check_span(o.shape, size)
     return hand.plan_grasp(cfg, size)
 
@@ -186,7 +186,7 @@ def make_grasp_setup(scenario: Scenario | Config) -> GraspSetup:
 def _grasp_setup(sc: Scenario) -> GraspSetup:
     cfg, hand = sc.cfg, sc.hand
     o, g = cfg.object, cfg.grasp
-    size = object_size(o.shape, o.size)
+    size = object_size(o.shape, o.size, hand.object_sizes())
     plan, height = plan_for(sc)
     targets = g.desired_force * plan.force_ratio
     hand.check_grip(cfg, plan, targets)

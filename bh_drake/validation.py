@@ -28,7 +28,7 @@ def validate(cfg: Config) -> None:
     positive("duration", cfg.duration)
     _check_plant(cfg)
     _check_hand(cfg)
-    _check_object(cfg)
+    _check_object(cfg, hand_of(cfg))
     positive("uncertainty.mass_scale", cfg.uncertainty.mass_scale)
     positive("disturbance.amplitude", cfg.disturbance.amplitude, True)
     positive("disturbance.frequency", cfg.disturbance.frequency, True)
@@ -103,10 +103,13 @@ def _check_hand(cfg: Config) -> None:
     hand.check_config(cfg)
 
 
-def _check_object(cfg: Config) -> None:
+def _check_object(cfg: Config, hand) -> None:
     o = cfg.object
     choice("object.shape", o.shape, tuple(SHAPES))
-    size = object_size(o.shape, o.size)
+    if not o.size and o.shape not in hand.object_sizes():
+        raise ConfigError("object.size", o.size, f"the {o.shape}'s dimensions: hand.model="
+                          f"{cfg.hand.model} has no {o.shape} of its own (Hand.object_sizes)")
+    size = object_size(o.shape, o.size, hand.object_sizes())
     if len(size) != SHAPES[o.shape]:
         raise ConfigError("object.size", o.size,
                           f"{SHAPES[o.shape]} numbers for a {o.shape} "

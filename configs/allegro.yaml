@@ -9,10 +9,11 @@ hand:
   model: allegro
 joints:
   target: [0.3, 0.6, 0.4]
-# The grasp: a sphere the four tips reach around (hands/allegro/grasp.py), light
+# The grasp: a sphere the four tips reach around (its size the hand's, as an empty
+# object.size is for every shape: hands/allegro/grasp.py OBJECT_SIZES), light
 # enough for its 0.7 N m motors, a grip of 1 N a tip; no object-space hold on
 # the pedestal (the grip chain alone holds it).
-object: {shape: sphere, size: [0.025], mass: 0.05}
+object: {shape: sphere, mass: 0.05}
 grasp: {desired_force: 1.0, hold_controller: none}
 # The manipulate motion, within its grasp's reach: the thumb's two base joints
 # reach their limits a few mm up (bh-drake refuses a lift beyond them, naming

@@ -9,7 +9,7 @@ hand:
 joints:
   target: [0.3, 0.6, 0.4]
 # The grasp of the allegro preset: its sphere, grip and no object-space hold.
-object: {shape: sphere, size: [0.025], mass: 0.05}
+object: {shape: sphere, mass: 0.05}
 grasp: {desired_force: 1.0, hold_controller: none}
 # The joint HOSM's fixed-gain super-twisting at ten times the shared amplitude:
 # behind the loop's sampling and delay the adaptive law (the shared preset) does

@@ -105,7 +105,7 @@ def test_a_lift_beyond_the_thumbs_reach_is_refused_in_one_line_naming_the_lift(t
     assert "at most about" in line and not (tmp_path / "metrics.json").exists()
 
 
-@pytest.mark.parametrize("objects", [(), ("object.shape=box", "object.size=[0.03,0.03,0.05]")],
+@pytest.mark.parametrize("objects", [(), ("object.shape=box",)],
                          ids=["sphere", "box"])
 def test_object_space_hosm_lifts_and_rolls_the_object_in_its_four_tips(tmp_path, objects):
     """To the end on the preset's motion, its sphere or an upright box: the
@@ -157,7 +157,8 @@ def test_its_grasp_plan_puts_four_balanced_tips_on_the_sphere():
     from bh_drake.load import load_config
     cfg = load_config("allegro")
     setup = make_grasp_setup(cfg)
-    plan, radius = setup.plan, cfg.object.size[0]
+    plan, radius = setup.plan, setup.object_size[0]
+    assert setup.object_size == (0.025,) and cfg.object.size == []      # the hand's sphere
     tips = hand("allegro").tip_centers(plan.q_touch)
     np.testing.assert_allclose(tips, plan.p_WT_touch, atol=1e-9)
     np.testing.assert_allclose(np.linalg.norm(plan.p_WC - plan.p_WO, axis=1), radius,
@@ -176,7 +177,7 @@ def test_its_contact_stiffness_is_its_own_tips_not_the_paper_hands():
     from bh_drake.load import load_config
     cfg = load_config("allegro")
     setup, o = make_grasp_setup(cfg), cfg.object
-    R, h, F = g.TIP_RADIUS, o.size[0], setup.force_targets
+    R, h, F = g.TIP_RADIUS, setup.object_size[0], setup.force_targets
     assert R == 0.012
     np.testing.assert_allclose(setup.stiffness_true,
                                2 * np.sqrt(np.pi * R * o.hydroelastic_modulus * F / h), rtol=1e-12)
@@ -205,7 +206,7 @@ def test_the_allegro_grasps_a_sphere_with_afim_to_the_end(tmp_path):
     _afim_grasp(tmp_path)
 
 
-CYLINDER = ["object.shape=cylinder", "object.size=[0.02,0.06]"]
+CYLINDER = ["object.shape=cylinder"]      # the hand's: 20 mm x 60 mm (Hand.object_sizes)
 
 
 def test_its_grasp_plan_puts_four_balanced_tips_on_an_upright_cylinder():
@@ -215,8 +216,9 @@ def test_its_grasp_plan_puts_four_balanced_tips_on_an_upright_cylinder():
     from bh_drake.grasp_setup import make_grasp_setup
     from bh_drake.load import load_config
     cfg = load_config("allegro", CYLINDER)
-    plan = make_grasp_setup(cfg).plan
-    radius, length = cfg.object.size
+    setup = make_grasp_setup(cfg)
+    plan, (radius, length) = setup.plan, setup.object_size
+    assert (radius, length) == (0.02, 0.06)
     d = plan.p_WC - plan.p_WO
     np.testing.assert_allclose(np.linalg.norm(d[:, :2], axis=1), radius, atol=1e-9)
     tip = hand("allegro").tip_radii()
@@ -249,7 +251,7 @@ def test_the_allegro_grasps_an_upright_cylinder_with_afim_to_the_end(tmp_path):
     assert m["contact_slip_mm"] < 2.0 and m["object_rotation_deg"] < 2.0, m
 
 
-BOX = ["object.shape=box", "object.size=[0.03,0.03,0.05]"]
+BOX = ["object.shape=box"]      # the hand's: 30 mm x 30 mm x 50 mm (Hand.object_sizes)
 
 
 def test_its_box_plan_puts_each_tip_on_a_side_face_with_its_links_clear():
@@ -263,8 +265,10 @@ def test_its_box_plan_puts_each_tip_on_a_side_face_with_its_links_clear():
                                                   BoxScene)
     from bh_drake.load import load_config
     cfg = load_config("allegro", BOX)
-    plan, h = make_grasp_setup(cfg).plan, hand("allegro")
-    half, tip = np.array(cfg.object.size) / 2, h.fingers()[0].tip_radius
+    setup, h = make_grasp_setup(cfg), hand("allegro")
+    plan, size = setup.plan, setup.object_size
+    assert size == (0.03, 0.03, 0.05)
+    half, tip = np.array(size) / 2, h.fingers()[0].tip_radius
     names = [f.name for f in h.fingers()]
     N = np.array([BOX_FACES[f] for f in names], float)
     r = plan.p_WT_touch - plan.p_WO
@@ -273,7 +277,7 @@ def test_its_box_plan_puts_each_tip_on_a_side_face_with_its_links_clear():
     assert np.all(np.abs(r[:, 2]) <= half[2] - tip + 1e-5)
     np.testing.assert_allclose(plan.n_W, -N)
     np.testing.assert_allclose(plan.force_ratio, 1.0, rtol=1e-7)
-    scene = BoxScene(h, cfg.object.size)
+    scene = BoxScene(h, size)
     assert scene.link_clearance(plan.q_touch, plan.p_WO) >= BOX_CLEARANCE - 1e-6
     assert len(plan.approach_via) == 1
     poses = plan.approach(h.home_positions())

@@ -204,3 +204,27 @@ def test_no_code_outside_the_hands_names_a_hand():
              for n in _code_lines_naming_a_hand(p)]
     assert found == []
     assert _code_lines_naming_a_hand(table)                       # the rule sees the table's names
+
+
+def test_an_empty_object_size_is_the_hand_s_and_a_shape_it_has_none_of_is_refused(on_path):
+    """object.size empty: the hand's object of the shape (Hand.object_sizes),
+    the Allegro's its own, the Barretts' grasp_planning's; a hand without one
+    for the shape is refused naming object.size, before anything is built."""
+    from bh_drake.grasp_planning import DEFAULT_SIZES, object_size
+    allegro = hand("allegro")
+    assert object_size("box", [], allegro.object_sizes()) == (0.03, 0.03, 0.05)
+    assert object_size("box", [0.04, 0.04, 0.06], allegro.object_sizes()) == (0.04, 0.04, 0.06)
+    assert hand("paper").object_sizes() is DEFAULT_SIZES
+    assert load_config("allegro", ["object.shape=cylinder"]).object.size == []
+
+    class NoCylinder(ffh.FourFingerHand):
+        def object_sizes(self):
+            return {"sphere": [0.02]}
+
+    ffh.NoCylinder = NoCylinder
+    try:
+        with pytest.raises(ConfigError, match=r"object\.size.*no cylinder of its own"):
+            load_config(overrides=["hand.model=four_finger_hand:NoCylinder",
+                                   "object.shape=cylinder"])
+    finally:
+        del ffh.NoCylinder

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..config import Config, ConfigError
 from ..grasp_analysis import coupled_manipulable_subspace, grasp_matrix, internal_forces
-from ..grasp_planning import GraspPlan
+from ..grasp_planning import DEFAULT_SIZES, GraspPlan
 from ..grip import describe_twists, motion_outside, reach_error
 from ..systems.plant_fingertip_reference import PlantFingertipReference
 
@@ -24,6 +24,12 @@ class HandGrasping:
     is required by the experiments that grasp (bh_drake.hand_interface.base.REQUIRED_BY)."""
 
     object_space = True
+
+    def object_sizes(self) -> dict:
+        """{shape: dimensions (m)} of the object an empty ``object.size``
+        means (box [x, y, z], sphere [radius], cylinder [radius, length]): by
+        default the Barrett hands' (grasp_planning.DEFAULT_SIZES)."""
+        return DEFAULT_SIZES
 
     def check_span(self, shape: str, size) -> None:
         """ConfigError at once if the object cannot be grasped for its size

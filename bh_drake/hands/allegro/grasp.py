@@ -33,6 +33,11 @@ MIN_PEDESTAL = 0.005       # m, the least pedestal an upright cylinder or box is
 # face (straight from home the thumb's tip crossed the box's near face).
 BOX_APPROACH_GAP = 0.015
 APPROACH_SAMPLES = 20      # poses checked on each segment of a box's approach
+# m: the object an empty object.size means, one its four tips reach around and
+# its 0.7 N m motors carry: the preset's sphere; the cylinder its seeds were
+# converged on (CYLINDER_SEEDS); a box the fingers reach around with the joint
+# margin (a 35 mm square one is refused, docs/hands.md).
+OBJECT_SIZES = {"sphere": [0.025], "cylinder": [0.02, 0.06], "box": [0.03, 0.03, 0.05]}
 
 
 def _residual(hand, q, c, rho, rows):

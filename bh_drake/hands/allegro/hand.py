@@ -14,7 +14,7 @@ import numpy as np
 from ...resources import model_text
 from ...hand_interface.base import Finger, Hand
 from . import claims_doc, geometry
-from .grasp import plan_tips
+from .grasp import OBJECT_SIZES, plan_tips
 from .lcm_wiring import AllegroLcm
 
 
@@ -39,6 +39,10 @@ class AllegroHand(Hand):
         """Each fingertip sphere, on its own link welded to the distal one."""
         return tuple(Finger(name, f"link_{chain[-1]}_tip", np.zeros(3), geometry.TIP_RADIUS)
                      for name, chain in geometry.FINGERS.items())
+
+    def object_sizes(self) -> dict:
+        """Objects its four tips reach around (m): grasp.OBJECT_SIZES."""
+        return OBJECT_SIZES
 
     def plan_grasp(self, cfg, size):
         """A fingertip grasp of a sphere, an upright cylinder or an upright box
