@@ -32,6 +32,33 @@ COMPARISONS = {"joints": ("hosm", ("hosm_fixed",), ("smc", "smc_adaptive", "ctc"
                "grasp": ("afim", (), ("imc",)), "manipulate": ("hosm", (), ("ctc",))}
 
 
+def stem(experiment: str, config: str = "") -> str:
+    """A comparison's name in sweeps/tune/ and docs/tuning/: the experiment on
+    the default hand, ``CONFIG_EXPERIMENT`` on a hand's preset (its studies'
+    spec ``config``)."""
+    return f"{config}_{experiment}" if config else experiment
+
+
+def group_key(experiment: str, config: str = "") -> str:
+    """The prefix of a comparison's keys in docs/tuning.json: ``experiment``,
+    or ``config/experiment`` on a hand's preset."""
+    return f"{config}/{experiment}" if config else experiment
+
+
+def hand_configs(tuning: dict, specs: Path = Path("sweeps/tune")) -> list[str]:
+    """The presets other than the default with studies of their own: a spec
+    named ``CONFIG_EXPERIMENT_LAW.yaml`` whose ``config`` is CONFIG, or an
+    entry collected from one (other studies that name a config, such as the
+    loop's, are not a hand's comparisons)."""
+    found = {k.split("/")[0] for k in tuning if k.count("/") == 2}
+    for path in specs.glob("*.yaml") if specs.is_dir() else ():
+        doc = yaml.safe_load(path.read_text()) or {}
+        config, experiment = doc.get("config"), doc.get("experiment")
+        if config and experiment in COMPARISONS and path.stem.startswith(f"{config}_{experiment}_"):
+            found.add(config)
+    return sorted(found)
+
+
 def laws(experiment: str) -> tuple[str, ...]:
     method, variants, baselines = COMPARISONS[experiment]
     return (method, *variants, *baselines)
@@ -47,6 +74,7 @@ def study_entry(summary: dict) -> dict:
     return {"experiment": summary["experiment"], "controller": summary["controller"],
             "objective": summary["objective"], "budget": summary["budget"],
             "trials": summary["trials"], "trials_to_95": summary["trials_to_95"],
+            "config": summary.get("config") or "",
             "default_gains": summary["default_gains"], "tuned_gains": best.get("gains"),
             "search": summary.get("search"),
             "tuning_score": best.get("objective"), "constraints": best.get("constraints"),
@@ -77,12 +105,12 @@ def collect_tuning(dirs, docs: Path = Path("docs")) -> dict:
     figures.mkdir(parents=True, exist_ok=True)
     for d in map(Path, dirs):
         summary = json.loads((d / "summary.json").read_text())
-        name = f"{summary['experiment']}_{summary['controller']}"
         entry = study_entry(summary)
+        name = f"{stem(entry['experiment'], entry['config'])}_{entry['controller']}"
         if (d / "spec.yaml").exists():      # the criterion it was judged by
             entry["success"] = yaml.safe_load((d / "spec.yaml").read_text()).get("success")
         entry["tied_trials"], entry["tied_spans"] = _tied(d / "trials.parquet", summary)
-        out[f"{summary['experiment']}/{summary['controller']}"] = entry
+        out[f"{group_key(entry['experiment'], entry['config'])}/{entry['controller']}"] = entry
         for fig in ("history", "pareto"):
             src = d / "figures" / f"{fig}.png"
             if src.exists():
@@ -98,9 +126,9 @@ def rate(cell: dict | None) -> str:
     return f"{cell['successes']}/{cell['n']} [{lo:.2f}, {hi:.2f}]"
 
 
-def _entries(tuning: dict, experiment: str) -> dict:
-    return {law: tuning[f"{experiment}/{law}"] for law in laws(experiment)
-            if f"{experiment}/{law}" in tuning}
+def _entries(tuning: dict, experiment: str, config: str = "") -> dict:
+    key = group_key(experiment, config)
+    return {law: tuning[f"{key}/{law}"] for law in laws(experiment) if f"{key}/{law}" in tuning}
 
 
 def separation(entries: dict, experiment: str) -> str:
@@ -150,12 +178,13 @@ def tuned_cell(tuning: dict, experiment: str) -> str:
 RETIRED = "slipped"
 
 
-def stale_note(entries: dict, experiment: str, specs: Path = Path("sweeps/tune")) -> str:
+def stale_note(entries: dict, experiment: str, specs: Path = Path("sweeps/tune"),
+               config: str = "") -> str:
     """' (tuned and held out on ...)' for the studies whose entry records no
     criterion and whose spec no longer bounds what they were judged by."""
     stale = []
     for law, e in entries.items():
-        spec = specs / f"{experiment}_{law}.yaml"
+        spec = specs / f"{stem(experiment, config)}_{law}.yaml"
         # Only an experiment with a friction cone to read could have bounded it.
         if "success" in e or not spec.exists() or \
                 "left_friction_cone" not in EXPERIMENTS[experiment].metrics:
@@ -212,12 +241,13 @@ def at_edge(entry: dict) -> str:
     return ", ".join(said)
 
 
-def ranges_note(entries: dict, experiment: str, specs: Path = Path("sweeps/tune")) -> str:
+def ranges_note(entries: dict, experiment: str, specs: Path = Path("sweeps/tune"),
+                config: str = "") -> str:
     """' (... searched other ranges than its spec's now: ...; not re-run)' for
     the studies whose recorded ranges differ from their spec's."""
     moved = []
     for law, e in entries.items():
-        spec = specs / f"{experiment}_{law}.yaml"
+        spec = specs / f"{stem(experiment, config)}_{law}.yaml"
         if e.get("search") is None or not spec.exists():
             continue
         now = yaml.safe_load(spec.read_text())["tune"]["gains"]
@@ -246,38 +276,47 @@ def tuning_md(tuning: dict) -> str:
     out = ["# Tuning studies", "",
            "Generated from `docs/tuning.json` by `python -m bh_drake.docs render`; the file is "
            "collected from the study folders by `python -m bh_drake.docs tuning DIR...`. Each "
-           "law of a comparison is tuned by `bh-drake tune sweeps/tune/EXPERIMENT_LAW.yaml` on "
+           "law of a comparison is tuned by `bh-drake tune sweeps/tune/EXPERIMENT_LAW.yaml` "
+           "(on a hand's preset, `CONFIG_EXPERIMENT_LAW.yaml`) on "
            "the same budget (trials x draws) and the same draws of the uncertainty, then its "
            "preset's gains and its `best.yaml` are run on fresh draws (another seed): the "
            "held-out success rates below, with Wilson 95 % intervals, are the result; the "
            "tuning score is not.", ""]
     for experiment in COMPARISONS:
-        entries = _entries(tuning, experiment)
-        out += [f"## {experiment}", ""]
-        if not entries:
-            out += [f"Not run yet: `sweeps/tune/{experiment}_*.yaml`.", ""]
-            continue
-        out += ["| law | budget (trials x draws) | held-out success, preset's gains | "
-                "held-out success, tuned | trials to 95 % of the best | tuned gains | "
-                "at a searched range's end |",
-                "|---|---|---|---|---|---|---|"]
-        for law, e in entries.items():
-            b = e["budget"]
-            out.append(f"| `{law}` | {b['trials']} x {b['samples']} | "
-                       f"{rate(e['heldout']['default'])} | {rate(e['heldout']['tuned'])} | "
-                       f"{v(e['trials_to_95'])} | {gains_text(e['tuned_gains'])} | "
-                       f"{at_edge(e) or 'none'}{_ties_text(e)} |")
-        verdict = separation(entries, experiment)
-        out += ["", f"Held out on {next(iter(entries.values()))['heldout']['samples']} draws "
-                f"(seed {next(iter(entries.values()))['heldout']['seed']})"
-                + (f": {verdict}" if verdict else "") + stale_note(entries, experiment)
-                + budget_note(entries) + ranges_note(entries, experiment) + ".",
-                ""]
-        out += [f"![{experiment} {law} {fig}](tuning/{experiment}_{law}_{fig}.png)"
-                for law in entries for fig in ("history", "pareto")
-                if (TUNING_FIGURES / f"{experiment}_{law}_{fig}.png").exists()]
-        out.append("")
+        out += _comparison_md(tuning, experiment, "")
+    for config in hand_configs(tuning):
+        for experiment in COMPARISONS:
+            out += _comparison_md(tuning, experiment, config)
     return "\n".join(out)
+
+
+def _comparison_md(tuning: dict, experiment: str, config: str) -> list[str]:
+    """One comparison's section: its studies' table, the held-out verdict and
+    notes, and their figures."""
+    entries, name = _entries(tuning, experiment, config), stem(experiment, config)
+    out = [f"## {experiment}" + (f" on `--config {config}`" if config else ""), ""]
+    if not entries:
+        return out + [f"Not run yet: `sweeps/tune/{name}_*.yaml`.", ""]
+    out += ["| law | budget (trials x draws) | held-out success, preset's gains | "
+            "held-out success, tuned | trials to 95 % of the best | tuned gains | "
+            "at a searched range's end |",
+            "|---|---|---|---|---|---|---|"]
+    for law, e in entries.items():
+        b = e["budget"]
+        out.append(f"| `{law}` | {b['trials']} x {b['samples']} | "
+                   f"{rate(e['heldout']['default'])} | {rate(e['heldout']['tuned'])} | "
+                   f"{v(e['trials_to_95'])} | {gains_text(e['tuned_gains'])} | "
+                   f"{at_edge(e) or 'none'}{_ties_text(e)} |")
+    verdict, first = separation(entries, experiment), next(iter(entries.values()))
+    out += ["", f"Held out on {first['heldout']['samples']} draws "
+            f"(seed {first['heldout']['seed']})"
+            + (f": {verdict}" if verdict else "")
+            + stale_note(entries, experiment, config=config) + budget_note(entries)
+            + ranges_note(entries, experiment, config=config) + ".", ""]
+    out += [f"![{name} {law} {fig}](tuning/{name}_{law}_{fig}.png)"
+            for law in entries for fig in ("history", "pareto")
+            if (TUNING_FIGURES / f"{name}_{law}_{fig}.png").exists()]
+    return out + [""]
 
 
 def load_tuning(path: Path = TUNING) -> dict:

@@ -247,3 +247,27 @@ def test_the_allegros_table_is_what_its_json_renders(in_repo):
     assert text == docs.apply_blocks(text, {"allegro_claims": block(doc)})
     doc["joints"]["smc"]["final_error_rad"] *= 2
     assert block(doc) not in text
+
+
+def test_a_hand_s_studies_are_their_own_comparison(tmp_path):
+    """A study on a hand's preset (its spec's config) is collected under
+    CONFIG/EXPERIMENT/LAW and shown in a section of its own, beside the
+    default hand's comparison of the same experiment, not in it."""
+    study = tmp_path / "study"
+    study.mkdir()
+    summary = dict(_summary("grasp", "afim", 199.0), config="fourhand")
+    (study / "summary.json").write_text(json.dumps(summary))
+    tuning = docs_tuning.collect_tuning([study], tmp_path)
+    assert list(tuning) == ["fourhand/grasp/afim"] and tuning["fourhand/grasp/afim"]["config"] \
+        == "fourhand"
+    assert docs_tuning.hand_configs(tuning, tmp_path / "none") == ["fourhand"]
+    md = docs_tuning.tuning_md(tuning)
+    default, hand_part = md.split("## joints on `--config fourhand`")
+    assert "Not run yet: `sweeps/tune/grasp_*.yaml`" in default
+    assert "| `afim` | 2 x 2 |" in hand_part and "| `afim`" not in default
+    assert "Not run yet: `sweeps/tune/fourhand_joints_*.yaml`" in hand_part
+    specs = tmp_path / "specs"
+    specs.mkdir()
+    (specs / "fourhand_joints_ctc.yaml").write_text("experiment: joints\nconfig: fourhand\n")
+    (specs / "loop_afim.yaml").write_text("experiment: grasp\nconfig: lcm_preset\n")
+    assert docs_tuning.hand_configs({}, specs) == ["fourhand"]     # not the loop's config

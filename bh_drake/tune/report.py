@@ -160,6 +160,7 @@ def _summary(spec, records, best) -> dict:
               for r in records]
     states = [r["state"] for r in records]
     doc = {"controller": spec.controller, "experiment": spec.sweep.experiment,
+           "config": spec.sweep.config or "",
            "objective": spec.objective.label, "goal": goal,
            "budget": {"trials": spec.trials, "samples": len(_sample_ids(spec))},
            "trials": {s.lower(): states.count(s) for s in ("COMPLETE", "FAIL", "RUNNING")},
