@@ -105,13 +105,17 @@ def test_a_lift_beyond_the_thumbs_reach_is_refused_in_one_line_naming_the_lift(t
     assert "at most about" in line and not (tmp_path / "metrics.json").exists()
 
 
-@pytest.mark.parametrize("objects", [(), ("object.shape=box",)],
-                         ids=["sphere", "box"])
+@pytest.mark.parametrize("objects", [
+    (), ("object.shape=box",), ("object.shape=cylinder", "manipulation.roll=0.1"),
+    pytest.param(("object.shape=cylinder",), marks=pytest.mark.xfail(strict=True, reason=(
+        "issue 36: HOSM drops the 20 x 60 mm cylinder at the preset's 0.2 rad roll: the "
+        "index slips along it near the roll's middle, then the thumb swings to its limit")))],
+    ids=["sphere", "box", "cylinder_half_roll", "cylinder"])
 def test_object_space_hosm_lifts_and_rolls_the_object_in_its_four_tips(tmp_path, objects):
-    """To the end on the preset's motion, its sphere or an upright box: the
-    object tracked within the manipulation study's bounds, and really lifted
-    and rolled (its pose at the motion's end against its pose when the motion
-    began)."""
+    """To the end on the preset's motion (the cylinder at half its roll), its
+    sphere, an upright box or an upright cylinder: the object tracked within
+    the manipulation study's bounds, and really lifted and rolled (its pose at
+    the motion's end against its pose when the motion began)."""
     from bh_drake.object_kinematics import quaternion_to_rotation, rotation_log
     sets = [a for kv in objects for a in ("--set", kv)]
     p = subprocess.run([sys.executable, "-m", "bh_drake", "manipulate", "--config", "allegro",
