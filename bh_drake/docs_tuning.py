@@ -97,6 +97,31 @@ def _tied(trials: Path, summary: dict) -> tuple[int | None, dict | None]:
     return int(len(tied)), spans
 
 
+def _heldout_metrics(path: Path, entry: dict) -> dict | None:
+    """{metric: {median, p95}} over the tuned gains' held-out draws of each
+    metric the success criterion bounds by a number (not an equality): what
+    tells two laws apart when both pass every draw."""
+    if not path.exists():
+        return None
+    law = json.loads(path.read_text())["controllers"].get(entry["controller"]) or {}
+    bounded = [m for m, b in (entry.get("success") or {}).items()
+               if isinstance(b, dict) and ({"max", "min"} & set(b))]
+    return {m: {k: law["metrics"][m][k] for k in ("median", "p95")}
+            for m in bounded if m in law.get("metrics", {})} or None
+
+
+def metrics_note(entries: dict) -> str:
+    """'Over the tuned gains' held-out draws, ...': each law's medians (and
+    95th percentiles) of the bounded success metrics, where recorded."""
+    said = [f"`{law}` " + ", ".join(f"`{m}` {v(x['median'])} ({v(x['p95'])})"
+                                    for m, x in e["heldout"]["tuned_metrics"].items())
+            for law, e in entries.items() if e["heldout"].get("tuned_metrics")]
+    if not said:
+        return ""
+    return ("Over the tuned gains' held-out draws, the bounded metrics' medians (95th "
+            "percentiles): " + "; ".join(said) + ".")
+
+
 def collect_tuning(dirs, docs: Path = Path("docs")) -> dict:
     """{experiment/controller: entry} from each study folder's summary.json; the
     history and Pareto figures copied into docs/tuning/."""
@@ -110,6 +135,9 @@ def collect_tuning(dirs, docs: Path = Path("docs")) -> dict:
         if (d / "spec.yaml").exists():      # the criterion it was judged by
             entry["success"] = yaml.safe_load((d / "spec.yaml").read_text()).get("success")
         entry["tied_trials"], entry["tied_spans"] = _tied(d / "trials.parquet", summary)
+        metrics = _heldout_metrics(d / "heldout" / "tuned" / "summary.json", entry)
+        if metrics:
+            entry["heldout"]["tuned_metrics"] = metrics
         out[f"{group_key(entry['experiment'], entry['config'])}/{entry['controller']}"] = entry
         for fig in ("history", "pareto"):
             src = d / "figures" / f"{fig}.png"
@@ -313,6 +341,8 @@ def _comparison_md(tuning: dict, experiment: str, config: str) -> list[str]:
             + (f": {verdict}" if verdict else "")
             + stale_note(entries, experiment, config=config) + budget_note(entries)
             + ranges_note(entries, experiment, config=config) + ".", ""]
+    if metrics_note(entries):
+        out += [metrics_note(entries), ""]
     out += [f"![{name} {law} {fig}](tuning/{name}_{law}_{fig}.png)"
             for law in entries for fig in ("history", "pareto")
             if (TUNING_FIGURES / f"{name}_{law}_{fig}.png").exists()]

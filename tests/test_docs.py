@@ -205,8 +205,15 @@ def test_a_collected_study_records_its_criterion_and_its_ties(tmp_path):
     pd.DataFrame({"state": ["COMPLETE"] * 4, "feasible": [True, True, False, True],
                   "objective": [best, best, best, 0.1],
                   "manipulation.k": [30.0, 199.0, 5.0, 100.0]}).to_parquet(study / "trials.parquet")
+    (study / "heldout" / "tuned").mkdir(parents=True)
+    (study / "heldout" / "tuned" / "summary.json").write_text(json.dumps({"controllers": {
+        "ctc": {"metrics": {"pos_final_mm": {"median": 0.25, "p95": 0.75, "p5": 0.1},
+                            "peak_torque_nm": {"median": 1.0, "p95": 2.0}}}}}))
     entry = docs_tuning.collect_tuning([study], tmp_path)["manipulate/ctc"]
     assert entry["success"] == {"pos_final_mm": {"max": 1.0}} and entry["tied_trials"] == 2
+    # the bounded metric's held-out median and p95, not an unbounded one's
+    assert entry["heldout"]["tuned_metrics"] == {"pos_final_mm": {"median": 0.25, "p95": 0.75}}
+    assert "`ctc` `pos_final_mm` 0.25 (0.75)" in docs_tuning.tuning_md({"manipulate/ctc": entry})
     assert entry["tied_spans"] == {"manipulation.k": [30.0, 199.0]}   # the infeasible tie not
     assert "2 trials tie at the best score on the study's draws, over `k` 30-199;" \
         in docs_tuning.tuning_md({"manipulate/ctc": entry})
