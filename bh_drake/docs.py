@@ -205,8 +205,8 @@ def claims_block(r: dict, tuning: dict | None = None, sweeps: dict | None = None
     joints = tuned_cell(tuning, "joints")
     cells = ["each law tuned (held-out success, 95 % interval) |", "---|", joints,
              "as above" if rows[3] else "", "as above (TV-constrained)",
-             "as above" if rows[5] else "", tuned_cell(tuning, "grasp"),
-             "not tuned for it", tuned_cell(tuning, "manipulate"), "not tuned"]
+             "as above" if rows[5] else "", tuned_cell(tuning, "grasp", "force_ss_error_n"),
+             "not tuned for it", tuned_cell(tuning, "manipulate", "pos_final_mm"), "not tuned"]
     out = [rows[0] + " " + cells[0], rows[1] + cells[1]]
     out += [_with_tuned(row, cell) for row, cell in zip(rows[2:], cells[2:])]
     return "\n".join(row for row in out if row)

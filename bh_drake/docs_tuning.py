@@ -188,12 +188,17 @@ def separation(entries: dict, experiment: str) -> str:
     return text
 
 
-def tuned_cell(tuning: dict, experiment: str) -> str:
-    """The claims table's tuned column for one comparison."""
+def tuned_cell(tuning: dict, experiment: str, metric: str | None = None) -> str:
+    """The claims table's tuned column for one comparison; with ``metric``,
+    each law's held-out median of it too (where recorded)."""
     entries = _entries(tuning, experiment)
     if not entries:
         return f"not run (`sweeps/tune/{experiment}_*.yaml`)"
-    text = "; ".join(f"{law} {rate(e['heldout']['tuned'])}" for law, e in entries.items())
+    def median(e):
+        m = (e["heldout"].get("tuned_metrics") or {}).get(metric)
+        return f", median `{metric}` {v(m['median'])}" if m else ""
+    text = "; ".join(f"{law} {rate(e['heldout']['tuned'])}{median(e)}"
+                     for law, e in entries.items())
     missing = [law for law in laws(experiment) if law not in entries]
     more = f"; not run: {', '.join(missing)}" if missing else ""
     verdict = separation(entries, experiment)
