@@ -287,6 +287,12 @@ def test_the_tuned_column_says_whether_the_method_is_ahead_of_every_tuned_baseli
     tuning["grasp/imc"]["budget"] = {"trials": 24, "samples": 12}
     assert "(the budgets differ, afim 12 x 8, imc 24 x 12: not on equal terms" in \
         tuned_cell(tuning, "grasp")
+    # Each law's held-out median of the claim's metric, where its study recorded it.
+    tuning["grasp/afim"]["heldout"]["tuned_metrics"] = {
+        "force_ss_error_n": {"median": 0.25, "p95": 1.0}}
+    cell = tuned_cell(tuning, "grasp", "force_ss_error_n")
+    assert "afim 90/100 [0.83, 0.94], median `force_ss_error_n` 0.25; imc 88/100" in cell
+    assert "median" not in tuned_cell(tuning, "grasp")
 
 
 def _records(rows):
