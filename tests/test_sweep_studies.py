@@ -57,3 +57,34 @@ def test_tune_spec_is_valid_and_its_draws_are_accepted(path):
     samples = draw_samples(spec.sweep)
     assert len(samples) == spec.sweep.samples
     assert len(sample_configs(spec.sweep, samples, path.stem)) == len(samples)
+
+
+def test_the_laws_of_a_comparison_share_its_budget_draws_and_bounds():
+    """Fair tuning: every law of a comparison (sweeps/tune/EXPERIMENT_LAW.yaml,
+    on a hand's preset CONFIG_EXPERIMENT_LAW.yaml) searches on the same
+    trials, draws (seed, parameters, base), config, success bounds and
+    held-out draws; only its gains differ. A hand's comparison runs on the
+    Barrett studies' budget."""
+    from bh_drake.docs_tuning import COMPARISONS, hand_configs, stem
+    tune = SWEEPS / "tune"
+    shared = ("experiment", "config", "samples", "seed", "base", "parameters", "success")
+    groups = [(e, "") for e in COMPARISONS] + [(e, c) for c in hand_configs({}, tune)
+                                              for e in COMPARISONS]
+    assert ("joints", "allegro") in groups
+    for experiment, config in groups:
+        specs = {p.stem: yaml.safe_load(p.read_text())
+                 for p in sorted(tune.glob(f"{stem(experiment, config)}_*.yaml"))
+                 if p.stem.rsplit("_", 1)[0] == stem(experiment, config)
+                 or p.stem[len(stem(experiment, config)) + 1:] in COMPARISONS[experiment][2]
+                 + COMPARISONS[experiment][1] + (COMPARISONS[experiment][0],)}
+        assert len(specs) >= 2, (experiment, config)
+        first = next(iter(specs.values()))
+        for name, s in specs.items():
+            assert {k: s.get(k) for k in shared} == {k: first.get(k) for k in shared}, name
+            assert {k: s["tune"][k] for k in ("trials", "heldout", "objective")} == \
+                {k: first["tune"][k] for k in ("trials", "heldout", "objective")}, name
+            if config:        # a hand's study at the default hand's budget
+                base = yaml.safe_load((tune / f"{experiment}_{s['tune']['controller']}.yaml")
+                                      .read_text())
+                assert (s["samples"], s["tune"]["trials"]) == \
+                    (base["samples"], base["tune"]["trials"]), name
